@@ -1,0 +1,278 @@
+//! Request and answer bodies, field for field as in `shared/docs/api.md`.
+
+use super::problem::Problem;
+use crate::coverage::{Coverage, Method, Scene};
+use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+use serde::{Deserialize, Serialize};
+
+/// Camera intrinsics as the API spells them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraDto {
+    /// Focal length, millimetres.
+    pub focal_length_mm: f64,
+    /// Pixel pitch, micrometres.
+    pub pixel_size_um: f64,
+    /// Sensor width in pixels (the roll direction).
+    pub pixels_x: u32,
+    /// Sensor height in pixels (the pitch direction).
+    pub pixels_y: u32,
+}
+
+impl CameraDto {
+    /// Convert to SI units.
+    pub fn to_domain(&self) -> Camera {
+        Camera {
+            focal_length: self.focal_length_mm * 1e-3,
+            pixel_size: self.pixel_size_um * 1e-6,
+            pixels_x: self.pixels_x,
+            pixels_y: self.pixels_y,
+        }
+    }
+}
+
+/// Gimbal limits and dynamics; every field optional.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GimbalDto {
+    /// `[min, max]` pitch in degrees; default `[-90, 90]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pitch_limits_deg: Option<[f64; 2]>,
+    /// `[min, max]` roll in degrees; default `[-90, 90]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_limits_deg: Option<[f64; 2]>,
+    /// Maximum rates `[pitch, roll]`, degrees per second.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_rate_deg_s: Option<[f64; 2]>,
+    /// Maximum accelerations `[pitch, roll]`, degrees per second squared.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_accel_deg_s2: Option<[f64; 2]>,
+}
+
+/// A camera and gimbal: what a stored profile holds (less its name) and
+/// what a plan request may carry inline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Profile name; stored profiles need one, inline ones may omit it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Camera intrinsics.
+    pub camera: CameraDto,
+    /// Gimbal limits and dynamics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gimbal: Option<GimbalDto>,
+    /// Largest acceptable ground sample distance of the line of sight, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution_threshold_m: Option<f64>,
+}
+
+impl Profile {
+    /// Gimbal limits in radians, defaults filled in.
+    pub fn gimbal_limits(&self) -> GimbalLimits {
+        let d = GimbalLimits::default();
+        let g = self.gimbal.clone().unwrap_or_default();
+        let rad = |l: [f64; 2]| [l[0].to_radians(), l[1].to_radians()];
+        GimbalLimits {
+            pitch: g.pitch_limits_deg.map(rad).unwrap_or(d.pitch),
+            roll: g.roll_limits_deg.map(rad).unwrap_or(d.roll),
+        }
+    }
+}
+
+/// Platform pose.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlatformDto {
+    /// Height above the ground, metres.
+    pub altitude_m: f64,
+    /// Heading, degrees clockwise from north; default 0.
+    #[serde(default)]
+    pub heading_deg: f64,
+    /// Nadir point `[x, y]` in world metres (east, north); default `[0, 0]`.
+    #[serde(default)]
+    pub position_m: [f64; 2],
+}
+
+impl PlatformDto {
+    /// Convert to SI units.
+    pub fn to_domain(&self) -> Platform {
+        Platform {
+            position: self.position_m,
+            altitude: self.altitude_m,
+            heading: self.heading_deg.to_radians(),
+        }
+    }
+}
+
+/// Region of interest in world metres.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum RoiDto {
+    /// A disk.
+    Circle {
+        /// Centre `[x, y]`.
+        center_m: [f64; 2],
+        /// Radius, > 0.
+        radius_m: f64,
+    },
+    /// A convex polygon, either winding.
+    Polygon {
+        /// Vertices `[[x, y], …]`.
+        vertices_m: Vec<[f64; 2]>,
+    },
+}
+
+impl RoiDto {
+    /// The library's unvalidated shape.
+    pub fn to_domain(&self) -> RoiShape {
+        match self {
+            RoiDto::Circle { center_m, radius_m } => RoiShape::Circle {
+                center: *center_m,
+                radius: *radius_m,
+            },
+            RoiDto::Polygon { vertices_m } => RoiShape::Polygon {
+                vertices: vertices_m.clone(),
+            },
+        }
+    }
+}
+
+/// Which rotation path to compute after coverage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PathKind {
+    /// No path: cells only.
+    #[default]
+    None,
+    /// Open boustrophedon path.
+    Boustrophedon,
+    /// Closed tour of minimum Chebyshev length.
+    Tour,
+}
+
+fn default_method() -> Method {
+    Method::Ahg
+}
+
+/// `POST /v1/plans` body, and one line of `stepstare plan --jsonl`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanRequest {
+    /// A stored profile's id (HTTP only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile_id: Option<String>,
+    /// An inline profile, instead of `profile_id`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub profile: Option<Profile>,
+    /// Platform pose.
+    pub platform: PlatformDto,
+    /// The region to cover.
+    pub roi: RoiDto,
+    /// Coverage method; default `ahg`.
+    #[serde(default = "default_method")]
+    pub method: Method,
+    /// Rotation path; default `none`.
+    #[serde(default)]
+    pub path: PathKind,
+    /// Whether cells carry their ground footprints.
+    #[serde(default)]
+    pub include_footprints: bool,
+}
+
+/// One cell of an answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellDto {
+    /// Position in `cells`, referenced by the path's `order`.
+    pub index: usize,
+    /// Pitch, degrees, full precision.
+    pub pitch_deg: f64,
+    /// Roll, degrees, full precision.
+    pub roll_deg: f64,
+    /// Zone (row) index, 0 at the smallest pitch.
+    pub zone: usize,
+    /// Ground footprint corners `[[x, y]; 4]`, counter-clockwise, world metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub footprint_m: Option<[[f64; 2]; 4]>,
+}
+
+/// Plan metrics (paper Sec. 5.2). Only values that apply are present.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MetricsDto {
+    /// Number of cells (stares).
+    pub cell_count: usize,
+    /// Covered fraction of the ROI by exact clipping.
+    pub coverage_rate: f64,
+    /// Coverage planning time, microseconds.
+    pub coverage_time_us: f64,
+}
+
+/// `POST /v1/plans` answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanResponse {
+    /// The method used.
+    pub method: Method,
+    /// The cells, in zone order.
+    pub cells: Vec<CellDto>,
+    /// Metrics.
+    pub metrics: MetricsDto,
+}
+
+fn finite(field: &str, v: f64) -> Result<f64, Problem> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Problem::new(
+            "internal",
+            "Internal error",
+            500,
+            format!("the planner produced a non-finite {field}; please report this input"),
+        ))
+    }
+}
+
+impl PlanResponse {
+    /// Assemble the answer, refusing to emit a non-finite number.
+    pub fn build(
+        req: &PlanRequest,
+        scene: &Scene,
+        cov: &Coverage,
+        coverage_time_us: f64,
+    ) -> Result<Self, Problem> {
+        if req.path != PathKind::None {
+            return Err(Problem::invalid(vec![crate::geometry::FieldError::new(
+                "path",
+                "rotation paths are not available yet; use \"none\"",
+            )]));
+        }
+        let mut cells = Vec::with_capacity(cov.cells.len());
+        for (index, c) in cov.cells.iter().enumerate() {
+            let footprint_m = if req.include_footprints {
+                let fp = scene
+                    .platform()
+                    .footprint(scene.camera(), c.orientation)
+                    .ok_or_else(|| finite("footprint", f64::NAN).unwrap_err())?;
+                Some(fp)
+            } else {
+                None
+            };
+            cells.push(CellDto {
+                index,
+                pitch_deg: finite("pitch", c.orientation.pitch.to_degrees())?,
+                roll_deg: finite("roll", c.orientation.roll.to_degrees())?,
+                zone: c.zone,
+                footprint_m,
+            });
+        }
+        let coverage_rate = finite("coverage rate", crate::metrics::coverage_rate(scene, cov))?;
+        Ok(PlanResponse {
+            method: req.method,
+            cells,
+            metrics: MetricsDto {
+                cell_count: cov.cells.len(),
+                coverage_rate,
+                coverage_time_us: finite("time", coverage_time_us)?,
+            },
+        })
+    }
+}

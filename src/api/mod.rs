@@ -1,0 +1,109 @@
+//! The JSON shapes of `shared/docs/api.md` and the one function that turns a
+//! plan request into a plan answer. Degrees and millimetres live here only:
+//! everything is converted to radians and metres before the library sees it.
+
+// A `Problem` is the answer body itself and only travels on the error path,
+// once per request: boxing it would buy nothing measurable.
+#![allow(clippy::result_large_err)]
+
+pub mod dto;
+pub mod problem;
+
+pub use dto::{PlanRequest, PlanResponse, Profile};
+pub use problem::Problem;
+
+use crate::coverage::{self, PlanOptions, Scene};
+use crate::geometry::FieldError;
+use std::time::Instant;
+
+/// Options of the planning entry point that are configuration, not request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PlanConfig {
+    /// Limits handed to the planners.
+    pub plan: PlanOptions,
+}
+
+fn prefixed(prefix: &str, errs: Vec<FieldError>) -> Vec<FieldError> {
+    errs.into_iter()
+        .map(|e| {
+            if e.field.starts_with("camera")
+                || e.field.starts_with("gimbal")
+                || e.field.starts_with("resolution")
+            {
+                FieldError {
+                    field: format!("{prefix}{}", e.field),
+                    message: e.message,
+                }
+            } else {
+                e
+            }
+        })
+        .collect()
+}
+
+/// Plan `req` with the camera and gimbal of `profile`. `profile_prefix` is
+/// how errors in the profile are named (`"profile."` for an inline profile).
+pub fn plan_with_profile(
+    req: &PlanRequest,
+    profile: &Profile,
+    profile_prefix: &str,
+    cfg: &PlanConfig,
+) -> Result<PlanResponse, Problem> {
+    let scene = Scene::new(
+        profile.camera.to_domain(),
+        req.platform.to_domain(),
+        profile.gimbal_limits(),
+        profile.resolution_threshold_m,
+        &req.roi.to_domain(),
+    )
+    .map_err(|e| Problem::from_plan_error(prefixed(profile_prefix, e.field_errors()), &e))?;
+    let start = Instant::now();
+    let cov = coverage::plan(req.method, &scene, &cfg.plan)
+        .map_err(|e| Problem::from_plan_error(e.field_errors(), &e))?;
+    let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
+    PlanResponse::build(req, &scene, &cov, coverage_time_us)
+}
+
+/// Plan a request that carries its profile inline (the CLI's only form).
+pub fn plan_inline(req: &PlanRequest, cfg: &PlanConfig) -> Result<PlanResponse, Problem> {
+    match (&req.profile, &req.profile_id) {
+        (Some(p), _) => plan_with_profile(req, p, "profile.", cfg),
+        (None, Some(id)) => Err(Problem::not_found(format!(
+            "no stored profile {id:?} here: the command line has no profile store; give the profile inline as \"profile\""
+        ))),
+        (None, None) => Err(Problem::invalid(vec![FieldError::new(
+            "profile",
+            "give either \"profile_id\" or an inline \"profile\"",
+        )])),
+    }
+}
+
+/// Parse a plan request. Broken JSON is a 400 problem; well-formed JSON of
+/// the wrong shape (missing field, wrong type, unknown field) a 422 naming
+/// the field.
+pub fn parse_plan_request(text: &str) -> Result<PlanRequest, Problem> {
+    parse_json(text)
+}
+
+/// Parse any request body with the error mapping of [`parse_plan_request`].
+pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Problem> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        match inner.classify() {
+            serde_json::error::Category::Data => {
+                let field = if path == "." {
+                    "body".to_string()
+                } else {
+                    path
+                };
+                Problem::invalid(vec![FieldError::new(field, inner.to_string())])
+            }
+            _ => Problem::malformed(format!("the body is not valid JSON: {inner}")),
+        }
+    })?;
+    de.end()
+        .map_err(|e| Problem::malformed(format!("the body is not valid JSON: {e}")))?;
+    Ok(value)
+}

@@ -1,0 +1,337 @@
+//! Coverage planners: which gimbal orientations cover an ROI.
+//!
+//! All planners take a validated [`Scene`] and return a [`Coverage`]: the
+//! cells (orientations) and the zone (row) each belongs to.
+//!
+//! | method | grid | compression | complete? |
+//! | --- | --- | --- | --- |
+//! | [`Method::Ahg`] | seamless hyperbolic grid (Sec. 4.1) | dual calipers (Sec. 4.2) | yes |
+//! | [`Method::GridDco`] | fixed steps in pitch and roll | dual calipers | yes |
+//! | [`Method::ShgFill`] | seamless hyperbolic grid | scanline fill | yes |
+//! | [`Method::GridFill`] | fixed steps `(θ_y, θ_x)` | scanline fill | no |
+
+mod ahg;
+mod fill;
+mod slice;
+mod trig;
+mod zones;
+
+pub use slice::CIRCLE_MARGIN;
+
+use crate::geometry::{
+    Camera, FieldError, GimbalLimits, Orientation, Platform, Roi, RoiShape, resolution_radius,
+    validate_roi,
+};
+use slice::SphereRoi;
+
+/// Extra angle (radians, about 0.5 µm at 5 km) added outward to every
+/// caliper result, so that floating-point rounding never opens a gap.
+pub(crate) const MARGIN: f64 = 1e-10;
+
+/// A coverage method, selectable by name in requests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Adaptive Hyperbolic Grid: seamless hyperbolic grid + dual-caliper optimisation.
+    Ahg,
+    /// Ablation: fixed-step grid `(θ_y, θ_x)` + scanline fill (no SHG, no DCO).
+    GridFill,
+    /// Ablation: seamless hyperbolic grid + scanline fill (SHG, no DCO).
+    ShgFill,
+    /// Ablation: fixed-step grid + dual calipers (DCO, no SHG).
+    GridDco,
+}
+
+impl Method {
+    /// Every method, in the order the docs list them.
+    pub const ALL: [Method; 4] = [
+        Method::Ahg,
+        Method::GridFill,
+        Method::ShgFill,
+        Method::GridDco,
+    ];
+
+    /// The request name of the method.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Ahg => "ahg",
+            Method::GridFill => "grid_fill",
+            Method::ShgFill => "shg_fill",
+            Method::GridDco => "grid_dco",
+        }
+    }
+}
+
+/// One stare: a gimbal orientation and the zone (row of equal pitch) it belongs to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    /// Gimbal angles.
+    pub orientation: Orientation,
+    /// Zone index, 0 at the southern (smallest pitch) end.
+    pub zone: usize,
+}
+
+/// The result of a coverage planner.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Coverage {
+    /// Cells in zone order, west to east within a zone.
+    pub cells: Vec<Cell>,
+    /// Number of zones (rows).
+    pub zones: usize,
+}
+
+/// Limits a planner respects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlanOptions {
+    /// Refuse plans with more cells than this.
+    pub max_cells: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions { max_cells: 5000 }
+    }
+}
+
+/// Why no plan was produced.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// Some input is invalid; each entry names the field.
+    #[error("invalid input: {}", .0.iter().map(|e| format!("{}: {}", e.field, e.message)).collect::<Vec<_>>().join("; "))]
+    Invalid(Vec<FieldError>),
+    /// The plan would need more cells than [`PlanOptions::max_cells`].
+    #[error("the plan needs more than {limit} cells")]
+    TooManyCells {
+        /// The cap in force.
+        limit: usize,
+    },
+}
+
+impl PlanError {
+    /// The field errors (one synthetic entry for the cell cap).
+    pub fn field_errors(&self) -> Vec<FieldError> {
+        match self {
+            PlanError::Invalid(e) => e.clone(),
+            PlanError::TooManyCells { limit } => {
+                vec![FieldError::new(
+                    "roi",
+                    format!("covering this ROI needs more than {limit} cells (the configured cap)"),
+                )]
+            }
+        }
+    }
+}
+
+/// A validated planning problem: camera, platform, gimbal and ROI.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    camera: Camera,
+    platform: Platform,
+    gimbal: GimbalLimits,
+    roi: Roi,
+    sphere: SphereRoi,
+}
+
+fn positive(field: &str, v: f64, errs: &mut Vec<FieldError>) {
+    if !v.is_finite() {
+        errs.push(FieldError::new(field, "must be a finite number"));
+    } else if v <= 0.0 {
+        errs.push(FieldError::new(field, format!("must be > 0, got {v}")));
+    }
+}
+
+fn deg(r: f64) -> f64 {
+    r.to_degrees()
+}
+
+impl Scene {
+    /// Validate everything a plan depends on. Field names are the API's
+    /// (`camera.focal_length_mm`, `gimbal.pitch_limits_deg`, `roi.radius_m`, …).
+    ///
+    /// `resolution_threshold`, when set, is the largest acceptable ground
+    /// sample distance (metres) of the line of sight: the ROI must then lie in
+    /// the disk `S_M` of [`resolution_radius`].
+    pub fn new(
+        camera: Camera,
+        platform: Platform,
+        gimbal: GimbalLimits,
+        resolution_threshold: Option<f64>,
+        roi: &RoiShape,
+    ) -> Result<Scene, PlanError> {
+        let mut errs = Vec::new();
+        positive("camera.focal_length_mm", camera.focal_length, &mut errs);
+        positive("camera.pixel_size_um", camera.pixel_size, &mut errs);
+        if camera.pixels_x == 0 {
+            errs.push(FieldError::new("camera.pixels_x", "must be at least 1"));
+        }
+        if camera.pixels_y == 0 {
+            errs.push(FieldError::new("camera.pixels_y", "must be at least 1"));
+        }
+        positive("platform.altitude_m", platform.altitude, &mut errs);
+        if !platform.heading.is_finite() {
+            errs.push(FieldError::new(
+                "platform.heading_deg",
+                "must be a finite number",
+            ));
+        }
+        if !(platform.position[0].is_finite() && platform.position[1].is_finite()) {
+            errs.push(FieldError::new(
+                "platform.position_m",
+                "coordinates must be finite numbers",
+            ));
+        }
+        let q = std::f64::consts::FRAC_PI_2;
+        for (field, l) in [
+            ("gimbal.pitch_limits_deg", gimbal.pitch),
+            ("gimbal.roll_limits_deg", gimbal.roll),
+        ] {
+            if !(l[0].is_finite() && l[1].is_finite()) {
+                errs.push(FieldError::new(field, "limits must be finite numbers"));
+            } else if l[0] >= l[1] {
+                errs.push(FieldError::new(
+                    field,
+                    "the minimum must be below the maximum",
+                ));
+            } else if l[0] < -q - 1e-12 || l[1] > q + 1e-12 {
+                errs.push(FieldError::new(
+                    field,
+                    "limits must lie within [-90, 90] degrees",
+                ));
+            }
+        }
+        if let Some(t) = resolution_threshold {
+            positive("resolution_threshold_m", t, &mut errs);
+        }
+        let roi = match validate_roi(roi) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                errs.extend(e);
+                None
+            }
+        };
+        let Some(roi) = roi.filter(|_| errs.is_empty()) else {
+            return Err(PlanError::Invalid(errs));
+        };
+        if let Some(t) = resolution_threshold {
+            match resolution_radius(&camera, platform.altitude, t) {
+                None => {
+                    return Err(PlanError::Invalid(vec![FieldError::new(
+                        "resolution_threshold_m",
+                        format!(
+                            "even straight down the ground sample distance exceeds {t} m at this altitude"
+                        ),
+                    )]));
+                }
+                Some(r_m) => {
+                    let d = roi.max_distance_from(platform.position);
+                    if d > r_m * (1.0 + 1e-12) {
+                        return Err(PlanError::Invalid(vec![FieldError::new(
+                            "roi",
+                            format!(
+                                "part of the ROI is {d:.1} m from the nadir point, outside the resolution disk of radius {r_m:.1} m where the ground sample distance stays within {t} m"
+                            ),
+                        )]));
+                    }
+                }
+            }
+        }
+        let sphere = SphereRoi::new(&platform, &roi);
+        let mut out = Vec::new();
+        if sphere.lat_min < gimbal.pitch[0] || sphere.lat_max > gimbal.pitch[1] {
+            out.push(FieldError::new(
+                "roi",
+                format!(
+                    "seeing the ROI needs pitch from {:.3} to {:.3} degrees, beyond the gimbal's pitch limits [{:.3}, {:.3}]",
+                    deg(sphere.lat_min),
+                    deg(sphere.lat_max),
+                    deg(gimbal.pitch[0]),
+                    deg(gimbal.pitch[1])
+                ),
+            ));
+        }
+        if sphere.lon_min < gimbal.roll[0] || sphere.lon_max > gimbal.roll[1] {
+            out.push(FieldError::new(
+                "roi",
+                format!(
+                    "seeing the ROI needs roll from {:.3} to {:.3} degrees, beyond the gimbal's roll limits [{:.3}, {:.3}]",
+                    deg(sphere.lon_min),
+                    deg(sphere.lon_max),
+                    deg(gimbal.roll[0]),
+                    deg(gimbal.roll[1])
+                ),
+            ));
+        }
+        if !out.is_empty() {
+            return Err(PlanError::Invalid(out));
+        }
+        Ok(Scene {
+            camera,
+            platform,
+            gimbal,
+            roi,
+            sphere,
+        })
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+    /// The platform.
+    pub fn platform(&self) -> &Platform {
+        &self.platform
+    }
+    /// The gimbal limits.
+    pub fn gimbal(&self) -> &GimbalLimits {
+        &self.gimbal
+    }
+    /// The validated ROI (world coordinates, polygons counter-clockwise).
+    pub fn roi(&self) -> &Roi {
+        &self.roi
+    }
+}
+
+/// Plan the coverage of `scene` with `method`.
+///
+/// Every returned cell is within the gimbal limits and has a bounded
+/// footprint; otherwise the ROI cannot be covered and the answer is a
+/// [`PlanError::Invalid`] naming `roi`.
+pub fn plan(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
+    let cov = match method {
+        Method::Ahg => ahg::plan(scene, opts, ahg::Strides::Adaptive),
+        Method::GridDco => ahg::plan(scene, opts, ahg::Strides::Fixed),
+        Method::ShgFill => fill::plan(scene, opts, fill::Grid::Seamless),
+        Method::GridFill => fill::plan(scene, opts, fill::Grid::Fixed),
+    }?;
+    check_cells(scene, &cov)?;
+    Ok(cov)
+}
+
+fn check_cells(scene: &Scene, cov: &Coverage) -> Result<(), PlanError> {
+    let corners = scene.camera.sensor_corners();
+    for cell in &cov.cells {
+        let o = cell.orientation;
+        if !scene.gimbal.contains(o) {
+            return Err(PlanError::Invalid(vec![FieldError::new(
+                "roi",
+                format!(
+                    "covering the ROI needs the orientation pitch {:.3}°, roll {:.3}°, beyond the gimbal limits",
+                    deg(o.pitch),
+                    deg(o.roll)
+                ),
+            )]));
+        }
+        let r = o.rotation();
+        if corners.iter().any(|c| (r * c).z <= 1e-9 * c.norm()) {
+            return Err(PlanError::Invalid(vec![FieldError::new(
+                "roi",
+                format!(
+                    "covering the ROI needs the orientation pitch {:.3}°, roll {:.3}°, whose footprint reaches the horizon",
+                    deg(o.pitch),
+                    deg(o.roll)
+                ),
+            )]));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,183 @@
+//! Real roots of a trigonometric polynomial of degree two on `[0, 2π)`.
+//!
+//! Circle ROIs need the points where the ground circle meets a parallel's
+//! hyperbola and where it is tangent to one; both reduce to such a
+//! polynomial in the circle's angle parameter. Sampling alone can miss a
+//! pair of close roots, so intervals are kept or dropped by bounds on the
+//! first and second derivatives: an interval is discarded only when it
+//! provably holds no root, and refined only when it provably holds one.
+
+use std::f64::consts::TAU;
+
+/// `p(t) = c0 + c1 cos t + s1 sin t + c2 cos 2t + s2 sin 2t`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Trig2 {
+    pub c0: f64,
+    pub c1: f64,
+    pub s1: f64,
+    pub c2: f64,
+    pub s2: f64,
+}
+
+/// Number of initial sample intervals.
+const SAMPLES: usize = 16;
+/// Width below which an undecided interval is taken as a (near-)double root.
+const MIN_WIDTH: f64 = 1e-9;
+
+impl Trig2 {
+    fn eval_sc(&self, s: f64, c: f64) -> (f64, f64) {
+        let (s2t, c2t) = (2.0 * s * c, c * c - s * s);
+        let v = self.c0 + self.c1 * c + self.s1 * s + self.c2 * c2t + self.s2 * s2t;
+        let d = -self.c1 * s + self.s1 * c - 2.0 * self.c2 * s2t + 2.0 * self.s2 * c2t;
+        (v, d)
+    }
+
+    /// Value and derivative at `t`.
+    pub fn eval(&self, t: f64) -> (f64, f64) {
+        let (s, c) = t.sin_cos();
+        self.eval_sc(s, c)
+    }
+
+    /// Append every root in `[0, 2π)` to `out` (a double root once, approximately).
+    pub fn roots(&self, out: &mut Vec<f64>) {
+        let a1 = self.c1.abs() + self.s1.abs();
+        let a2 = self.c2.abs() + self.s2.abs();
+        let m2 = a1 + 4.0 * a2; // bound on |p''|
+        let scale = self.c0.abs() + a1 + a2;
+        if scale == 0.0 {
+            return;
+        }
+        let mut stack: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(32);
+        let step = TAU / SAMPLES as f64;
+        let mut prev = (0.0, self.eval(0.0).0);
+        for k in 1..=SAMPLES {
+            let t = if k == SAMPLES { TAU } else { step * k as f64 };
+            let v = self.eval(t).0;
+            stack.push((prev.0, prev.1, t, v));
+            prev = (t, v);
+        }
+        while let Some((t0, v0, t1, v1)) = stack.pop() {
+            let w = t1 - t0;
+            if v0 == 0.0 {
+                if t0 < TAU {
+                    out.push(t0);
+                }
+                continue;
+            }
+            if v1 == 0.0 {
+                continue; // reported as the left end of the next interval
+            }
+            let tm = 0.5 * (t0 + t1);
+            let (vm, dm) = self.eval(tm);
+            if (v0 < 0.0) != (v1 < 0.0) {
+                if dm.abs() > m2 * w / 2.0 {
+                    out.push(self.refine(t0, v0, t1));
+                    continue;
+                }
+            } else if v0.abs().min(v1.abs()) > m2 * w * w / 8.0 {
+                continue;
+            }
+            if w < MIN_WIDTH {
+                // Cannot separate further: a tangency. Reporting its location is
+                // what callers need (they only ever add candidate points).
+                if vm.abs() <= m2 * w * w + 1e-15 * scale {
+                    out.push(tm);
+                }
+                continue;
+            }
+            stack.push((t0, v0, tm, vm));
+            stack.push((tm, vm, t1, v1));
+        }
+    }
+
+    /// Safeguarded Newton on a bracket with a sign change and one root.
+    fn refine(&self, mut lo: f64, vlo: f64, mut hi: f64) -> f64 {
+        let neg_lo = vlo < 0.0;
+        let mut t = 0.5 * (lo + hi);
+        for _ in 0..60 {
+            let (v, d) = self.eval(t);
+            if v == 0.0 {
+                return t;
+            }
+            if (v < 0.0) == neg_lo {
+                lo = t;
+            } else {
+                hi = t;
+            }
+            let mut next = t - v / d;
+            if !(next > lo && next < hi) {
+                next = 0.5 * (lo + hi);
+            }
+            if (next - t).abs() < 1e-15 || hi - lo < 1e-15 {
+                return next;
+            }
+            t = next;
+        }
+        t
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(p: &Trig2) -> usize {
+        let n = 200_000;
+        let mut count = 0;
+        let mut prev = p.eval(0.0).0;
+        for k in 1..=n {
+            let v = p.eval(TAU * k as f64 / n as f64).0;
+            if (v < 0.0) != (prev < 0.0) {
+                count += 1;
+            }
+            prev = v;
+        }
+        count
+    }
+
+    #[test]
+    fn finds_all_simple_roots() {
+        let mut rng = 0x1234_5678_u64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..300 {
+            let p = Trig2 {
+                c0: next() * 0.5,
+                c1: next(),
+                s1: next(),
+                c2: next(),
+                s2: next(),
+            };
+            let mut r = Vec::new();
+            p.roots(&mut r);
+            for &t in &r {
+                assert!(p.eval(t).0.abs() < 1e-9, "{p:?} at {t}");
+            }
+            assert!(r.len() >= brute(&p), "{p:?}: {r:?}");
+        }
+    }
+
+    #[test]
+    fn close_roots_are_not_merged() {
+        // cos(t − 1) − cos(0.001): two roots 0.002 apart inside one sample interval.
+        let p = Trig2 {
+            c0: -(1e-3f64).cos(),
+            c1: 1f64.cos(),
+            s1: 1f64.sin(),
+            c2: 0.0,
+            s2: 0.0,
+        };
+        let mut r = Vec::new();
+        p.roots(&mut r);
+        r.sort_by(f64::total_cmp);
+        assert_eq!(r.len(), 2, "{r:?}");
+        assert!(
+            (r[0] - 0.999).abs() < 1e-9 && (r[1] - 1.001).abs() < 1e-9,
+            "{r:?}"
+        );
+    }
+}

@@ -1,0 +1,318 @@
+//! Regions of interest and their validation.
+
+use serde::Serialize;
+
+/// One problem with one input field, named as in the API (`roi.vertices_m[3]`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct FieldError {
+    /// JSON path of the offending field.
+    pub field: String,
+    /// What is wrong with it, for a person.
+    pub message: String,
+}
+
+impl FieldError {
+    /// Shorthand constructor.
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        FieldError {
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// An ROI as given, in world metres, before validation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RoiShape {
+    /// A disk.
+    Circle {
+        /// Centre `(x, y)`.
+        center: [f64; 2],
+        /// Radius, > 0.
+        radius: f64,
+    },
+    /// A convex polygon, either winding, optionally closed (last = first).
+    Polygon {
+        /// Vertices `(x, y)`.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+/// A validated ROI: finite numbers, positive radius, or a convex simple
+/// polygon of positive area stored counter-clockwise without repeated vertices.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Roi {
+    /// A disk of positive radius.
+    Circle {
+        /// Centre `(x, y)`.
+        center: [f64; 2],
+        /// Radius, > 0.
+        radius: f64,
+    },
+    /// A convex polygon, counter-clockwise.
+    Polygon {
+        /// Vertices `(x, y)`, counter-clockwise, no repeats.
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+impl Roi {
+    /// Area in square metres.
+    pub fn area(&self) -> f64 {
+        match self {
+            Roi::Circle { radius, .. } => std::f64::consts::PI * radius * radius,
+            Roi::Polygon { vertices } => signed_area(vertices),
+        }
+    }
+
+    /// Largest distance of the ROI from `p`.
+    pub fn max_distance_from(&self, p: [f64; 2]) -> f64 {
+        match self {
+            Roi::Circle { center, radius } => (center[0] - p[0]).hypot(center[1] - p[1]) + radius,
+            Roi::Polygon { vertices } => vertices
+                .iter()
+                .map(|v| (v[0] - p[0]).hypot(v[1] - p[1]))
+                .fold(0.0, f64::max),
+        }
+    }
+}
+
+fn signed_area(v: &[[f64; 2]]) -> f64 {
+    let n = v.len();
+    // Relative to the first vertex so that far-from-origin polygons keep precision.
+    let o = v[0];
+    (1..n.saturating_sub(1))
+        .map(|i| {
+            let (a, b) = (v[i], v[i + 1]);
+            (a[0] - o[0]) * (b[1] - o[1]) - (b[0] - o[0]) * (a[1] - o[1])
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+/// Relative tolerance for "the same point" and "zero area", scaled by the
+/// polygon's own size so that a 1 cm triangle is as valid as a 10 km one.
+const REL_TOL: f64 = 1e-10;
+
+/// Validate an ROI. Errors name fields as `roi.center_m`, `roi.radius_m`,
+/// `roi.vertices_m[i]` (indices into the input list).
+pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<FieldError>> {
+    match shape {
+        RoiShape::Circle { center, radius } => {
+            let mut errs = Vec::new();
+            if !(center[0].is_finite() && center[1].is_finite()) {
+                errs.push(FieldError::new(
+                    "roi.center_m",
+                    "coordinates must be finite numbers",
+                ));
+            }
+            if !radius.is_finite() {
+                errs.push(FieldError::new("roi.radius_m", "must be a finite number"));
+            } else if *radius <= 0.0 {
+                errs.push(FieldError::new(
+                    "roi.radius_m",
+                    format!("must be > 0, got {radius}"),
+                ));
+            }
+            if errs.is_empty() {
+                Ok(Roi::Circle {
+                    center: *center,
+                    radius: *radius,
+                })
+            } else {
+                Err(errs)
+            }
+        }
+        RoiShape::Polygon { vertices } => validate_polygon(vertices),
+    }
+}
+
+fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
+    let bad: Vec<FieldError> = input
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
+        .map(|(i, _)| {
+            FieldError::new(
+                format!("roi.vertices_m[{i}]"),
+                "coordinates must be finite numbers",
+            )
+        })
+        .collect();
+    if !bad.is_empty() {
+        return Err(bad);
+    }
+    let field = "roi.vertices_m";
+    if input.len() < 3 {
+        return Err(vec![FieldError::new(
+            field,
+            format!(
+                "a polygon needs at least 3 distinct vertices, got {}",
+                input.len()
+            ),
+        )]);
+    }
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for p in input {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let diam = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+    let same = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]) <= REL_TOL * diam;
+    // Drop consecutive repeats (and the closing vertex of a closed ring),
+    // remembering input indices so later errors point at the right vertex.
+    let mut verts: Vec<([f64; 2], usize)> = Vec::with_capacity(input.len());
+    for (i, &p) in input.iter().enumerate() {
+        if verts.last().is_none_or(|&(q, _)| !same(p, q)) {
+            verts.push((p, i));
+        }
+    }
+    while verts.len() > 1 && same(verts[0].0, verts[verts.len() - 1].0) {
+        verts.pop();
+    }
+    if diam == 0.0 || verts.len() < 3 {
+        return Err(vec![FieldError::new(
+            field,
+            format!(
+                "a polygon needs at least 3 distinct vertices, got {}",
+                if diam == 0.0 { 1 } else { verts.len() }
+            ),
+        )]);
+    }
+    let pts: Vec<[f64; 2]> = verts.iter().map(|v| v.0).collect();
+    let area = signed_area(&pts);
+    if area.abs() <= REL_TOL * diam * diam {
+        return Err(vec![FieldError::new(
+            field,
+            "the polygon has zero area (its vertices are collinear)",
+        )]);
+    }
+    let sign = area.signum();
+    let n = pts.len();
+    let mut turning = 0.0;
+    for i in 0..n {
+        let (a, b, c) = (pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
+        let e1 = [b[0] - a[0], b[1] - a[1]];
+        let e2 = [c[0] - b[0], c[1] - b[1]];
+        let cross = e1[0] * e2[1] - e1[1] * e2[0];
+        let dot = e1[0] * e2[0] + e1[1] * e2[1];
+        let scale = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
+        if sign * cross < -REL_TOL * scale {
+            return Err(vec![FieldError::new(
+                format!("roi.vertices_m[{}]", verts[i].1),
+                "the polygon is not convex at this vertex (it must be convex, listed in either winding order)",
+            )]);
+        }
+        turning += cross.atan2(dot);
+    }
+    if turning.abs() > 2.0 * std::f64::consts::PI + 1e-6 {
+        return Err(vec![FieldError::new(
+            field,
+            "the polygon intersects itself (its boundary winds around more than once)",
+        )]);
+    }
+    let mut pts = pts;
+    if sign < 0.0 {
+        pts.reverse();
+    }
+    Ok(Roi::Polygon { vertices: pts })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn poly(v: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
+        validate_roi(&RoiShape::Polygon {
+            vertices: v.to_vec(),
+        })
+    }
+
+    #[test]
+    fn accepts_either_winding_and_tiny_polygons() {
+        let sq = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let mut rev = sq;
+        rev.reverse();
+        let a = poly(&sq).unwrap();
+        let b = poly(&rev).unwrap();
+        assert!(a.area() > 0.0 && (a.area() - b.area()).abs() < 1e-12);
+        let tiny = poly(&[[0.0, 0.0], [0.01, 0.0], [0.0, 0.01]]).unwrap();
+        assert!((tiny.area() - 5e-5).abs() < 1e-12);
+        // A closed ring is the same polygon.
+        let closed = poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]).unwrap();
+        assert!(matches!(closed, Roi::Polygon { ref vertices } if vertices.len() == 3));
+        assert!(
+            validate_roi(&RoiShape::Circle {
+                center: [0.0, 0.0],
+                radius: 1e-6
+            })
+            .is_ok()
+        );
+    }
+
+    #[test]
+    fn names_the_field_of_each_defect() {
+        let f = |r: Result<Roi, Vec<FieldError>>| r.unwrap_err()[0].field.clone();
+        assert_eq!(
+            f(validate_roi(&RoiShape::Circle {
+                center: [f64::NAN, 0.0],
+                radius: 1.0
+            })),
+            "roi.center_m"
+        );
+        assert_eq!(
+            f(validate_roi(&RoiShape::Circle {
+                center: [0.0, 0.0],
+                radius: 0.0
+            })),
+            "roi.radius_m"
+        );
+        assert_eq!(
+            f(validate_roi(&RoiShape::Circle {
+                center: [0.0, 0.0],
+                radius: -2.0
+            })),
+            "roi.radius_m"
+        );
+        assert_eq!(
+            f(validate_roi(&RoiShape::Circle {
+                center: [0.0, 0.0],
+                radius: f64::INFINITY
+            })),
+            "roi.radius_m"
+        );
+        assert_eq!(
+            f(poly(&[[0.0, 0.0], [1.0, f64::INFINITY], [1.0, 1.0]])),
+            "roi.vertices_m[1]"
+        );
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0]])), "roi.vertices_m");
+        assert_eq!(
+            f(poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])),
+            "roi.vertices_m"
+        );
+        assert_eq!(
+            f(poly(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])),
+            "roi.vertices_m"
+        );
+        // Non-convex: a dart; the reflex vertex is index 2.
+        assert_eq!(
+            f(poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 2.0]])),
+            "roi.vertices_m[2]"
+        );
+        // Self-intersecting: a pentagram has all turns of one sign.
+        let star: Vec<[f64; 2]> = (0..5)
+            .map(|k| {
+                let a =
+                    std::f64::consts::PI / 2.0 + f64::from(k) * 4.0 * std::f64::consts::PI / 5.0;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        let e = poly(&star).unwrap_err();
+        assert_eq!(e[0].field, "roi.vertices_m");
+        assert!(e[0].message.contains("intersects itself"));
+        // A bow tie is caught as non-convex.
+        assert!(poly(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]).is_err());
+    }
+}
