@@ -49,6 +49,8 @@ pub fn plan_with_profile(
     profile_prefix: &str,
     cfg: &PlanConfig,
 ) -> Result<PlanResponse, Problem> {
+    // Coverage time counts validation too: it includes the meridional caliper.
+    let start = Instant::now();
     let scene = Scene::new(
         profile.camera.to_domain(),
         req.platform.to_domain(),
@@ -57,7 +59,6 @@ pub fn plan_with_profile(
         &req.roi.to_domain(),
     )
     .map_err(|e| Problem::from_plan_error(prefixed(profile_prefix, e.field_errors()), &e))?;
-    let start = Instant::now();
     let cov = coverage::plan(req.method, &scene, &cfg.plan)
         .map_err(|e| Problem::from_plan_error(e.field_errors(), &e))?;
     let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;

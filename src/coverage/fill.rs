@@ -74,8 +74,11 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid) -> Result<Cove
                 }
                 *q = [h * d.x / d.z, h * d.y / d.z];
             }
-            // A footprint reaching the horizon is never a valid cell.
-            if bounded && s.meets(&quad) {
+            // A footprint reaching the horizon is never a valid cell. Where
+            // the ROI needs one (its roll is over the ROI), keep it so that the
+            // horizon check refuses the plan instead of leaving a silent hole.
+            let over_roi = o.roll >= s.lon_min - step && o.roll <= s.lon_max + step;
+            if if bounded { s.meets(&quad) } else { over_roi } {
                 if cells.len() >= opts.max_cells {
                     return Err(PlanError::TooManyCells {
                         limit: opts.max_cells,

@@ -17,9 +17,12 @@ pub const CIRCLE_MARGIN: f64 = 1e-5;
 
 #[derive(Debug, Clone)]
 enum Shape {
+    /// `crit`: the parameters `t` (sorted) and latitudes of the points where
+    /// the latitude along the circle is stationary; it is monotone between them.
     Circle {
         c: [f64; 2],
         r: f64,
+        crit: Vec<(f64, f64)>,
     },
     Polygon {
         pts: Vec<[f64; 2]>,
@@ -72,13 +75,16 @@ impl SphereRoi {
                 };
                 let mut ts = Vec::with_capacity(4);
                 crit.roots(&mut ts);
-                // The forward- and rear-most points bound the search even if a
-                // root were lost to rounding.
-                ts.extend([0.0, std::f64::consts::PI]);
+                ts.sort_by(f64::total_cmp);
+                let point = |t: f64| [ac + r * t.cos(), bc + r * t.sin()];
+                let crit: Vec<(f64, f64)> =
+                    ts.iter().map(|&t| (t, sphere(h, point(t)).0)).collect();
                 let mut lo = (f64::INFINITY, [0.0; 2]);
                 let mut hi = (f64::NEG_INFINITY, [0.0; 2]);
-                for t in ts {
-                    let p = [ac + r * t.cos(), bc + r * t.sin()];
+                // The forward- and rear-most points bound the search even if a
+                // root were lost to rounding.
+                for t in ts.into_iter().chain([0.0, std::f64::consts::PI]) {
+                    let p = point(t);
                     let lat = sphere(h, p).0;
                     if lat < lo.0 {
                         lo = (lat, p);
@@ -88,7 +94,7 @@ impl SphereRoi {
                     }
                 }
                 SphereRoi {
-                    shape: Shape::Circle { c, r },
+                    shape: Shape::Circle { c, r, crit },
                     h,
                     lat_min: lo.0,
                     lat_max: hi.0,
@@ -198,9 +204,9 @@ impl SphereRoi {
                     }
                 }
             }
-            Shape::Circle { c: ctr, r } => {
+            Shape::Circle { c: ctr, r, crit } => {
                 for c in parallels {
-                    circle_crossings(*ctr, *r, h, c, |b| add(c, b));
+                    circle_crossings(*ctr, *r, h, crit, c, |b| add(c, b));
                 }
                 let half_w = cam.width() / 2.0;
                 let f = cam.focal_length;
@@ -225,7 +231,7 @@ impl SphereRoi {
     pub fn meets(&self, quad: &[[f64; 2]; 4]) -> bool {
         match &self.shape {
             Shape::Polygon { pts, .. } => !separated(quad, pts) && !separated(pts, quad),
-            Shape::Circle { c, r } => {
+            Shape::Circle { c, r, .. } => {
                 let n = quad.len();
                 let mut inside = true;
                 let mut sign = 0.0;
@@ -322,37 +328,67 @@ fn edge_crossings(p0: [f64; 2], p1: [f64; 2], h: f64, c: f64, mut found: impl Fn
     }
 }
 
-/// Points where the circle `(ctr, r)` meets the parallel at latitude `c`
-/// (valid branch only); calls `found(b)` with each point's `b`.
-fn circle_crossings(ctr: [f64; 2], r: f64, h: f64, c: f64, mut found: impl FnMut(f64)) {
+/// Points where the circle `(ctr, r)` meets the parallel at latitude `c`;
+/// calls `found(b)` with each point's `b`.
+///
+/// Between consecutive stationary points `crit` the latitude is monotone, so
+/// each such arc crosses the parallel at most once, exactly when its end
+/// latitudes straddle `c`; the crossing is found by bracketed Newton on
+/// `sin(lat(t)) − sin(c)`.
+fn circle_crossings(
+    ctr: [f64; 2],
+    r: f64,
+    h: f64,
+    crit: &[(f64, f64)],
+    c: f64,
+    mut found: impl FnMut(f64),
+) {
     let (ac, bc) = (ctr[0], ctr[1]);
-    let t = c.tan();
-    if t == 0.0 {
-        let x = -ac / r;
-        if x.abs() <= 1.0 {
-            let s = (1.0 - x * x).sqrt();
-            found(bc + r * s);
-            found(bc - r * s);
+    let sc = c.sin();
+    let n = crit.len();
+    for i in 0..n {
+        let (t0, l0) = crit[i];
+        let (mut t1, l1) = crit[(i + 1) % n];
+        if i + 1 == n {
+            t1 += std::f64::consts::TAU;
         }
-        return;
-    }
-    // (ac + r cos u)² − T² ((bc + r sin u)² + h²) as a trigonometric polynomial.
-    let t2 = t * t;
-    let p = Trig2 {
-        c0: ac * ac + 0.5 * r * r - t2 * (bc * bc + 0.5 * r * r + h * h),
-        c1: 2.0 * ac * r,
-        s1: -2.0 * t2 * bc * r,
-        c2: 0.5 * r * r * (1.0 + t2),
-        s2: 0.0,
-    };
-    let mut us = Vec::with_capacity(4);
-    p.roots(&mut us);
-    for u in us {
-        let (s, co) = u.sin_cos();
-        let a = ac + r * co;
-        if a * t >= 0.0 {
-            found(bc + r * s);
+        if (l0 - c) * (l1 - c) >= 0.0 {
+            continue;
         }
+        // f(t) = a/ρ − sin c and f'(t) = (a'(b² + h²) − a b b') / ρ³.
+        let f = |t: f64| {
+            let (s, co) = t.sin_cos();
+            let (a, b) = (ac + r * co, bc + r * s);
+            let rho2 = a * a + b * b + h * h;
+            let rho = rho2.sqrt();
+            let d = (-r * s * (b * b + h * h) - a * b * r * co) / (rho2 * rho);
+            (a / rho - sc, d, b)
+        };
+        let rising = l1 > l0;
+        let (mut lo, mut hi) = (t0, t1);
+        let mut t = 0.5 * (lo + hi);
+        let mut b_at = 0.0;
+        for _ in 0..60 {
+            let (v, d, b) = f(t);
+            b_at = b;
+            if (v < 0.0) == rising {
+                lo = t;
+            } else {
+                hi = t;
+            }
+            let step = v / d;
+            if step.abs() < 1e-13 || hi - lo < 1e-13 {
+                b_at = f((t - step).clamp(lo, hi)).2;
+                break;
+            }
+            let next = t - step;
+            t = if next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
+        }
+        found(b_at);
     }
 }
 
@@ -407,12 +443,15 @@ fn sideline_tangency(
         hi = lo + step;
         d_hi = dist(hi);
     }
-    // Illinois regula falsi on the bracket.
+    // Illinois regula falsi on the bracket. The tangency point only has to
+    // be close: the extreme is flat there, and its value is re-evaluated
+    // with the conservative formula by the caller.
+    let tol = 1e-9 * (r + h);
     let mut side = 0;
-    for _ in 0..100 {
+    for _ in 0..60 {
         let x = (lo * d_hi - hi * d_lo) / (d_hi - d_lo);
         let dx = dist(x);
-        if dx == 0.0 || (hi - lo).abs() < 1e-15 {
+        if dx.abs() <= tol || (hi - lo).abs() < 1e-14 {
             lo = x;
             break;
         }
@@ -527,8 +566,22 @@ mod tests {
             (0.0, [500.0, -300.0]),
             (-0.1, [-200.0, 4000.0]),
         ] {
+            let roi = SphereRoi::new(
+                &Platform {
+                    position: [0.0, 0.0],
+                    altitude: h,
+                    heading: 0.0,
+                },
+                &Roi::Circle {
+                    center: [ctr[1], ctr[0]],
+                    radius: r / (1.0 + CIRCLE_MARGIN),
+                },
+            );
+            let Shape::Circle { crit, .. } = &roi.shape else {
+                unreachable!()
+            };
             let mut bs = Vec::new();
-            circle_crossings(ctr, r, h, c, |b| bs.push(b));
+            circle_crossings(ctr, r, h, crit, c, |b| bs.push(b));
             assert_eq!(bs.len(), 2, "lat {c}: {bs:?}");
             for b in bs {
                 let a = c.tan() * b.hypot(h);

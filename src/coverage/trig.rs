@@ -19,10 +19,30 @@ pub(crate) struct Trig2 {
     pub s2: f64,
 }
 
-/// Number of initial sample intervals.
-const SAMPLES: usize = 16;
+/// Number of initial sample intervals. Samples come from a table, so many
+/// are cheap; each one shrinks the derivative bounds' slack quadratically.
+const SAMPLES: usize = 32;
+const STEP: f64 = TAU / SAMPLES as f64;
+
+/// `(sin, cos)` of the half-step angles `k · π / SAMPLES`, `k = 0..=2·SAMPLES`:
+/// the initial samples and the midpoints of the initial intervals.
+fn sample_table() -> &'static [(f64, f64); 2 * SAMPLES + 1] {
+    static TABLE: std::sync::OnceLock<[(f64, f64); 2 * SAMPLES + 1]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        std::array::from_fn(|k| {
+            if k == 2 * SAMPLES {
+                (0.0, 1.0)
+            } else {
+                (STEP / 2.0 * k as f64).sin_cos()
+            }
+        })
+    })
+}
+
 /// Width below which an undecided interval is taken as a (near-)double root.
 const MIN_WIDTH: f64 = 1e-9;
+/// Halvings from a sample interval down to [`MIN_WIDTH`].
+const MAX_DEPTH: usize = 30;
 
 impl Trig2 {
     fn eval_sc(&self, s: f64, c: f64) -> (f64, f64) {
@@ -47,54 +67,71 @@ impl Trig2 {
         if scale == 0.0 {
             return;
         }
-        let mut stack: Vec<(f64, f64, f64, f64)> = Vec::with_capacity(32);
-        let step = TAU / SAMPLES as f64;
-        let mut prev = (0.0, self.eval(0.0).0);
+        let table = sample_table();
+        let value = |k: usize| self.eval_sc(table[2 * k].0, table[2 * k].1).0;
+        // Depth-first subdivision needs at most two entries per halving.
+        let mut stack = [(0.0, 0.0, 0.0, 0.0); 2 * MAX_DEPTH + 2];
+        let mut prev = value(0);
         for k in 1..=SAMPLES {
-            let t = if k == SAMPLES { TAU } else { step * k as f64 };
-            let v = self.eval(t).0;
-            stack.push((prev.0, prev.1, t, v));
-            prev = (t, v);
-        }
-        while let Some((t0, v0, t1, v1)) = stack.pop() {
-            let w = t1 - t0;
-            if v0 == 0.0 {
-                if t0 < TAU {
-                    out.push(t0);
-                }
-                continue;
-            }
-            if v1 == 0.0 {
-                continue; // reported as the left end of the next interval
-            }
-            let tm = 0.5 * (t0 + t1);
-            let (vm, dm) = self.eval(tm);
-            if (v0 < 0.0) != (v1 < 0.0) {
-                if dm.abs() > m2 * w / 2.0 {
-                    out.push(self.refine(t0, v0, t1));
+            let v = value(k);
+            stack[0] = (STEP * (k - 1) as f64, prev, STEP * k as f64, v);
+            prev = v;
+            let mut top = 1;
+            while top > 0 {
+                top -= 1;
+                let (t0, v0, t1, v1) = stack[top];
+                let w = t1 - t0;
+                if v0 == 0.0 {
+                    if t0 < TAU {
+                        out.push(t0);
+                    }
                     continue;
                 }
-            } else if v0.abs().min(v1.abs()) > m2 * w * w / 8.0 {
-                continue;
-            }
-            if w < MIN_WIDTH {
-                // Cannot separate further: a tangency. Reporting its location is
-                // what callers need (they only ever add candidate points).
-                if vm.abs() <= m2 * w * w + 1e-15 * scale {
-                    out.push(tm);
+                if v1 == 0.0 {
+                    continue; // reported as the left end of the next interval
                 }
-                continue;
+                let change = (v0 < 0.0) != (v1 < 0.0);
+                // With |p''| <= m2 the curve stays within m2 w²/8 of its chord.
+                if !change && v0.abs().min(v1.abs()) > m2 * w * w / 8.0 {
+                    continue;
+                }
+                let tm = 0.5 * (t0 + t1);
+                let (vm, dm) = if w > 0.75 * STEP {
+                    let (sm, cm) = table[(tm / (STEP / 2.0)).round() as usize];
+                    self.eval_sc(sm, cm)
+                } else {
+                    self.eval(tm)
+                };
+                // |p'| > m2 w/2 at the midpoint keeps p' of one sign on the interval.
+                if change && dm.abs() > m2 * w / 2.0 {
+                    out.push(self.refine(t0, v0, t1, v1));
+                    continue;
+                }
+                if w < MIN_WIDTH {
+                    // Cannot separate further: a tangency. Reporting its location is
+                    // what callers need (they only ever add candidate points).
+                    if vm.abs() <= m2 * w * w + 1e-15 * scale {
+                        out.push(tm);
+                    }
+                    continue;
+                }
+                if top + 2 > stack.len() {
+                    out.push(tm);
+                    continue;
+                }
+                stack[top] = (t0, v0, tm, vm);
+                stack[top + 1] = (tm, vm, t1, v1);
+                top += 2;
             }
-            stack.push((t0, v0, tm, vm));
-            stack.push((tm, vm, t1, v1));
         }
     }
 
     /// Safeguarded Newton on a bracket with a sign change and one root.
-    fn refine(&self, mut lo: f64, vlo: f64, mut hi: f64) -> f64 {
+    fn refine(&self, mut lo: f64, vlo: f64, mut hi: f64, vhi: f64) -> f64 {
         let neg_lo = vlo < 0.0;
-        let mut t = 0.5 * (lo + hi);
-        for _ in 0..60 {
+        // Start at the chord's zero: the interval is short and p monotone on it.
+        let mut t = lo - vlo * (hi - lo) / (vhi - vlo);
+        for _ in 0..40 {
             let (v, d) = self.eval(t);
             if v == 0.0 {
                 return t;
@@ -104,12 +141,15 @@ impl Trig2 {
             } else {
                 hi = t;
             }
-            let mut next = t - v / d;
+            let step = v / d;
+            // 1e-13 rad of the circle's parameter is far below a micrometre on
+            // the ground; asking for the last ulp only makes Newton dither.
+            if step.abs() < 1e-13 || hi - lo < 1e-13 {
+                return (t - step).clamp(lo, hi);
+            }
+            let mut next = t - step;
             if !(next > lo && next < hi) {
                 next = 0.5 * (lo + hi);
-            }
-            if (next - t).abs() < 1e-15 || hi - lo < 1e-15 {
-                return next;
             }
             t = next;
         }

@@ -192,6 +192,48 @@ mod tests {
         assert!((m.band(e).1 + 0.3).abs() < 1e-13);
     }
 
+    /// Whether the direction `(lat, lon)` on the VSS falls on the sensor of a
+    /// camera at `o` (with a relative tolerance for points on its edge).
+    fn sees(cam: &Camera, o: crate::geometry::Orientation, lat: f64, lon: f64) -> bool {
+        let q = nalgebra::Vector3::new(lat.sin(), lat.cos() * lon.sin(), lat.cos() * lon.cos());
+        let v = o.rotation().transpose() * q;
+        let f = cam.focal_length;
+        v.z > 0.0
+            && (v.x / v.z * f).abs() <= cam.height() / 2.0 * (1.0 + 1e-12)
+            && (v.y / v.z * f).abs() <= cam.width() / 2.0 * (1.0 + 1e-12)
+    }
+
+    #[test]
+    fn a_zone_covers_its_whole_band() {
+        let cam = Camera::table1();
+        let m = ZoneModel::new(&cam);
+        for i in -30..=30 {
+            let theta = f64::from(i) * 0.03;
+            let (lo, hi) = m.band(theta);
+            let step = cam.zonal_step(m.base_low(theta));
+            let rolls: Vec<f64> = (-3..=3).map(|j| f64::from(j) * step).collect();
+            let cams: Vec<_> = rolls
+                .iter()
+                .map(|&roll| crate::geometry::Orientation { pitch: theta, roll })
+                .collect();
+            for a in 0..=40 {
+                let lat = lo + (hi - lo) * f64::from(a) / 40.0;
+                // Out to the outer sidelines as the Step 3 formula models them.
+                let (w, e) = (
+                    rolls[0] - cam.zonal_step(lat) / 2.0,
+                    rolls[6] + cam.zonal_step(lat) / 2.0,
+                );
+                for b in 0..=200 {
+                    let lon = w + (e - w) * f64::from(b) / 200.0;
+                    assert!(
+                        cams.iter().any(|&o| sees(&cam, o, lat, lon)),
+                        "zone {theta}: gap at lat {lat}, lon {lon}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn refinement_lands_on_the_last_zone_and_keeps_bands_overlapping() {
         let m = ZoneModel::new(&Camera::table1());

@@ -184,10 +184,26 @@ fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
     let pts: Vec<[f64; 2]> = verts.iter().map(|v| v.0).collect();
     let area = signed_area(&pts);
     if area.abs() <= REL_TOL * diam * diam {
-        return Err(vec![FieldError::new(
-            field,
-            "the polygon has zero area (its vertices are collinear)",
-        )]);
+        // Zero area from collinear vertices, or from lobes that cancel (a bow tie).
+        let o = pts[0];
+        let dist = |p: &[f64; 2]| (p[0] - o[0]).hypot(p[1] - o[1]);
+        let far = pts
+            .iter()
+            .copied()
+            .max_by(|a, b| dist(a).total_cmp(&dist(b)))
+            .unwrap_or(o);
+        let d = [far[0] - o[0], far[1] - o[1]];
+        let len = d[0].hypot(d[1]);
+        let off_line = pts
+            .iter()
+            .map(|p| ((p[0] - o[0]) * d[1] - (p[1] - o[1]) * d[0]).abs() / len)
+            .fold(0.0, f64::max);
+        let msg = if off_line <= REL_TOL * diam {
+            "the polygon has zero area (its vertices are collinear)"
+        } else {
+            "the polygon intersects itself (its area cancels out)"
+        };
+        return Err(vec![FieldError::new(field, msg)]);
     }
     let sign = area.signum();
     let n = pts.len();
