@@ -1,0 +1,113 @@
+//! The `stepstare plan` command from outside: answers on stdout, one per
+//! request, problems for bad lines without stopping the batch.
+
+use serde_json::{Value, json};
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn request(roi: Value) -> Value {
+    json!({
+        "profile": {
+            "camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480},
+            "gimbal": {"pitch_limits_deg": [-80.0, 80.0], "roll_limits_deg": [-80.0, 80.0]},
+            "resolution_threshold_m": 2.0
+        },
+        "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+        "roi": roi,
+        "method": "ahg",
+        "path": "none",
+        "include_footprints": true
+    })
+}
+
+fn run(args: &[&str], stdin: &str) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_stepstare"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("binary runs");
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+}
+
+#[test]
+fn plans_one_request_from_stdin_and_from_a_file() {
+    let req = request(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}));
+    let (code, out, _) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["method"], "ahg");
+    let cells = v["cells"].as_array().unwrap();
+    assert!(!cells.is_empty());
+    assert_eq!(v["metrics"]["cell_count"], cells.len());
+    assert_eq!(v["metrics"]["coverage_rate"], 1.0);
+    assert!(v["metrics"]["coverage_time_us"].as_f64().unwrap() > 0.0);
+    for (i, c) in cells.iter().enumerate() {
+        assert_eq!(c["index"], i);
+        assert!(c["pitch_deg"].is_f64() && c["roll_deg"].is_f64() && c["zone"].is_u64());
+        assert_eq!(c["footprint_m"].as_array().unwrap().len(), 4);
+    }
+    let dir = std::env::temp_dir().join(format!("stepstare-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("req.json");
+    std::fs::write(&file, serde_json::to_string_pretty(&req).unwrap()).unwrap();
+    let (code, out2, _) = run(&["plan", file.to_str().unwrap()], "");
+    assert_eq!(code, 0);
+    let v2: Value = serde_json::from_str(out2.trim()).unwrap();
+    assert_eq!(v2["cells"].as_array().unwrap().len(), cells.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_bad_request_is_a_problem_on_stdout_and_a_failure_code() {
+    let req = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": -1.0}));
+    let (code, out, err) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 2);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["status"], 422);
+    assert_eq!(v["errors"][0]["field"], "roi.radius_m");
+    assert!(!err.is_empty(), "the failure is also reported on stderr");
+}
+
+#[test]
+fn jsonl_answers_every_line_in_order() {
+    let good = request(json!({"type": "polygon", "vertices_m": [[-500.0, -400.0], [900.0, -300.0], [700.0, 800.0], [-600.0, 500.0]]}));
+    let nonconvex = request(json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [2000.0, 0.0], [1000.0, 500.0], [1000.0, 2000.0]]}));
+    let mut wrong_type = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    wrong_type["platform"]["altitude_m"] = json!("high");
+    let mut inline_camera = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    inline_camera["profile"]["camera"]["focal_length_mm"] = json!(0.0);
+    let lines = [
+        good.to_string(),
+        "{not json".to_string(),
+        nonconvex.to_string(),
+        wrong_type.to_string(),
+        String::new(),
+        inline_camera.to_string(),
+        good.to_string(),
+    ];
+    let (code, out, err) = run(&["plan", "--jsonl"], &(lines.join("\n") + "\n"));
+    assert_eq!(code, 0);
+    let answers: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).expect("every stdout line is JSON")).collect();
+    assert_eq!(answers.len(), lines.len());
+    assert!(answers[0]["cells"].is_array());
+    assert_eq!(answers[1]["status"], 400);
+    assert_eq!(answers[2]["status"], 422);
+    assert_eq!(answers[2]["errors"][0]["field"], "roi.vertices_m[2]");
+    assert_eq!(answers[3]["status"], 422);
+    assert_eq!(answers[3]["errors"][0]["field"], "platform.altitude_m");
+    assert_eq!(answers[4]["status"], 400);
+    assert_eq!(answers[5]["errors"][0]["field"], "profile.camera.focal_length_mm");
+    assert_eq!(without_time(&answers[6]), without_time(&answers[0]), "the same request gets the same plan");
+    assert!(err.contains("failed"));
+}
+
+/// Timings differ between runs; nothing else may.
+fn without_time(v: &Value) -> Value {
+    let mut v = v.clone();
+    v["metrics"].as_object_mut().unwrap().remove("coverage_time_us");
+    v
+}
