@@ -25,3 +25,4 @@ pub mod coverage;
 pub mod dataset;
 pub mod geometry;
 pub mod metrics;
+pub mod path;

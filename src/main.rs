@@ -115,6 +115,7 @@ fn main() -> ExitCode {
         } => {
             let cfg = PlanConfig {
                 plan: PlanOptions { max_cells },
+                ..PlanConfig::default()
             };
             match run_plan(file, jsonl, &cfg) {
                 Ok(code) => code,

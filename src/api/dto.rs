@@ -3,6 +3,7 @@
 use super::problem::Problem;
 use crate::coverage::{Coverage, Method, Scene};
 use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+use crate::path::Path;
 use serde::{Deserialize, Serialize};
 
 /// Camera intrinsics as the API spells them.
@@ -138,18 +139,7 @@ impl RoiDto {
     }
 }
 
-/// Which rotation path to compute after coverage.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PathKind {
-    /// No path: cells only.
-    #[default]
-    None,
-    /// Open boustrophedon path.
-    Boustrophedon,
-    /// Closed tour of minimum Chebyshev length.
-    Tour,
-}
+pub use crate::path::PathKind;
 
 fn default_method() -> Method {
     Method::Ahg
@@ -196,6 +186,26 @@ pub struct CellDto {
     pub footprint_m: Option<[[f64; 2]; 4]>,
 }
 
+/// The rotation path of an answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PathDto {
+    /// `boustrophedon` or `tour`.
+    pub kind: PathKind,
+    /// Cell indices in visiting order, each once; the start is not repeated.
+    pub order: Vec<usize>,
+    /// Whether the path returns from the last cell to the first.
+    pub closed: bool,
+    /// Sum of Chebyshev distances `max(|Δpitch|, |Δroll|)` along the path in
+    /// degrees (Eq. 38), the closing leg included when closed.
+    pub length_deg: f64,
+    /// Whether `length_deg` is proven minimal (exact tours).
+    pub optimal: bool,
+    /// A proven lower bound on the shortest closed tour, degrees (tours only);
+    /// `(length_deg − lower_bound_deg) / lower_bound_deg` bounds the gap.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower_bound_deg: Option<f64>,
+}
+
 /// Plan metrics (paper Sec. 5.2). Only values that apply are present.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MetricsDto {
@@ -203,8 +213,16 @@ pub struct MetricsDto {
     pub cell_count: usize,
     /// Covered fraction of the ROI by exact clipping.
     pub coverage_rate: f64,
-    /// Coverage planning time, microseconds.
+    /// Path length in degrees, when a path was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path_length_deg: Option<f64>,
+    /// Coverage planning time (validation included), microseconds.
     pub coverage_time_us: f64,
+    /// Path planning time, microseconds, when a path was asked for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path_time_us: Option<f64>,
+    /// Coverage plus path planning time, microseconds.
+    pub total_time_us: f64,
 }
 
 /// `POST /v1/plans` answer.
@@ -214,6 +232,9 @@ pub struct PlanResponse {
     pub method: Method,
     /// The cells, in zone order.
     pub cells: Vec<CellDto>,
+    /// The rotation path, unless `path` was `none`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<PathDto>,
     /// Metrics.
     pub metrics: MetricsDto,
 }
@@ -237,14 +258,10 @@ impl PlanResponse {
         req: &PlanRequest,
         scene: &Scene,
         cov: &Coverage,
+        path: Option<&Path>,
         coverage_time_us: f64,
+        path_time_us: f64,
     ) -> Result<Self, Problem> {
-        if req.path != PathKind::None {
-            return Err(Problem::invalid(vec![crate::geometry::FieldError::new(
-                "path",
-                "rotation paths are not available yet; use \"none\"",
-            )]));
-        }
         let mut cells = Vec::with_capacity(cov.cells.len());
         for (index, c) in cov.cells.iter().enumerate() {
             let footprint_m = if req.include_footprints {
@@ -265,14 +282,34 @@ impl PlanResponse {
             });
         }
         let coverage_rate = finite("coverage rate", crate::metrics::coverage_rate(scene, cov))?;
+        let path = match path {
+            None => None,
+            Some(p) => Some(PathDto {
+                kind: p.kind,
+                order: p.order.clone(),
+                closed: p.closed,
+                length_deg: finite("path length", p.length.to_degrees())?,
+                optimal: p.optimal,
+                lower_bound_deg: p
+                    .lower_bound
+                    .map(|b| finite("lower bound", b.to_degrees()))
+                    .transpose()?,
+            }),
+        };
+        let coverage_time_us = finite("time", coverage_time_us)?;
+        let path_time_us = finite("time", path_time_us)?;
         Ok(PlanResponse {
             method: req.method,
             cells,
             metrics: MetricsDto {
                 cell_count: cov.cells.len(),
                 coverage_rate,
-                coverage_time_us: finite("time", coverage_time_us)?,
+                path_length_deg: path.as_ref().map(|p| p.length_deg),
+                coverage_time_us,
+                path_time_us: path.as_ref().map(|_| path_time_us),
+                total_time_us: coverage_time_us + if path.is_some() { path_time_us } else { 0.0 },
             },
+            path,
         })
     }
 }

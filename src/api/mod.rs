@@ -14,6 +14,7 @@ pub use problem::Problem;
 
 use crate::coverage::{self, PlanOptions, Scene};
 use crate::geometry::FieldError;
+use crate::path::{self, Chebyshev, TourOptions};
 use std::time::Instant;
 
 /// Options of the planning entry point that are configuration, not request.
@@ -21,6 +22,8 @@ use std::time::Instant;
 pub struct PlanConfig {
     /// Limits handed to the planners.
     pub plan: PlanOptions,
+    /// Limits of the tour solver.
+    pub tour: TourOptions,
 }
 
 fn prefixed(prefix: &str, errs: Vec<FieldError>) -> Vec<FieldError> {
@@ -62,7 +65,17 @@ pub fn plan_with_profile(
     let cov = coverage::plan(req.method, &scene, &cfg.plan)
         .map_err(|e| Problem::from_plan_error(e.field_errors(), &e))?;
     let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
-    PlanResponse::build(req, &scene, &cov, coverage_time_us)
+    let start = Instant::now();
+    let path = path::solve(req.path, &cov.cells, &Chebyshev, &cfg.tour);
+    let path_time_us = start.elapsed().as_secs_f64() * 1e6;
+    PlanResponse::build(
+        req,
+        &scene,
+        &cov,
+        path.as_ref(),
+        coverage_time_us,
+        path_time_us,
+    )
 }
 
 /// Plan a request that carries its profile inline (the CLI's only form).

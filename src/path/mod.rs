@@ -1,0 +1,83 @@
+//! Rotation paths through the cells of a coverage (paper Sec. 4.3).
+//!
+//! Costs come from a [`PathMetric`] (the paper's Chebyshev distance, Eq. 38,
+//! now; a slew-time model can be added beside it) through a [`CostMatrix`],
+//! so the solvers never see angles.
+//!
+//! - [`boustrophedon`]: open path, zone by zone in pitch order with
+//!   alternating roll direction, the best of four variants.
+//! - [`tour`]: closed tour of minimum cost: exact by branch and bound (Held–Karp
+//!   dynamic programming as a fallback) up to [`TourOptions::exact_max`]
+//!   cells, a local-search heuristic with a Held–Karp lower bound beyond.
+
+mod boustrophedon;
+mod metric;
+mod tour;
+
+pub use boustrophedon::boustrophedon;
+pub use metric::{Chebyshev, CostMatrix, PathMetric};
+pub use tour::{TourOptions, held_karp, tour, tour_from};
+
+use crate::coverage::Cell;
+
+/// Which path to compute.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum PathKind {
+    /// No path.
+    #[default]
+    None,
+    /// Open boustrophedon path (scanning several ROIs in sequence).
+    Boustrophedon,
+    /// Closed tour (periodic revisits).
+    Tour,
+}
+
+/// A path through the cells.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    /// Which solver made it.
+    pub kind: PathKind,
+    /// Cell indices in visiting order, each once; a closed path returns from
+    /// the last to the first.
+    pub order: Vec<usize>,
+    /// Whether the path returns to its start.
+    pub closed: bool,
+    /// Total cost in the metric's unit (radians for [`Chebyshev`]).
+    pub length: f64,
+    /// Whether `length` is proven minimal for this kind of path.
+    pub optimal: bool,
+    /// A proven lower bound on the minimal length (equal to `length` when
+    /// optimal), where the solver computes one.
+    pub lower_bound: Option<f64>,
+}
+
+/// Compute the path of `kind` through `cells` with `metric`; `None` for
+/// [`PathKind::None`].
+pub fn solve(
+    kind: PathKind,
+    cells: &[Cell],
+    metric: &dyn PathMetric,
+    opts: &TourOptions,
+) -> Option<Path> {
+    match kind {
+        PathKind::None => None,
+        PathKind::Boustrophedon => Some(boustrophedon(cells, &CostMatrix::new(cells, metric))),
+        PathKind::Tour => {
+            let costs = CostMatrix::new(cells, metric);
+            let seed = boustrophedon(cells, &costs).order;
+            Some(tour_from(&costs, opts, Some(&seed)))
+        }
+    }
+}
+
+/// Length of `order` under `costs`, with the closing leg when `closed`.
+pub fn path_length(costs: &CostMatrix, order: &[usize], closed: bool) -> f64 {
+    let open: f64 = order.windows(2).map(|w| costs.get(w[0], w[1])).sum();
+    match (closed, order.first(), order.last()) {
+        (true, Some(&a), Some(&b)) if order.len() > 1 => open + costs.get(b, a),
+        _ => open,
+    }
+}
