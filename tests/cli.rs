@@ -133,9 +133,9 @@ fn jsonl_answers_every_line_in_order() {
 /// Timings differ between runs; nothing else may.
 fn without_time(v: &Value) -> Value {
     let mut v = v.clone();
-    v["metrics"]
-        .as_object_mut()
-        .unwrap()
-        .remove("coverage_time_us");
+    let m = v["metrics"].as_object_mut().unwrap();
+    for k in ["coverage_time_us", "path_time_us", "total_time_us"] {
+        m.remove(k);
+    }
     v
 }
