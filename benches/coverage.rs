@@ -9,13 +9,7 @@ use stepstare::dataset::RoiSampler;
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
 
 fn scene(roi: &RoiShape) -> Result<Scene, stepstare::coverage::PlanError> {
-    Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(2.0),
-        roi,
-    )
+    Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi)
 }
 
 fn paper_sized(seed: u64, draw: fn(&mut RoiSampler) -> RoiShape, n: usize) -> Vec<RoiShape> {
@@ -23,10 +17,7 @@ fn paper_sized(seed: u64, draw: fn(&mut RoiSampler) -> RoiShape, n: usize) -> Ve
     let mut out = Vec::with_capacity(n);
     while out.len() < n {
         let roi = draw(&mut s);
-        let cells = plan(Method::Ahg, &scene(&roi).unwrap(), &PlanOptions::default())
-            .unwrap()
-            .cells
-            .len();
+        let cells = plan(Method::Ahg, &scene(&roi).unwrap(), &PlanOptions::default()).unwrap().cells.len();
         if (6..=15).contains(&cells) {
             out.push(roi);
         }
@@ -35,10 +26,7 @@ fn paper_sized(seed: u64, draw: fn(&mut RoiSampler) -> RoiShape, n: usize) -> Ve
 }
 
 fn bench(c: &mut Criterion) {
-    let sets = [
-        ("circle", paper_sized(1, RoiSampler::circle, 200)),
-        ("polygon", paper_sized(2, RoiSampler::polygon, 200)),
-    ];
+    let sets = [("circle", paper_sized(1, RoiSampler::circle, 200)), ("polygon", paper_sized(2, RoiSampler::polygon, 200))];
     let opts = PlanOptions::default();
     let mut g = c.benchmark_group("coverage");
     for method in Method::ALL {

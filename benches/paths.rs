@@ -10,17 +10,8 @@ use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
 use stepstare::path::{Chebyshev, CostMatrix, PathKind, TourOptions, boustrophedon, solve};
 
 fn cells_of(roi: &RoiShape) -> Vec<Cell> {
-    let sc = Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        None,
-        roi,
-    )
-    .unwrap();
-    plan(Method::Ahg, &sc, &PlanOptions::default())
-        .unwrap()
-        .cells
+    let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), None, roi).unwrap();
+    plan(Method::Ahg, &sc, &PlanOptions::default()).unwrap().cells
 }
 
 /// Up to `per` AHG plans with exactly `n` cells, circles and polygons alternately.
@@ -44,10 +35,7 @@ fn plans_with(n: usize, per: usize) -> Vec<Vec<Cell>> {
 fn plan_near(target: usize) -> Vec<Cell> {
     let mut r = 500.0;
     loop {
-        let cells = cells_of(&RoiShape::Circle {
-            center: [0.0, 0.0],
-            radius: r,
-        });
+        let cells = cells_of(&RoiShape::Circle { center: [0.0, 0.0], radius: r });
         if cells.len() >= target {
             return cells;
         }
@@ -75,22 +63,12 @@ fn bench(c: &mut Criterion) {
             })
             .collect();
         per.sort_by(f64::total_cmp);
-        eprintln!(
-            "tour n = {n}: {} plans, per-plan median {:.1} us, worst {:.1} us",
-            per.len(),
-            per[per.len() / 2],
-            per[per.len() - 1]
-        );
+        eprintln!("tour n = {n}: {} plans, per-plan median {:.1} us, worst {:.1} us", per.len(), per[per.len() / 2], per[per.len() - 1]);
         g.bench_with_input(BenchmarkId::from_parameter(n), &plans, |b, plans| {
             let mut i = 0;
             b.iter(|| {
                 i += 1;
-                black_box(solve(
-                    PathKind::Tour,
-                    &plans[i % plans.len()],
-                    &Chebyshev,
-                    &opts,
-                ))
+                black_box(solve(PathKind::Tour, &plans[i % plans.len()], &Chebyshev, &opts))
             })
         });
     }
@@ -111,12 +89,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(solve(PathKind::Tour, black_box(&cells), &Chebyshev, &opts)))
         });
         g.bench_function(BenchmarkId::new("boustrophedon", cells.len()), |b| {
-            b.iter(|| {
-                black_box(boustrophedon(
-                    black_box(&cells),
-                    &CostMatrix::new(&cells, &Chebyshev),
-                ))
-            })
+            b.iter(|| black_box(boustrophedon(black_box(&cells), &CostMatrix::new(&cells, &Chebyshev))))
         });
     }
     g.finish();

@@ -26,3 +26,4 @@ pub mod dataset;
 pub mod geometry;
 pub mod metrics;
 pub mod path;
+pub mod store;

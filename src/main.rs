@@ -7,18 +7,59 @@ use stepstare::api::{self, PlanConfig, Problem};
 use stepstare::coverage::PlanOptions;
 
 #[derive(Parser)]
-#[command(
-    name = "stepstare",
-    version,
-    about = "Coverage path planning for step-stare imaging systems"
-)]
+#[command(name = "stepstare", version, about = "Coverage path planning for step-stare imaging systems")]
 struct Cli {
+    /// What to do; `serve` when absent.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+}
+
+#[derive(clap::Args)]
+struct ServeArgs {
+    /// Address to listen on.
+    #[arg(long, env = "STEPSTARE_LISTEN", default_value = "127.0.0.1:8080")]
+    listen: String,
+    /// Profile store: sqlite://PATH or memory://.
+    #[arg(long, env = "STEPSTARE_DATABASE", default_value = "sqlite://data/stepstare.db")]
+    database: String,
+    /// Refuse plans with more cells than this (422).
+    #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
+    max_cells: usize,
+    /// Largest request body, bytes (413 beyond).
+    #[arg(long, env = "STEPSTARE_BODY_LIMIT", default_value_t = 2 * 1024 * 1024)]
+    body_limit: usize,
+    /// Largest batch (422 beyond).
+    #[arg(long, env = "STEPSTARE_MAX_BATCH", default_value_t = 100)]
+    max_batch: usize,
+    /// Answer every request within this many milliseconds (504 otherwise).
+    #[arg(long, env = "STEPSTARE_REQUEST_TIMEOUT_MS", default_value_t = 5000)]
+    request_timeout_ms: u64,
+    /// Requests in flight before new ones are shed with 503.
+    #[arg(long, env = "STEPSTARE_MAX_IN_FLIGHT", default_value_t = 256)]
+    max_in_flight: usize,
+    /// Planner threads at once (default: the number of cores); more requests queue.
+    #[arg(long, env = "STEPSTARE_PLANNER_THREADS")]
+    planner_threads: Option<usize>,
+    /// Comma-separated origins allowed by CORS (none by default).
+    #[arg(long, env = "STEPSTARE_CORS_ORIGINS", value_delimiter = ',')]
+    cors_origins: Vec<String>,
+    /// When set, profile writes need `Authorization: Bearer <token>`.
+    #[arg(long, env = "STEPSTARE_API_TOKEN", hide_env_values = true)]
+    api_token: Option<String>,
+    /// After SIGTERM or Ctrl-C, wait at most this long for open requests.
+    #[arg(long, env = "STEPSTARE_DRAIN_TIMEOUT_MS", default_value_t = 10_000)]
+    drain_timeout_ms: u64,
+    /// Log format: text or json.
+    #[arg(long, env = "STEPSTARE_LOG_FORMAT", default_value = "text")]
+    log_format: String,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run the HTTP planning service.
+    Serve(ServeArgs),
+    /// Print the OpenAPI document (as served at /openapi.json).
+    Openapi,
     /// Plan one request (JSON of api.md with the profile inline) from FILE or
     /// standard input and print the answer; with --jsonl, one request per line.
     Plan {
@@ -39,10 +80,7 @@ fn answer(line: &str, cfg: &PlanConfig) -> (String, bool) {
         Err(p) => Err(p),
     };
     match result {
-        Ok(plan) => (
-            serde_json::to_string(&plan).expect("answers serialise"),
-            true,
-        ),
+        Ok(plan) => (serde_json::to_string(&plan).expect("answers serialise"), true),
         Err(p) => (problem_json(&p), false),
     }
 }
@@ -51,15 +89,9 @@ fn problem_json(p: &Problem) -> String {
     serde_json::to_string(p).expect("problems serialise")
 }
 
-fn run_plan(
-    file: Option<std::path::PathBuf>,
-    jsonl: bool,
-    cfg: &PlanConfig,
-) -> std::io::Result<ExitCode> {
+fn run_plan(file: Option<std::path::PathBuf>, jsonl: bool, cfg: &PlanConfig) -> std::io::Result<ExitCode> {
     let input: Box<dyn BufRead> = match file.as_deref() {
-        Some(p) if p != std::path::Path::new("-") => {
-            Box::new(std::io::BufReader::new(std::fs::File::open(p)?))
-        }
+        Some(p) if p != std::path::Path::new("-") => Box::new(std::io::BufReader::new(std::fs::File::open(p)?)),
         _ => Box::new(std::io::BufReader::new(std::io::stdin())),
     };
     let stdout = std::io::stdout();
@@ -97,26 +129,109 @@ fn run_plan(
         if !ok {
             eprintln!("the request failed: {answer}");
         }
-        Ok(if ok {
+        Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(2) })
+    }
+}
+
+fn init_logs(format: &str) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
+    let builder = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr);
+    if format == "json" {
+        builder.json().init();
+    } else {
+        builder.init();
+    }
+}
+
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! { _ = ctrl_c => {}, _ = term => {} }
+    tracing::info!("shutdown signal received; draining");
+}
+
+fn serve(args: ServeArgs) -> ExitCode {
+    use stepstare::api::http::{AppState, ServiceConfig};
+    init_logs(&args.log_format);
+    let defaults = ServiceConfig::default();
+    let timeout = std::time::Duration::from_millis(args.request_timeout_ms.max(1));
+    let cfg = ServiceConfig {
+        plan: PlanConfig { plan: PlanOptions { max_cells: args.max_cells }, ..PlanConfig::default() },
+        body_limit: args.body_limit,
+        max_batch: args.max_batch,
+        request_timeout: timeout,
+        // Planner work gives up a little before the request does, so the
+        // answer is the planner's own 504 problem.
+        plan_deadline: timeout.mul_f64(0.9),
+        max_in_flight: args.max_in_flight.max(1),
+        planner_threads: args.planner_threads.unwrap_or(defaults.planner_threads),
+        cors_origins: args.cors_origins.into_iter().map(|o| o.trim().to_string()).filter(|o| !o.is_empty()).collect(),
+        api_token: args.api_token.filter(|t| !t.is_empty()),
+    };
+    let store = match stepstare::store::open(&args.database) {
+        Ok(s) => s,
+        Err(e) => {
+            tracing::error!(error = %e, database = %args.database, "cannot open the profile store");
+            return ExitCode::FAILURE;
+        }
+    };
+    let rt = match tokio::runtime::Runtime::new() {
+        Ok(rt) => rt,
+        Err(e) => {
+            tracing::error!(error = %e, "cannot start the runtime");
+            return ExitCode::FAILURE;
+        }
+    };
+    let drain = std::time::Duration::from_millis(args.drain_timeout_ms);
+    let result = rt.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(&args.listen).await?;
+        let addr = listener.local_addr()?;
+        tracing::info!(%addr, database = %args.database, "listening on http://{addr}");
+        stepstare::api::http::run(listener, AppState::new(store, cfg), shutdown_signal(), drain).await
+    });
+    match result {
+        Ok(()) => {
+            tracing::info!("stopped");
             ExitCode::SUCCESS
-        } else {
-            ExitCode::from(2)
-        })
+        }
+        Err(e) => {
+            tracing::error!(error = %e, "the server failed");
+            ExitCode::FAILURE
+        }
     }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Plan {
-            file,
-            jsonl,
-            max_cells,
-        } => {
-            let cfg = PlanConfig {
-                plan: PlanOptions { max_cells },
-                ..PlanConfig::default()
-            };
+    let command = match cli.command {
+        Some(c) => c,
+        // No subcommand: serve with the defaults (and the environment).
+        None => match Cli::try_parse_from(["stepstare", "serve"]) {
+            Ok(Cli { command: Some(c) }) => c,
+            Ok(_) => unreachable!("serve parses to a command"),
+            Err(e) => e.exit(),
+        },
+    };
+    match command {
+        Command::Serve(args) => serve(args),
+        Command::Openapi => {
+            print!("{}", stepstare::api::http::openapi_json());
+            ExitCode::SUCCESS
+        }
+        Command::Plan { file, jsonl, max_cells } => {
+            let cfg = PlanConfig { plan: PlanOptions { max_cells }, ..PlanConfig::default() };
             match run_plan(file, jsonl, &cfg) {
                 Ok(code) => code,
                 Err(e) => {

@@ -28,18 +28,9 @@ fn run(args: &[&str], stdin: &str) -> (i32, String, String) {
         .stderr(Stdio::piped())
         .spawn()
         .expect("binary runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(stdin.as_bytes())
-        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
     let out = child.wait_with_output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
 }
 
 #[test]
@@ -83,17 +74,11 @@ fn a_bad_request_is_a_problem_on_stdout_and_a_failure_code() {
 
 #[test]
 fn jsonl_answers_every_line_in_order() {
-    let good = request(
-        json!({"type": "polygon", "vertices_m": [[-500.0, -400.0], [900.0, -300.0], [700.0, 800.0], [-600.0, 500.0]]}),
-    );
-    let nonconvex = request(
-        json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [2000.0, 0.0], [1000.0, 500.0], [1000.0, 2000.0]]}),
-    );
-    let mut wrong_type =
-        request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    let good = request(json!({"type": "polygon", "vertices_m": [[-500.0, -400.0], [900.0, -300.0], [700.0, 800.0], [-600.0, 500.0]]}));
+    let nonconvex = request(json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [2000.0, 0.0], [1000.0, 500.0], [1000.0, 2000.0]]}));
+    let mut wrong_type = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
     wrong_type["platform"]["altitude_m"] = json!("high");
-    let mut inline_camera =
-        request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    let mut inline_camera = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
     inline_camera["profile"]["camera"]["focal_length_mm"] = json!(0.0);
     let lines = [
         good.to_string(),
@@ -106,10 +91,7 @@ fn jsonl_answers_every_line_in_order() {
     ];
     let (code, out, err) = run(&["plan", "--jsonl"], &(lines.join("\n") + "\n"));
     assert_eq!(code, 0);
-    let answers: Vec<Value> = out
-        .lines()
-        .map(|l| serde_json::from_str(l).expect("every stdout line is JSON"))
-        .collect();
+    let answers: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).expect("every stdout line is JSON")).collect();
     assert_eq!(answers.len(), lines.len());
     assert!(answers[0]["cells"].is_array());
     assert_eq!(answers[1]["status"], 400);
@@ -118,15 +100,8 @@ fn jsonl_answers_every_line_in_order() {
     assert_eq!(answers[3]["status"], 422);
     assert_eq!(answers[3]["errors"][0]["field"], "platform.altitude_m");
     assert_eq!(answers[4]["status"], 400);
-    assert_eq!(
-        answers[5]["errors"][0]["field"],
-        "profile.camera.focal_length_mm"
-    );
-    assert_eq!(
-        without_time(&answers[6]),
-        without_time(&answers[0]),
-        "the same request gets the same plan"
-    );
+    assert_eq!(answers[5]["errors"][0]["field"], "profile.camera.focal_length_mm");
+    assert_eq!(without_time(&answers[6]), without_time(&answers[0]), "the same request gets the same plan");
     assert!(err.contains("failed"));
 }
 

@@ -10,14 +10,7 @@ use stepstare::metrics::coverage_rate;
 const N: usize = 2000;
 
 fn scene(roi: &RoiShape) -> Scene {
-    Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(2.0),
-        roi,
-    )
-    .expect("sampled ROIs are valid")
+    Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi).expect("sampled ROIs are valid")
 }
 
 fn run(kind: &str, seed: u64, draw: fn(&mut RoiSampler) -> RoiShape) {
@@ -43,10 +36,7 @@ fn run(kind: &str, seed: u64, draw: fn(&mut RoiSampler) -> RoiShape) {
             if *m == Method::GridFill {
                 complete_fill += usize::from(cr >= 1.0 - 1e-9);
             } else {
-                assert!(
-                    cr >= 1.0 - 1e-9,
-                    "{kind} #{i} {m:?}: coverage {cr} for {roi:?}"
-                );
+                assert!(cr >= 1.0 - 1e-9, "{kind} #{i} {m:?}: coverage {cr} for {roi:?}");
             }
         }
         if (6..=15).contains(&counts[0]) {
@@ -71,20 +61,11 @@ fn run(kind: &str, seed: u64, draw: fn(&mut RoiSampler) -> RoiShape) {
         "{kind}, the {paper_n} samples with 6..=15 AHG cells: mean cells ahg {:.3}, grid_fill {:.3}, shg_fill {:.3}, grid_dco {:.3}",
         pm[0], pm[1], pm[2], pm[3]
     );
-    assert!(
-        paper_n >= 200,
-        "{kind}: too few paper-sized samples ({paper_n})"
-    );
+    assert!(paper_n >= 200, "{kind}: too few paper-sized samples ({paper_n})");
     let [ahg, grid_fill, shg_fill, grid_dco] = [pm[0], pm[1], pm[2], pm[3]];
     assert!(ahg <= grid_dco, "{kind}: ahg {ahg} > grid_dco {grid_dco}");
-    assert!(
-        grid_dco < shg_fill,
-        "{kind}: grid_dco {grid_dco} >= shg_fill {shg_fill}"
-    );
-    assert!(
-        shg_fill <= grid_fill,
-        "{kind}: shg_fill {shg_fill} > grid_fill {grid_fill}"
-    );
+    assert!(grid_dco < shg_fill, "{kind}: grid_dco {grid_dco} >= shg_fill {shg_fill}");
+    assert!(shg_fill <= grid_fill, "{kind}: shg_fill {shg_fill} > grid_fill {grid_fill}");
 }
 
 #[test]

@@ -6,19 +6,10 @@ use stepstare::api::{self, PlanConfig, PlanRequest};
 use stepstare::coverage::{Cell, Method, PlanOptions, Scene, plan};
 use stepstare::dataset::RoiSampler;
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
-use stepstare::path::{
-    Chebyshev, CostMatrix, PathKind, TourOptions, held_karp, path_length, solve,
-};
+use stepstare::path::{Chebyshev, CostMatrix, PathKind, TourOptions, held_karp, path_length, solve};
 
 fn cells_of(roi: &RoiShape, method: Method) -> Vec<Cell> {
-    let sc = Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(2.0),
-        roi,
-    )
-    .unwrap();
+    let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi).unwrap();
     plan(method, &sc, &PlanOptions::default()).unwrap().cells
 }
 
@@ -36,11 +27,7 @@ fn brute_force(c: &CostMatrix) -> f64 {
         }
         for i in 0..k {
             heap(k - 1, a, c, best);
-            if k % 2 == 0 {
-                a.swap(i, k - 1)
-            } else {
-                a.swap(0, k - 1)
-            }
+            if k.is_multiple_of(2) { a.swap(i, k - 1) } else { a.swap(0, k - 1) }
         }
     }
     let k = rest.len();
@@ -58,12 +45,7 @@ fn is_permutation(order: &[usize], n: usize) -> bool {
 fn tours_of_real_plans_are_optimal() {
     let mut s = RoiSampler::table1(99);
     let (mut small, mut medium) = (0, 0);
-    let methods = [
-        Method::Ahg,
-        Method::GridFill,
-        Method::ShgFill,
-        Method::GridDco,
-    ];
+    let methods = [Method::Ahg, Method::GridFill, Method::ShgFill, Method::GridDco];
     for k in 0..4000 {
         if small >= 60 && medium >= 30 {
             break;
@@ -85,26 +67,13 @@ fn tours_of_real_plans_are_optimal() {
             medium += 1;
             held_karp(&costs).1
         };
-        assert!(
-            (p.length - want).abs() < 1e-12,
-            "n = {n}: {} vs {want}",
-            p.length
-        );
-        let b = solve(
-            PathKind::Boustrophedon,
-            &cells,
-            &Chebyshev,
-            &TourOptions::default(),
-        )
-        .unwrap();
+        assert!((p.length - want).abs() < 1e-12, "n = {n}: {} vs {want}", p.length);
+        let b = solve(PathKind::Boustrophedon, &cells, &Chebyshev, &TourOptions::default()).unwrap();
         assert!(is_permutation(&b.order, n) && !b.closed);
         // Closing the open path gives a tour, which cannot beat the optimum.
         assert!(b.length + costs.get(b.order[n - 1], b.order[0]) >= want - 1e-12);
     }
-    assert!(
-        small >= 60 && medium >= 30,
-        "found {small} small and {medium} medium plans"
-    );
+    assert!(small >= 60 && medium >= 30, "found {small} small and {medium} medium plans");
 }
 
 fn request(roi: &str, path: &str) -> PlanRequest {
@@ -123,35 +92,19 @@ fn answers_carry_recomputable_paths() {
         let path = ans.path.as_ref().expect("a path was asked for");
         assert!(is_permutation(&path.order, ans.cells.len()));
         let angle = |i: usize| (ans.cells[i].pitch_deg, ans.cells[i].roll_deg);
-        let leg = |a: usize, b: usize| {
-            (angle(a).0 - angle(b).0)
-                .abs()
-                .max((angle(a).1 - angle(b).1).abs())
-        };
+        let leg = |a: usize, b: usize| (angle(a).0 - angle(b).0).abs().max((angle(a).1 - angle(b).1).abs());
         let mut len: f64 = path.order.windows(2).map(|w| leg(w[0], w[1])).sum();
         if path.closed {
             len += leg(path.order[path.order.len() - 1], path.order[0]);
         }
-        assert!(
-            (len - path.length_deg).abs() < 1e-9,
-            "{kind}: {len} vs {}",
-            path.length_deg
-        );
+        assert!((len - path.length_deg).abs() < 1e-9, "{kind}: {len} vs {}", path.length_deg);
         assert_eq!(ans.metrics.path_length_deg, Some(path.length_deg));
-        let (c, p, t) = (
-            ans.metrics.coverage_time_us,
-            ans.metrics.path_time_us.unwrap(),
-            ans.metrics.total_time_us,
-        );
+        let (c, p, t) = (ans.metrics.coverage_time_us, ans.metrics.path_time_us.unwrap(), ans.metrics.total_time_us);
         assert!((c + p - t).abs() < 1e-9);
         assert_eq!(path.closed, kind == "tour");
     }
     let none = api::plan_inline(&request(roi, "none"), &PlanConfig::default()).unwrap();
-    assert!(
-        none.path.is_none()
-            && none.metrics.path_length_deg.is_none()
-            && none.metrics.path_time_us.is_none()
-    );
+    assert!(none.path.is_none() && none.metrics.path_length_deg.is_none() && none.metrics.path_time_us.is_none());
 }
 
 #[test]

@@ -5,19 +5,10 @@ use stepstare::coverage::{Method, PlanError, PlanOptions, Scene, plan};
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
 
 fn circle(x: f64, y: f64, r: f64) -> RoiShape {
-    RoiShape::Circle {
-        center: [x, y],
-        radius: r,
-    }
+    RoiShape::Circle { center: [x, y], radius: r }
 }
 
-fn scene_err(
-    camera: Camera,
-    platform: Platform,
-    gimbal: GimbalLimits,
-    threshold: Option<f64>,
-    roi: &RoiShape,
-) -> Vec<(String, String)> {
+fn scene_err(camera: Camera, platform: Platform, gimbal: GimbalLimits, threshold: Option<f64>, roi: &RoiShape) -> Vec<(String, String)> {
     match Scene::new(camera, platform, gimbal, threshold, roi) {
         Ok(_) => panic!("expected a validation error for {roi:?}"),
         Err(PlanError::Invalid(e)) => e.into_iter().map(|e| (e.field, e.message)).collect(),
@@ -26,13 +17,7 @@ fn scene_err(
 }
 
 fn roi_err(roi: &RoiShape) -> Vec<(String, String)> {
-    scene_err(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(2.0),
-        roi,
-    )
+    scene_err(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi)
 }
 
 fn has(errs: &[(String, String)], field: &str, needle: &str) -> bool {
@@ -41,173 +26,53 @@ fn has(errs: &[(String, String)], field: &str, needle: &str) -> bool {
 
 #[test]
 fn non_finite_numbers() {
-    assert!(has(
-        &roi_err(&circle(f64::NAN, 0.0, 100.0)),
-        "roi.center_m",
-        "finite"
-    ));
-    assert!(has(
-        &roi_err(&circle(0.0, 0.0, f64::INFINITY)),
-        "roi.radius_m",
-        "finite"
-    ));
-    let poly = RoiShape::Polygon {
-        vertices: vec![[0.0, 0.0], [100.0, 0.0], [f64::NEG_INFINITY, 100.0]],
-    };
+    assert!(has(&roi_err(&circle(f64::NAN, 0.0, 100.0)), "roi.center_m", "finite"));
+    assert!(has(&roi_err(&circle(0.0, 0.0, f64::INFINITY)), "roi.radius_m", "finite"));
+    let poly = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [100.0, 0.0], [f64::NEG_INFINITY, 100.0]] };
     assert!(has(&roi_err(&poly), "roi.vertices_m[2]", "finite"));
-    let pf = Platform {
-        altitude: f64::NAN,
-        ..Platform::table1()
-    };
-    let e = scene_err(
-        Camera::table1(),
-        pf,
-        GimbalLimits::default(),
-        None,
-        &circle(0.0, 0.0, 100.0),
-    );
+    let pf = Platform { altitude: f64::NAN, ..Platform::table1() };
+    let e = scene_err(Camera::table1(), pf, GimbalLimits::default(), None, &circle(0.0, 0.0, 100.0));
     assert!(has(&e, "platform.altitude_m", "finite"));
-    let pf = Platform {
-        heading: f64::INFINITY,
-        ..Platform::table1()
-    };
+    let pf = Platform { heading: f64::INFINITY, ..Platform::table1() };
+    assert!(has(&scene_err(Camera::table1(), pf, GimbalLimits::default(), None, &circle(0.0, 0.0, 1.0)), "platform.heading_deg", "finite"));
+    let cam = Camera { focal_length: f64::NAN, ..Camera::table1() };
     assert!(has(
-        &scene_err(
-            Camera::table1(),
-            pf,
-            GimbalLimits::default(),
-            None,
-            &circle(0.0, 0.0, 1.0)
-        ),
-        "platform.heading_deg",
-        "finite"
-    ));
-    let cam = Camera {
-        focal_length: f64::NAN,
-        ..Camera::table1()
-    };
-    assert!(has(
-        &scene_err(
-            cam,
-            Platform::table1(),
-            GimbalLimits::default(),
-            None,
-            &circle(0.0, 0.0, 1.0)
-        ),
+        &scene_err(cam, Platform::table1(), GimbalLimits::default(), None, &circle(0.0, 0.0, 1.0)),
         "camera.focal_length_mm",
         "finite"
     ));
-    let g = GimbalLimits {
-        pitch: [f64::NAN, 1.0],
-        ..GimbalLimits::default()
-    };
-    assert!(has(
-        &scene_err(
-            Camera::table1(),
-            Platform::table1(),
-            g,
-            None,
-            &circle(0.0, 0.0, 1.0)
-        ),
-        "gimbal.pitch_limits_deg",
-        "finite"
-    ));
+    let g = GimbalLimits { pitch: [f64::NAN, 1.0], ..GimbalLimits::default() };
+    assert!(has(&scene_err(Camera::table1(), Platform::table1(), g, None, &circle(0.0, 0.0, 1.0)), "gimbal.pitch_limits_deg", "finite"));
 }
 
 #[test]
 fn non_positive_sizes() {
     assert!(has(&roi_err(&circle(0.0, 0.0, 0.0)), "roi.radius_m", "> 0"));
+    assert!(has(&roi_err(&circle(0.0, 0.0, -5.0)), "roi.radius_m", "> 0"));
+    let pf = Platform { altitude: 0.0, ..Platform::table1() };
+    assert!(has(&scene_err(Camera::table1(), pf, GimbalLimits::default(), None, &circle(0.0, 0.0, 1.0)), "platform.altitude_m", "> 0"));
+    let cam = Camera { pixel_size: -1e-6, ..Camera::table1() };
+    assert!(has(&scene_err(cam, Platform::table1(), GimbalLimits::default(), None, &circle(0.0, 0.0, 1.0)), "camera.pixel_size_um", "> 0"));
+    let cam = Camera { pixels_x: 0, ..Camera::table1() };
     assert!(has(
-        &roi_err(&circle(0.0, 0.0, -5.0)),
-        "roi.radius_m",
-        "> 0"
-    ));
-    let pf = Platform {
-        altitude: 0.0,
-        ..Platform::table1()
-    };
-    assert!(has(
-        &scene_err(
-            Camera::table1(),
-            pf,
-            GimbalLimits::default(),
-            None,
-            &circle(0.0, 0.0, 1.0)
-        ),
-        "platform.altitude_m",
-        "> 0"
-    ));
-    let cam = Camera {
-        pixel_size: -1e-6,
-        ..Camera::table1()
-    };
-    assert!(has(
-        &scene_err(
-            cam,
-            Platform::table1(),
-            GimbalLimits::default(),
-            None,
-            &circle(0.0, 0.0, 1.0)
-        ),
-        "camera.pixel_size_um",
-        "> 0"
-    ));
-    let cam = Camera {
-        pixels_x: 0,
-        ..Camera::table1()
-    };
-    assert!(has(
-        &scene_err(
-            cam,
-            Platform::table1(),
-            GimbalLimits::default(),
-            None,
-            &circle(0.0, 0.0, 1.0)
-        ),
+        &scene_err(cam, Platform::table1(), GimbalLimits::default(), None, &circle(0.0, 0.0, 1.0)),
         "camera.pixels_x",
         "at least 1"
     ));
-    let e = scene_err(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(0.0),
-        &circle(0.0, 0.0, 1.0),
-    );
+    let e = scene_err(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(0.0), &circle(0.0, 0.0, 1.0));
     assert!(has(&e, "resolution_threshold_m", "> 0"));
 }
 
 #[test]
 fn degenerate_polygons() {
-    let p = |v: &[[f64; 2]]| {
-        roi_err(&RoiShape::Polygon {
-            vertices: v.to_vec(),
-        })
-    };
-    assert!(has(
-        &p(&[[0.0, 0.0], [100.0, 0.0]]),
-        "roi.vertices_m",
-        "at least 3 distinct"
-    ));
-    assert!(has(
-        &p(&[[5.0, 5.0], [5.0, 5.0], [5.0, 5.0], [5.0, 5.0]]),
-        "roi.vertices_m",
-        "at least 3 distinct"
-    ));
-    assert!(has(
-        &p(&[[0.0, 0.0], [100.0, 100.0], [200.0, 200.0]]),
-        "roi.vertices_m",
-        "zero area"
-    ));
-    assert!(has(
-        &p(&[[0.0, 0.0], [400.0, 0.0], [200.0, 100.0], [200.0, 400.0]]),
-        "roi.vertices_m[2]",
-        "not convex"
-    ));
+    let p = |v: &[[f64; 2]]| roi_err(&RoiShape::Polygon { vertices: v.to_vec() });
+    assert!(has(&p(&[[0.0, 0.0], [100.0, 0.0]]), "roi.vertices_m", "at least 3 distinct"));
+    assert!(has(&p(&[[5.0, 5.0], [5.0, 5.0], [5.0, 5.0], [5.0, 5.0]]), "roi.vertices_m", "at least 3 distinct"));
+    assert!(has(&p(&[[0.0, 0.0], [100.0, 100.0], [200.0, 200.0]]), "roi.vertices_m", "zero area"));
+    assert!(has(&p(&[[0.0, 0.0], [400.0, 0.0], [200.0, 100.0], [200.0, 400.0]]), "roi.vertices_m[2]", "not convex"));
     let bow_tie = p(&[[0.0, 0.0], [300.0, 300.0], [300.0, 0.0], [0.0, 300.0]]);
     assert!(
-        bow_tie.iter().any(|(f, m)| f.starts_with("roi.vertices_m")
-            && (m.contains("convex") || m.contains("intersects itself"))),
+        bow_tie.iter().any(|(f, m)| f.starts_with("roi.vertices_m") && (m.contains("convex") || m.contains("intersects itself"))),
         "{bow_tie:?}"
     );
     let star: Vec<[f64; 2]> = (0..5)
@@ -218,17 +83,8 @@ fn degenerate_polygons() {
         .collect();
     assert!(has(&p(&star), "roi.vertices_m", "intersects itself"));
     // Small but proper polygons are fine: a 1 cm triangle.
-    let tiny = RoiShape::Polygon {
-        vertices: vec![[100.0, 100.0], [100.01, 100.0], [100.0, 100.01]],
-    };
-    let sc = Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(2.0),
-        &tiny,
-    )
-    .unwrap();
+    let tiny = RoiShape::Polygon { vertices: vec![[100.0, 100.0], [100.01, 100.0], [100.0, 100.01]] };
+    let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &tiny).unwrap();
     let cov = plan(Method::Ahg, &sc, &PlanOptions::default()).unwrap();
     assert_eq!(cov.cells.len(), 1);
 }
@@ -237,75 +93,33 @@ fn degenerate_polygons() {
 fn outside_the_resolution_disk() {
     let e = roi_err(&circle(6000.0, 0.0, 1000.0));
     assert!(has(&e, "roi", "resolution disk"), "{e:?}");
-    let e = scene_err(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(1.0),
-        &circle(0.0, 0.0, 10.0),
-    );
+    let e = scene_err(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(1.0), &circle(0.0, 0.0, 10.0));
     assert!(has(&e, "resolution_threshold_m", "exceeds"), "{e:?}");
 }
 
 #[test]
 fn beyond_the_gimbal_limits() {
     let deg = |d: f64| d.to_radians();
-    let g = GimbalLimits {
-        pitch: [deg(-10.0), deg(10.0)],
-        roll: [deg(-80.0), deg(80.0)],
-    };
+    let g = GimbalLimits { pitch: [deg(-10.0), deg(10.0)], roll: [deg(-80.0), deg(80.0)] };
     // 3 km ahead at 5 km altitude needs about 31° of pitch.
     let (s, c) = Platform::table1().heading.sin_cos();
     let ahead = circle(3000.0 * s, 3000.0 * c, 200.0);
     let e = scene_err(Camera::table1(), Platform::table1(), g, None, &ahead);
     assert!(has(&e, "roi", "pitch limits"), "{e:?}");
-    let g = GimbalLimits {
-        pitch: [deg(-80.0), deg(80.0)],
-        roll: [deg(-5.0), deg(5.0)],
-    };
+    let g = GimbalLimits { pitch: [deg(-80.0), deg(80.0)], roll: [deg(-5.0), deg(5.0)] };
     let right = circle(3000.0 * c, -3000.0 * s, 200.0);
-    assert!(has(
-        &scene_err(Camera::table1(), Platform::table1(), g, None, &right),
-        "roi",
-        "roll limits"
-    ));
+    assert!(has(&scene_err(Camera::table1(), Platform::table1(), g, None, &right), "roi", "roll limits"));
     // The ROI itself is inside the limits, but covering it needs cameras
     // half a field of view further out.
-    let g = GimbalLimits {
-        pitch: [deg(-80.0), deg(31.5)],
-        roll: [deg(-80.0), deg(80.0)],
-    };
-    let sc = Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        g,
-        None,
-        &circle(3000.0 * s, 3000.0 * c, 10.0),
-    )
-    .unwrap();
+    let g = GimbalLimits { pitch: [deg(-80.0), deg(31.5)], roll: [deg(-80.0), deg(80.0)] };
+    let sc = Scene::new(Camera::table1(), Platform::table1(), g, None, &circle(3000.0 * s, 3000.0 * c, 10.0)).unwrap();
     match plan(Method::Ahg, &sc, &PlanOptions::default()) {
-        Err(PlanError::Invalid(e)) => assert!(
-            e[0].field == "roi" && e[0].message.contains("gimbal limits"),
-            "{e:?}"
-        ),
+        Err(PlanError::Invalid(e)) => assert!(e[0].field == "roi" && e[0].message.contains("gimbal limits"), "{e:?}"),
         other => panic!("{other:?}"),
     }
-    let invalid = GimbalLimits {
-        pitch: [deg(10.0), deg(-10.0)],
-        roll: [deg(-100.0), deg(10.0)],
-    };
-    let e = scene_err(
-        Camera::table1(),
-        Platform::table1(),
-        invalid,
-        None,
-        &circle(0.0, 0.0, 1.0),
-    );
-    assert!(
-        has(&e, "gimbal.pitch_limits_deg", "below the maximum")
-            && has(&e, "gimbal.roll_limits_deg", "[-90, 90]"),
-        "{e:?}"
-    );
+    let invalid = GimbalLimits { pitch: [deg(10.0), deg(-10.0)], roll: [deg(-100.0), deg(10.0)] };
+    let e = scene_err(Camera::table1(), Platform::table1(), invalid, None, &circle(0.0, 0.0, 1.0));
+    assert!(has(&e, "gimbal.pitch_limits_deg", "below the maximum") && has(&e, "gimbal.roll_limits_deg", "[-90, 90]"), "{e:?}");
 }
 
 #[test]
@@ -314,20 +128,10 @@ fn footprints_reaching_the_horizon() {
     // cameras needed would see past the horizon.
     let (s, c) = Platform::table1().heading.sin_cos();
     let far = circle(60_000.0 * s, 60_000.0 * c, 100.0);
-    let sc = Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        None,
-        &far,
-    )
-    .unwrap();
+    let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), None, &far).unwrap();
     for m in Method::ALL {
         match plan(m, &sc, &PlanOptions::default()) {
-            Err(PlanError::Invalid(e)) => assert!(
-                e[0].field == "roi" && e[0].message.contains("horizon"),
-                "{m:?}: {e:?}"
-            ),
+            Err(PlanError::Invalid(e)) => assert!(e[0].field == "roi" && e[0].message.contains("horizon"), "{m:?}: {e:?}"),
             other => panic!("{m:?}: {other:?}"),
         }
     }
@@ -335,28 +139,11 @@ fn footprints_reaching_the_horizon() {
 
 #[test]
 fn the_cell_cap() {
-    let sc = Scene::new(
-        Camera::table1(),
-        Platform::table1(),
-        GimbalLimits::default(),
-        Some(2.0),
-        &circle(0.0, 0.0, 5000.0),
-    )
-    .unwrap();
+    let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &circle(0.0, 0.0, 5000.0)).unwrap();
     for m in Method::ALL {
         let full = plan(m, &sc, &PlanOptions::default()).unwrap().cells.len();
         assert!(full > 20);
-        assert_eq!(
-            plan(m, &sc, &PlanOptions { max_cells: full })
-                .unwrap()
-                .cells
-                .len(),
-            full
-        );
-        assert_eq!(
-            plan(m, &sc, &PlanOptions { max_cells: 20 }),
-            Err(PlanError::TooManyCells { limit: 20 }),
-            "{m:?}"
-        );
+        assert_eq!(plan(m, &sc, &PlanOptions { max_cells: full }).unwrap().cells.len(), full);
+        assert_eq!(plan(m, &sc, &PlanOptions { max_cells: 20 }), Err(PlanError::TooManyCells { limit: 20 }), "{m:?}");
     }
 }

@@ -5,18 +5,25 @@ use crate::coverage::{Coverage, Method, Scene};
 use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
 use crate::path::Path;
 use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+use utoipa::openapi::RefOr;
+use utoipa::openapi::schema::{ObjectBuilder, Schema, SchemaType, Type};
 
 /// Camera intrinsics as the API spells them.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CameraDto {
     /// Focal length, millimetres.
+    #[schema(exclusive_minimum = 0.0, example = 50.0)]
     pub focal_length_mm: f64,
     /// Pixel pitch, micrometres.
+    #[schema(exclusive_minimum = 0.0, example = 12.0)]
     pub pixel_size_um: f64,
     /// Sensor width in pixels (the roll direction).
+    #[schema(minimum = 1, example = 640)]
     pub pixels_x: u32,
     /// Sensor height in pixels (the pitch direction).
+    #[schema(minimum = 1, example = 480)]
     pub pixels_y: u32,
 }
 
@@ -33,7 +40,7 @@ impl CameraDto {
 }
 
 /// Gimbal limits and dynamics; every field optional.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GimbalDto {
     /// `[min, max]` pitch in degrees; default `[-90, 90]`.
@@ -52,11 +59,12 @@ pub struct GimbalDto {
 
 /// A camera and gimbal: what a stored profile holds (less its name) and
 /// what a plan request may carry inline.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Profile {
-    /// Profile name; stored profiles need one, inline ones may omit it.
+    /// Profile name; stored profiles need one (unique, 1–200 characters), inline ones may omit it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_length = 1, max_length = 200, example = "lwir-50mm")]
     pub name: Option<String>,
     /// Camera intrinsics.
     pub camera: CameraDto,
@@ -65,6 +73,7 @@ pub struct Profile {
     pub gimbal: Option<GimbalDto>,
     /// Largest acceptable ground sample distance of the line of sight, metres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(exclusive_minimum = 0.0, example = 2.0)]
     pub resolution_threshold_m: Option<f64>,
 }
 
@@ -74,18 +83,16 @@ impl Profile {
         let d = GimbalLimits::default();
         let g = self.gimbal.clone().unwrap_or_default();
         let rad = |l: [f64; 2]| [l[0].to_radians(), l[1].to_radians()];
-        GimbalLimits {
-            pitch: g.pitch_limits_deg.map(rad).unwrap_or(d.pitch),
-            roll: g.roll_limits_deg.map(rad).unwrap_or(d.roll),
-        }
+        GimbalLimits { pitch: g.pitch_limits_deg.map(rad).unwrap_or(d.pitch), roll: g.roll_limits_deg.map(rad).unwrap_or(d.roll) }
     }
 }
 
 /// Platform pose.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformDto {
     /// Height above the ground, metres.
+    #[schema(exclusive_minimum = 0.0, example = 5000.0)]
     pub altitude_m: f64,
     /// Heading, degrees clockwise from north; default 0.
     #[serde(default)]
@@ -98,16 +105,12 @@ pub struct PlatformDto {
 impl PlatformDto {
     /// Convert to SI units.
     pub fn to_domain(&self) -> Platform {
-        Platform {
-            position: self.position_m,
-            altitude: self.altitude_m,
-            heading: self.heading_deg.to_radians(),
-        }
+        Platform { position: self.position_m, altitude: self.altitude_m, heading: self.heading_deg.to_radians() }
     }
 }
 
 /// Region of interest in world metres.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RoiDto {
     /// A disk.
@@ -115,11 +118,13 @@ pub enum RoiDto {
         /// Centre `[x, y]`.
         center_m: [f64; 2],
         /// Radius, > 0.
+        #[schema(exclusive_minimum = 0.0, example = 900.0)]
         radius_m: f64,
     },
     /// A convex polygon, either winding.
     Polygon {
         /// Vertices `[[x, y], …]`.
+        #[schema(min_items = 3)]
         vertices_m: Vec<[f64; 2]>,
     },
 }
@@ -128,25 +133,40 @@ impl RoiDto {
     /// The library's unvalidated shape.
     pub fn to_domain(&self) -> RoiShape {
         match self {
-            RoiDto::Circle { center_m, radius_m } => RoiShape::Circle {
-                center: *center_m,
-                radius: *radius_m,
-            },
-            RoiDto::Polygon { vertices_m } => RoiShape::Polygon {
-                vertices: vertices_m.clone(),
-            },
+            RoiDto::Circle { center_m, radius_m } => RoiShape::Circle { center: *center_m, radius: *radius_m },
+            RoiDto::Polygon { vertices_m } => RoiShape::Polygon { vertices: vertices_m.clone() },
         }
     }
 }
 
 pub use crate::path::PathKind;
 
+fn enum_schema(names: &[&str], description: &str) -> RefOr<Schema> {
+    ObjectBuilder::new()
+        .schema_type(SchemaType::Type(Type::String))
+        .enum_values(Some(names.iter().copied()))
+        .description(Some(description))
+        .build()
+        .into()
+}
+
+/// The `method` enum: every coverage method's request name.
+pub fn method_schema() -> RefOr<Schema> {
+    let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+    enum_schema(&names, "Coverage method; default ahg")
+}
+
+/// The `path` enum.
+pub fn path_kind_schema() -> RefOr<Schema> {
+    enum_schema(&["none", "boustrophedon", "tour"], "Rotation path; default none")
+}
+
 fn default_method() -> Method {
     Method::Ahg
 }
 
 /// `POST /v1/plans` body, and one line of `stepstare plan --jsonl`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanRequest {
     /// A stored profile's id (HTTP only).
@@ -161,9 +181,11 @@ pub struct PlanRequest {
     pub roi: RoiDto,
     /// Coverage method; default `ahg`.
     #[serde(default = "default_method")]
+    #[schema(schema_with = method_schema)]
     pub method: Method,
     /// Rotation path; default `none`.
     #[serde(default)]
+    #[schema(schema_with = path_kind_schema)]
     pub path: PathKind,
     /// Whether cells carry their ground footprints.
     #[serde(default)]
@@ -171,7 +193,7 @@ pub struct PlanRequest {
 }
 
 /// One cell of an answer.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct CellDto {
     /// Position in `cells`, referenced by the path's `order`.
     pub index: usize,
@@ -187,9 +209,10 @@ pub struct CellDto {
 }
 
 /// The rotation path of an answer.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct PathDto {
     /// `boustrophedon` or `tour`.
+    #[schema(schema_with = path_kind_schema)]
     pub kind: PathKind,
     /// Cell indices in visiting order, each once; the start is not repeated.
     pub order: Vec<usize>,
@@ -207,7 +230,7 @@ pub struct PathDto {
 }
 
 /// Plan metrics (paper Sec. 5.2). Only values that apply are present.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct MetricsDto {
     /// Number of cells (stares).
     pub cell_count: usize,
@@ -226,9 +249,10 @@ pub struct MetricsDto {
 }
 
 /// `POST /v1/plans` answer.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct PlanResponse {
     /// The method used.
+    #[schema(schema_with = method_schema)]
     pub method: Method,
     /// The cells, in zone order.
     pub cells: Vec<CellDto>,
@@ -243,12 +267,7 @@ fn finite(field: &str, v: f64) -> Result<f64, Problem> {
     if v.is_finite() {
         Ok(v)
     } else {
-        Err(Problem::new(
-            "internal",
-            "Internal error",
-            500,
-            format!("the planner produced a non-finite {field}; please report this input"),
-        ))
+        Err(Problem::new("internal", "Internal error", 500, format!("the planner produced a non-finite {field}; please report this input")))
     }
 }
 
@@ -265,10 +284,8 @@ impl PlanResponse {
         let mut cells = Vec::with_capacity(cov.cells.len());
         for (index, c) in cov.cells.iter().enumerate() {
             let footprint_m = if req.include_footprints {
-                let fp = scene
-                    .platform()
-                    .footprint(scene.camera(), c.orientation)
-                    .ok_or_else(|| finite("footprint", f64::NAN).unwrap_err())?;
+                let fp =
+                    scene.platform().footprint(scene.camera(), c.orientation).ok_or_else(|| finite("footprint", f64::NAN).unwrap_err())?;
                 Some(fp)
             } else {
                 None
@@ -290,10 +307,7 @@ impl PlanResponse {
                 closed: p.closed,
                 length_deg: finite("path length", p.length.to_degrees())?,
                 optimal: p.optimal,
-                lower_bound_deg: p
-                    .lower_bound
-                    .map(|b| finite("lower bound", b.to_degrees()))
-                    .transpose()?,
+                lower_bound_deg: p.lower_bound.map(|b| finite("lower bound", b.to_degrees())).transpose()?,
             }),
         };
         let coverage_time_us = finite("time", coverage_time_us)?;

@@ -6,7 +6,10 @@
 // once per request: boxing it would buy nothing measurable.
 #![allow(clippy::result_large_err)]
 
+mod docs;
 pub mod dto;
+pub mod http;
+mod openapi;
 pub mod problem;
 
 pub use dto::{PlanRequest, PlanResponse, Profile};
@@ -29,14 +32,8 @@ pub struct PlanConfig {
 fn prefixed(prefix: &str, errs: Vec<FieldError>) -> Vec<FieldError> {
     errs.into_iter()
         .map(|e| {
-            if e.field.starts_with("camera")
-                || e.field.starts_with("gimbal")
-                || e.field.starts_with("resolution")
-            {
-                FieldError {
-                    field: format!("{prefix}{}", e.field),
-                    message: e.message,
-                }
+            if e.field.starts_with("camera") || e.field.starts_with("gimbal") || e.field.starts_with("resolution") {
+                FieldError { field: format!("{prefix}{}", e.field), message: e.message }
             } else {
                 e
             }
@@ -46,12 +43,7 @@ fn prefixed(prefix: &str, errs: Vec<FieldError>) -> Vec<FieldError> {
 
 /// Plan `req` with the camera and gimbal of `profile`. `profile_prefix` is
 /// how errors in the profile are named (`"profile."` for an inline profile).
-pub fn plan_with_profile(
-    req: &PlanRequest,
-    profile: &Profile,
-    profile_prefix: &str,
-    cfg: &PlanConfig,
-) -> Result<PlanResponse, Problem> {
+pub fn plan_with_profile(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<PlanResponse, Problem> {
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
     let scene = Scene::new(
@@ -62,20 +54,12 @@ pub fn plan_with_profile(
         &req.roi.to_domain(),
     )
     .map_err(|e| Problem::from_plan_error(prefixed(profile_prefix, e.field_errors()), &e))?;
-    let cov = coverage::plan(req.method, &scene, &cfg.plan)
-        .map_err(|e| Problem::from_plan_error(e.field_errors(), &e))?;
+    let cov = coverage::plan(req.method, &scene, &cfg.plan).map_err(|e| Problem::from_plan_error(e.field_errors(), &e))?;
     let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
     let start = Instant::now();
     let path = path::solve(req.path, &cov.cells, &Chebyshev, &cfg.tour);
     let path_time_us = start.elapsed().as_secs_f64() * 1e6;
-    PlanResponse::build(
-        req,
-        &scene,
-        &cov,
-        path.as_ref(),
-        coverage_time_us,
-        path_time_us,
-    )
+    PlanResponse::build(req, &scene, &cov, path.as_ref(), coverage_time_us, path_time_us)
 }
 
 /// Plan a request that carries its profile inline (the CLI's only form).
@@ -85,10 +69,7 @@ pub fn plan_inline(req: &PlanRequest, cfg: &PlanConfig) -> Result<PlanResponse, 
         (None, Some(id)) => Err(Problem::not_found(format!(
             "no stored profile {id:?} here: the command line has no profile store; give the profile inline as \"profile\""
         ))),
-        (None, None) => Err(Problem::invalid(vec![FieldError::new(
-            "profile",
-            "give either \"profile_id\" or an inline \"profile\"",
-        )])),
+        (None, None) => Err(Problem::invalid(vec![FieldError::new("profile", "give either \"profile_id\" or an inline \"profile\"")])),
     }
 }
 
@@ -107,17 +88,12 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, Probl
         let inner = e.into_inner();
         match inner.classify() {
             serde_json::error::Category::Data => {
-                let field = if path == "." {
-                    "body".to_string()
-                } else {
-                    path
-                };
+                let field = if path == "." { "body".to_string() } else { path };
                 Problem::invalid(vec![FieldError::new(field, inner.to_string())])
             }
             _ => Problem::malformed(format!("the body is not valid JSON: {inner}")),
         }
     })?;
-    de.end()
-        .map_err(|e| Problem::malformed(format!("the body is not valid JSON: {e}")))?;
+    de.end().map_err(|e| Problem::malformed(format!("the body is not valid JSON: {e}")))?;
     Ok(value)
 }

@@ -3,9 +3,19 @@
 use crate::coverage::PlanError;
 use crate::geometry::FieldError;
 use serde::Serialize;
+use utoipa::ToSchema;
 
-/// An `application/problem+json` body.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One field-level error of a problem.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, ToSchema)]
+pub struct FieldErrorDto {
+    /// JSON path of the offending field, e.g. `roi.vertices_m[3]`.
+    pub field: String,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+/// An `application/problem+json` body (RFC 9457).
+#[derive(Debug, Clone, PartialEq, Serialize, ToSchema)]
 pub struct Problem {
     /// A URI reference naming the kind of problem.
     #[serde(rename = "type")]
@@ -21,33 +31,20 @@ pub struct Problem {
     pub instance: Option<String>,
     /// Field-level errors when the input is at fault.
     #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[schema(value_type = Vec<FieldErrorDto>)]
     pub errors: Vec<FieldError>,
 }
 
 impl Problem {
     /// A problem of the given kind and status.
     pub fn new(kind: &str, title: &str, status: u16, detail: impl Into<String>) -> Self {
-        Problem {
-            kind: format!("/problems/{kind}"),
-            title: title.into(),
-            status,
-            detail: detail.into(),
-            instance: None,
-            errors: vec![],
-        }
+        Problem { kind: format!("/problems/{kind}"), title: title.into(), status, detail: detail.into(), instance: None, errors: vec![] }
     }
 
     /// 422: values that parse but cannot be planned.
     pub fn invalid(errors: Vec<FieldError>) -> Self {
-        let detail = errors
-            .iter()
-            .map(|e| format!("{}: {}", e.field, e.message))
-            .collect::<Vec<_>>()
-            .join("; ");
-        Problem {
-            errors,
-            ..Problem::new("invalid-input", "Invalid input", 422, detail)
-        }
+        let detail = errors.iter().map(|e| format!("{}: {}", e.field, e.message)).collect::<Vec<_>>().join("; ");
+        Problem { errors, ..Problem::new("invalid-input", "Invalid input", 422, detail) }
     }
 
     /// 400: the body is not the JSON it should be.
@@ -65,15 +62,8 @@ impl Problem {
         match e {
             PlanError::Invalid(_) => Problem::invalid(errors),
             PlanError::TooManyCells { .. } => {
-                let detail = errors
-                    .iter()
-                    .map(|e| e.message.clone())
-                    .collect::<Vec<_>>()
-                    .join("; ");
-                Problem {
-                    errors,
-                    ..Problem::new("too-many-cells", "Plan too large", 422, detail)
-                }
+                let detail = errors.iter().map(|e| e.message.clone()).collect::<Vec<_>>().join("; ");
+                Problem { errors, ..Problem::new("too-many-cells", "Plan too large", 422, detail) }
             }
         }
     }

@@ -18,9 +18,7 @@ pub(crate) enum Strides {
 
 pub(crate) fn stack_error(e: StackError, opts: &PlanOptions) -> PlanError {
     match e {
-        StackError::TooMany => PlanError::TooManyCells {
-            limit: opts.max_cells,
-        },
+        StackError::TooMany => PlanError::TooManyCells { limit: opts.max_cells },
         StackError::Stalled => PlanError::Invalid(vec![FieldError::new(
             "roi",
             "the ROI reaches so far ahead or behind that zones can no longer be stacked (too close to the horizon)",
@@ -28,11 +26,7 @@ pub(crate) fn stack_error(e: StackError, opts: &PlanOptions) -> PlanError {
     }
 }
 
-pub(crate) fn plan(
-    scene: &Scene,
-    opts: &PlanOptions,
-    strides: Strides,
-) -> Result<Coverage, PlanError> {
+pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, strides: Strides) -> Result<Coverage, PlanError> {
     let cam = &scene.camera;
     let s = &scene.sphere;
     let model = ZoneModel::new(cam);
@@ -42,8 +36,7 @@ pub(crate) fn plan(
     let last = model.pitch_for_band_end(hi);
     let zones = match strides {
         Strides::Adaptive => {
-            let stack = seamless_stack(&model, first, hi, opts.max_cells)
-                .map_err(|e| stack_error(e, opts))?;
+            let stack = seamless_stack(&model, first, hi, opts.max_cells).map_err(|e| stack_error(e, opts))?;
             refine_stack(&model, first, last, stack.len())
         }
         Strides::Fixed => {
@@ -58,28 +51,15 @@ pub(crate) fn plan(
                 }
                 let n = 1.0 + ((last - first) / step).ceil();
                 if n > opts.max_cells as f64 {
-                    return Err(PlanError::TooManyCells {
-                        limit: opts.max_cells,
-                    });
+                    return Err(PlanError::TooManyCells { limit: opts.max_cells });
                 }
                 let n = n as usize;
                 let spacing = (last - first) / (n - 1) as f64;
-                (0..n)
-                    .map(|k| {
-                        if k + 1 == n {
-                            last.max(first + spacing * k as f64)
-                        } else {
-                            first + spacing * k as f64
-                        }
-                    })
-                    .collect()
+                (0..n).map(|k| if k + 1 == n { last.max(first + spacing * k as f64) } else { first + spacing * k as f64 }).collect()
             }
         }
     };
-    let fixed_roll_step = zones
-        .iter()
-        .map(|&t| cam.zonal_step(model.base_low(t)))
-        .fold(f64::INFINITY, f64::min);
+    let fixed_roll_step = zones.iter().map(|&t| cam.zonal_step(model.base_low(t))).fold(f64::INFINITY, f64::min);
     let mut cells = Vec::new();
     let mut zone_index = 0;
     for &theta in &zones {
@@ -95,43 +75,21 @@ pub(crate) fn plan(
         };
         // Eq. 34–36 with geometry.md reading 3: one camera at the midpoint of
         // a slice narrow enough for one, else an even stride from W to E.
-        let n = if east <= west {
-            1.0
-        } else {
-            1.0 + ((east - west) / step).ceil()
-        };
+        let n = if east <= west { 1.0 } else { 1.0 + ((east - west) / step).ceil() };
         if cells.len() as f64 + n > opts.max_cells as f64 {
-            return Err(PlanError::TooManyCells {
-                limit: opts.max_cells,
-            });
+            return Err(PlanError::TooManyCells { limit: opts.max_cells });
         }
         let n = n as usize;
         if n == 1 {
-            cells.push(Cell {
-                orientation: Orientation {
-                    pitch: theta,
-                    roll: 0.5 * (west + east),
-                },
-                zone: zone_index,
-            });
+            cells.push(Cell { orientation: Orientation { pitch: theta, roll: 0.5 * (west + east) }, zone: zone_index });
         } else {
             let stride = (east - west) / (n - 1) as f64;
             cells.extend((0..n).map(|j| Cell {
-                orientation: Orientation {
-                    pitch: theta,
-                    roll: if j + 1 == n {
-                        east
-                    } else {
-                        west + stride * j as f64
-                    },
-                },
+                orientation: Orientation { pitch: theta, roll: if j + 1 == n { east } else { west + stride * j as f64 } },
                 zone: zone_index,
             }));
         }
         zone_index += 1;
     }
-    Ok(Coverage {
-        cells,
-        zones: zone_index,
-    })
+    Ok(Coverage { cells, zones: zone_index })
 }

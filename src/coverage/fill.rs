@@ -41,13 +41,9 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid) -> Result<Cove
             let (fy, fx) = (cam.fov_pitch(), cam.fov_roll());
             let n = ((hi - lo) / fy).ceil().max(1.0);
             if n > opts.max_cells as f64 {
-                return Err(PlanError::TooManyCells {
-                    limit: opts.max_cells,
-                });
+                return Err(PlanError::TooManyCells { limit: opts.max_cells });
             }
-            (0..n as usize)
-                .map(|k| (lo + fy / 2.0 + fy * k as f64, fx))
-                .collect()
+            (0..n as usize).map(|k| (lo + fy / 2.0 + fy * k as f64, fx)).collect()
         }
     };
     let h = scene.platform.altitude;
@@ -59,10 +55,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid) -> Result<Cove
         let j1 = (s.lon_max / step).ceil() as i64 + 2;
         let before = cells.len();
         for j in j0..=j1 {
-            let o = Orientation {
-                pitch,
-                roll: step * j as f64,
-            };
+            let o = Orientation { pitch, roll: step * j as f64 };
             let r = o.rotation();
             let mut quad = [[0.0; 2]; 4];
             let mut bounded = true;
@@ -80,14 +73,9 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid) -> Result<Cove
             let over_roi = o.roll >= s.lon_min - step && o.roll <= s.lon_max + step;
             if if bounded { s.meets(&quad) } else { over_roi } {
                 if cells.len() >= opts.max_cells {
-                    return Err(PlanError::TooManyCells {
-                        limit: opts.max_cells,
-                    });
+                    return Err(PlanError::TooManyCells { limit: opts.max_cells });
                 }
-                cells.push(Cell {
-                    orientation: o,
-                    zone,
-                });
+                cells.push(Cell { orientation: o, zone });
             }
         }
         if cells.len() > before {

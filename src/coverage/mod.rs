@@ -18,10 +18,7 @@ mod zones;
 
 pub use slice::CIRCLE_MARGIN;
 
-use crate::geometry::{
-    Camera, FieldError, GimbalLimits, Orientation, Platform, Roi, RoiShape, resolution_radius,
-    validate_roi,
-};
+use crate::geometry::{Camera, FieldError, GimbalLimits, Orientation, Platform, Roi, RoiShape, resolution_radius, validate_roi};
 use slice::SphereRoi;
 
 /// Extra angle (radians, about 0.5 µm at 5 km) added outward to every
@@ -44,12 +41,7 @@ pub enum Method {
 
 impl Method {
     /// Every method, in the order the docs list them.
-    pub const ALL: [Method; 4] = [
-        Method::Ahg,
-        Method::GridFill,
-        Method::ShgFill,
-        Method::GridDco,
-    ];
+    pub const ALL: [Method; 4] = [Method::Ahg, Method::GridFill, Method::ShgFill, Method::GridDco];
 
     /// The request name of the method.
     pub fn name(self) -> &'static str {
@@ -113,10 +105,7 @@ impl PlanError {
         match self {
             PlanError::Invalid(e) => e.clone(),
             PlanError::TooManyCells { limit } => {
-                vec![FieldError::new(
-                    "roi",
-                    format!("covering this ROI needs more than {limit} cells (the configured cap)"),
-                )]
+                vec![FieldError::new("roi", format!("covering this ROI needs more than {limit} cells (the configured cap)"))]
             }
         }
     }
@@ -144,6 +133,34 @@ fn deg(r: f64) -> f64 {
     r.to_degrees()
 }
 
+/// Validate a camera, gimbal limits and resolution threshold on their own
+/// (what a stored profile holds). Field names as in [`Scene::new`].
+pub fn validate_equipment(camera: &Camera, gimbal: &GimbalLimits, resolution_threshold: Option<f64>) -> Vec<FieldError> {
+    let mut errs = Vec::new();
+    positive("camera.focal_length_mm", camera.focal_length, &mut errs);
+    positive("camera.pixel_size_um", camera.pixel_size, &mut errs);
+    if camera.pixels_x == 0 {
+        errs.push(FieldError::new("camera.pixels_x", "must be at least 1"));
+    }
+    if camera.pixels_y == 0 {
+        errs.push(FieldError::new("camera.pixels_y", "must be at least 1"));
+    }
+    let q = std::f64::consts::FRAC_PI_2;
+    for (field, l) in [("gimbal.pitch_limits_deg", gimbal.pitch), ("gimbal.roll_limits_deg", gimbal.roll)] {
+        if !(l[0].is_finite() && l[1].is_finite()) {
+            errs.push(FieldError::new(field, "limits must be finite numbers"));
+        } else if l[0] >= l[1] {
+            errs.push(FieldError::new(field, "the minimum must be below the maximum"));
+        } else if l[0] < -q - 1e-12 || l[1] > q + 1e-12 {
+            errs.push(FieldError::new(field, "limits must lie within [-90, 90] degrees"));
+        }
+    }
+    if let Some(t) = resolution_threshold {
+        positive("resolution_threshold_m", t, &mut errs);
+    }
+    errs
+}
+
 impl Scene {
     /// Validate everything a plan depends on. Field names are the API's
     /// (`camera.focal_length_mm`, `gimbal.pitch_limits_deg`, `roi.radius_m`, …).
@@ -158,49 +175,13 @@ impl Scene {
         resolution_threshold: Option<f64>,
         roi: &RoiShape,
     ) -> Result<Scene, PlanError> {
-        let mut errs = Vec::new();
-        positive("camera.focal_length_mm", camera.focal_length, &mut errs);
-        positive("camera.pixel_size_um", camera.pixel_size, &mut errs);
-        if camera.pixels_x == 0 {
-            errs.push(FieldError::new("camera.pixels_x", "must be at least 1"));
-        }
-        if camera.pixels_y == 0 {
-            errs.push(FieldError::new("camera.pixels_y", "must be at least 1"));
-        }
+        let mut errs = validate_equipment(&camera, &gimbal, resolution_threshold);
         positive("platform.altitude_m", platform.altitude, &mut errs);
         if !platform.heading.is_finite() {
-            errs.push(FieldError::new(
-                "platform.heading_deg",
-                "must be a finite number",
-            ));
+            errs.push(FieldError::new("platform.heading_deg", "must be a finite number"));
         }
         if !(platform.position[0].is_finite() && platform.position[1].is_finite()) {
-            errs.push(FieldError::new(
-                "platform.position_m",
-                "coordinates must be finite numbers",
-            ));
-        }
-        let q = std::f64::consts::FRAC_PI_2;
-        for (field, l) in [
-            ("gimbal.pitch_limits_deg", gimbal.pitch),
-            ("gimbal.roll_limits_deg", gimbal.roll),
-        ] {
-            if !(l[0].is_finite() && l[1].is_finite()) {
-                errs.push(FieldError::new(field, "limits must be finite numbers"));
-            } else if l[0] >= l[1] {
-                errs.push(FieldError::new(
-                    field,
-                    "the minimum must be below the maximum",
-                ));
-            } else if l[0] < -q - 1e-12 || l[1] > q + 1e-12 {
-                errs.push(FieldError::new(
-                    field,
-                    "limits must lie within [-90, 90] degrees",
-                ));
-            }
-        }
-        if let Some(t) = resolution_threshold {
-            positive("resolution_threshold_m", t, &mut errs);
+            errs.push(FieldError::new("platform.position_m", "coordinates must be finite numbers"));
         }
         let roi = match validate_roi(roi) {
             Ok(r) => Some(r),
@@ -217,9 +198,7 @@ impl Scene {
                 None => {
                     return Err(PlanError::Invalid(vec![FieldError::new(
                         "resolution_threshold_m",
-                        format!(
-                            "even straight down the ground sample distance exceeds {t} m at this altitude"
-                        ),
+                        format!("even straight down the ground sample distance exceeds {t} m at this altitude"),
                     )]));
                 }
                 Some(r_m) => {
@@ -264,13 +243,7 @@ impl Scene {
         if !out.is_empty() {
             return Err(PlanError::Invalid(out));
         }
-        Ok(Scene {
-            camera,
-            platform,
-            gimbal,
-            roi,
-            sphere,
-        })
+        Ok(Scene { camera, platform, gimbal, roi, sphere })
     }
 
     /// The camera.

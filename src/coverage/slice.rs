@@ -66,19 +66,12 @@ impl SphereRoi {
                 // Divided by r this is the degree-2 trigonometric polynomial below
                 // (the sin 3t terms cancel), so all extremes are among its roots.
                 let (ac, bc) = (c[0], c[1]);
-                let crit = Trig2 {
-                    c0: -1.5 * bc * r,
-                    c1: -ac * bc,
-                    s1: -(bc * bc + h * h + r * r),
-                    c2: 0.5 * bc * r,
-                    s2: -0.5 * ac * r,
-                };
+                let crit = Trig2 { c0: -1.5 * bc * r, c1: -ac * bc, s1: -(bc * bc + h * h + r * r), c2: 0.5 * bc * r, s2: -0.5 * ac * r };
                 let mut ts = Vec::with_capacity(4);
                 crit.roots(&mut ts);
                 ts.sort_by(f64::total_cmp);
                 let point = |t: f64| [ac + r * t.cos(), bc + r * t.sin()];
-                let crit: Vec<(f64, f64)> =
-                    ts.iter().map(|&t| (t, sphere(h, point(t)).0)).collect();
+                let crit: Vec<(f64, f64)> = ts.iter().map(|&t| (t, sphere(h, point(t)).0)).collect();
                 let mut lo = (f64::INFINITY, [0.0; 2]);
                 let mut hi = (f64::NEG_INFINITY, [0.0; 2]);
                 // The forward- and rear-most points bound the search even if a
@@ -139,10 +132,7 @@ impl SphereRoi {
                     edge_lat.push(e);
                 }
                 let lon = pts.iter().map(|p| p[1].atan2(h));
-                let (lon_min, lon_max) = lon
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), l| {
-                        (a.min(l), b.max(l))
-                    });
+                let (lon_min, lon_max) = lon.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), l| (a.min(l), b.max(l)));
                 SphereRoi {
                     shape: Shape::Polygon { pts, lat, edge_lat },
                     h,
@@ -185,9 +175,7 @@ impl SphereRoi {
                 add(lat, p[1]);
             }
         }
-        let parallels = [lo, hi]
-            .into_iter()
-            .filter(|&c| c > self.lat_min && c < self.lat_max);
+        let parallels = [lo, hi].into_iter().filter(|&c| c > self.lat_min && c < self.lat_max);
         match &self.shape {
             Shape::Polygon { pts, lat, edge_lat } => {
                 let n = pts.len();
@@ -261,18 +249,12 @@ fn separated(a: &[[f64; 2]], b: &[[f64; 2]]) -> bool {
     let n = a.len();
     let orient = {
         let o = a[0];
-        (1..n - 1)
-            .map(|i| {
-                (a[i][0] - o[0]) * (a[i + 1][1] - o[1]) - (a[i + 1][0] - o[0]) * (a[i][1] - o[1])
-            })
-            .sum::<f64>()
-            .signum()
+        (1..n - 1).map(|i| (a[i][0] - o[0]) * (a[i + 1][1] - o[1]) - (a[i + 1][0] - o[0]) * (a[i][1] - o[1])).sum::<f64>().signum()
     };
     (0..n).any(|i| {
         let (p, q) = (a[i], a[(i + 1) % n]);
         let e = [q[0] - p[0], q[1] - p[1]];
-        b.iter()
-            .all(|v| orient * (e[0] * (v[1] - p[1]) - e[1] * (v[0] - p[0])) <= 0.0)
+        b.iter().all(|v| orient * (e[0] * (v[1] - p[1]) - e[1] * (v[0] - p[0])) <= 0.0)
     })
 }
 
@@ -335,14 +317,7 @@ fn edge_crossings(p0: [f64; 2], p1: [f64; 2], h: f64, c: f64, mut found: impl Fn
 /// each such arc crosses the parallel at most once, exactly when its end
 /// latitudes straddle `c`; the crossing is found by bracketed Newton on
 /// `sin(lat(t)) − sin(c)`.
-fn circle_crossings(
-    ctr: [f64; 2],
-    r: f64,
-    h: f64,
-    crit: &[(f64, f64)],
-    c: f64,
-    mut found: impl FnMut(f64),
-) {
+fn circle_crossings(ctr: [f64; 2], r: f64, h: f64, crit: &[(f64, f64)], c: f64, mut found: impl FnMut(f64)) {
     let (ac, bc) = (ctr[0], ctr[1]);
     let sc = c.sin();
     let n = crit.len();
@@ -382,11 +357,7 @@ fn circle_crossings(
                 break;
             }
             let next = t - step;
-            t = if next > lo && next < hi {
-                next
-            } else {
-                0.5 * (lo + hi)
-            };
+            t = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
         }
         found(b_at);
     }
@@ -400,15 +371,7 @@ fn circle_crossings(
 /// centre of projection with normal `n(φ) = R_x(φ) R_y(pitch) (0, f, −w)`;
 /// on the ground that is the line `n_x a + n_y b + n_z h = 0`. The circle is
 /// tangent on the camera side when the centre's signed distance is `−r`.
-fn sideline_tangency(
-    ctr: [f64; 2],
-    r: f64,
-    h: f64,
-    f: f64,
-    w: f64,
-    pitch: f64,
-    cam: &Camera,
-) -> Option<[f64; 2]> {
+fn sideline_tangency(ctr: [f64; 2], r: f64, h: f64, f: f64, w: f64, pitch: f64, cam: &Camera) -> Option<[f64; 2]> {
     let (sp, cp) = pitch.sin_cos();
     let n0 = [-w * sp, f, -w * cp];
     let normal = |phi: f64| {
@@ -516,70 +479,29 @@ mod tests {
     fn meridional_caliper_matches_dense_sampling() {
         let pf = Platform::table1();
         let rois = [
-            Roi::Circle {
-                center: [1200.0, -300.0],
-                radius: 900.0,
-            },
-            Roi::Circle {
-                center: [-4000.0, 3000.0],
-                radius: 2500.0,
-            },
-            Roi::Circle {
-                center: [9000.0, 30000.0],
-                radius: 12000.0,
-            },
-            Roi::Polygon {
-                vertices: vec![[-3000.0, 2000.0], [4000.0, 2500.0], [500.0, 6000.0]],
-            },
-            Roi::Polygon {
-                vertices: vec![
-                    [-6000.0, -1000.0],
-                    [6000.0, -1500.0],
-                    [6000.0, -900.0],
-                    [-6000.0, -400.0],
-                ],
-            },
+            Roi::Circle { center: [1200.0, -300.0], radius: 900.0 },
+            Roi::Circle { center: [-4000.0, 3000.0], radius: 2500.0 },
+            Roi::Circle { center: [9000.0, 30000.0], radius: 12000.0 },
+            Roi::Polygon { vertices: vec![[-3000.0, 2000.0], [4000.0, 2500.0], [500.0, 6000.0]] },
+            Roi::Polygon { vertices: vec![[-6000.0, -1000.0], [6000.0, -1500.0], [6000.0, -900.0], [-6000.0, -400.0]] },
         ];
         for roi in &rois {
             let s = SphereRoi::new(&pf, roi);
             let (lo, hi) = brute_lat_range(&pf, roi);
-            assert!(
-                s.lat_min <= lo + 1e-12 && s.lat_min >= lo - 1e-9,
-                "{roi:?}: {} vs {lo}",
-                s.lat_min
-            );
-            assert!(
-                s.lat_max >= hi - 1e-12 && s.lat_max <= hi + 1e-9,
-                "{roi:?}: {} vs {hi}",
-                s.lat_max
-            );
+            assert!(s.lat_min <= lo + 1e-12 && s.lat_min >= lo - 1e-9, "{roi:?}: {} vs {lo}", s.lat_min);
+            assert!(s.lat_max >= hi - 1e-12 && s.lat_max <= hi + 1e-9, "{roi:?}: {} vs {hi}", s.lat_max);
         }
     }
 
     #[test]
     fn circle_crossings_lie_on_the_parallel_and_the_circle() {
         let (ctr, r, h) = ([3000.0, 800.0], 2000.0, 5000.0);
-        for &(c, ctr) in &[
-            (0.2, ctr),
-            (0.35, ctr),
-            (0.5, ctr),
-            (0.0, [500.0, -300.0]),
-            (-0.1, [-200.0, 4000.0]),
-        ] {
+        for &(c, ctr) in &[(0.2, ctr), (0.35, ctr), (0.5, ctr), (0.0, [500.0, -300.0]), (-0.1, [-200.0, 4000.0])] {
             let roi = SphereRoi::new(
-                &Platform {
-                    position: [0.0, 0.0],
-                    altitude: h,
-                    heading: 0.0,
-                },
-                &Roi::Circle {
-                    center: [ctr[1], ctr[0]],
-                    radius: r / (1.0 + CIRCLE_MARGIN),
-                },
+                &Platform { position: [0.0, 0.0], altitude: h, heading: 0.0 },
+                &Roi::Circle { center: [ctr[1], ctr[0]], radius: r / (1.0 + CIRCLE_MARGIN) },
             );
-            let Shape::Circle { crit, .. } = &roi.shape else {
-                unreachable!()
-            };
+            let Shape::Circle { crit, .. } = &roi.shape else { unreachable!() };
             let mut bs = Vec::new();
             circle_crossings(ctr, r, h, crit, c, |b| bs.push(b));
             assert_eq!(bs.len(), 2, "lat {c}: {bs:?}");
@@ -595,8 +517,7 @@ mod tests {
         let cam = Camera::table1();
         let h = 5000.0;
         let (ctr, r, pitch) = ([2500.0, -1200.0], 1500.0, 0.45);
-        let p =
-            sideline_tangency(ctr, r, h, cam.focal_length, cam.width() / 2.0, pitch, &cam).unwrap();
+        let p = sideline_tangency(ctr, r, h, cam.focal_length, cam.width() / 2.0, pitch, &cam).unwrap();
         let phi_star = |q: [f64; 2]| {
             let (lat, lon) = sphere(h, q);
             lon - cam.side_half_width(pitch, lat)
@@ -607,10 +528,6 @@ mod tests {
                 phi_star([ctr[0] + r * t.cos(), ctr[1] + r * t.sin()])
             })
             .fold(f64::NEG_INFINITY, f64::max);
-        assert!(
-            (phi_star(p) - best).abs() < 1e-9,
-            "{} vs {best}",
-            phi_star(p)
-        );
+        assert!((phi_star(p) - best).abs() < 1e-9, "{} vs {best}", phi_star(p));
     }
 }

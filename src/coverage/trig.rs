@@ -28,15 +28,7 @@ const STEP: f64 = TAU / SAMPLES as f64;
 /// the initial samples and the midpoints of the initial intervals.
 fn sample_table() -> &'static [(f64, f64); 2 * SAMPLES + 1] {
     static TABLE: std::sync::OnceLock<[(f64, f64); 2 * SAMPLES + 1]> = std::sync::OnceLock::new();
-    TABLE.get_or_init(|| {
-        std::array::from_fn(|k| {
-            if k == 2 * SAMPLES {
-                (0.0, 1.0)
-            } else {
-                (STEP / 2.0 * k as f64).sin_cos()
-            }
-        })
-    })
+    TABLE.get_or_init(|| std::array::from_fn(|k| if k == 2 * SAMPLES { (0.0, 1.0) } else { (STEP / 2.0 * k as f64).sin_cos() }))
 }
 
 /// Width below which an undecided interval is taken as a (near-)double root.
@@ -185,13 +177,7 @@ mod tests {
             (rng >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
         for _ in 0..300 {
-            let p = Trig2 {
-                c0: next() * 0.5,
-                c1: next(),
-                s1: next(),
-                c2: next(),
-                s2: next(),
-            };
+            let p = Trig2 { c0: next() * 0.5, c1: next(), s1: next(), c2: next(), s2: next() };
             let mut r = Vec::new();
             p.roots(&mut r);
             for &t in &r {
@@ -204,20 +190,11 @@ mod tests {
     #[test]
     fn close_roots_are_not_merged() {
         // cos(t − 1) − cos(0.001): two roots 0.002 apart inside one sample interval.
-        let p = Trig2 {
-            c0: -(1e-3f64).cos(),
-            c1: 1f64.cos(),
-            s1: 1f64.sin(),
-            c2: 0.0,
-            s2: 0.0,
-        };
+        let p = Trig2 { c0: -(1e-3f64).cos(), c1: 1f64.cos(), s1: 1f64.sin(), c2: 0.0, s2: 0.0 };
         let mut r = Vec::new();
         p.roots(&mut r);
         r.sort_by(f64::total_cmp);
         assert_eq!(r.len(), 2, "{r:?}");
-        assert!(
-            (r[0] - 0.999).abs() < 1e-9 && (r[1] - 1.001).abs() < 1e-9,
-            "{r:?}"
-        );
+        assert!((r[0] - 0.999).abs() < 1e-9 && (r[1] - 1.001).abs() < 1e-9, "{r:?}");
     }
 }

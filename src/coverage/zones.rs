@@ -16,10 +16,7 @@ pub(crate) struct ZoneModel {
 
 impl ZoneModel {
     pub fn new(cam: &Camera) -> Self {
-        ZoneModel {
-            half_fov: cam.fov_pitch() / 2.0,
-            k: cam.corner_ratio(),
-        }
+        ZoneModel { half_fov: cam.fov_pitch() / 2.0, k: cam.corner_ratio() }
     }
 
     fn corner(&self, mid: f64) -> f64 {
@@ -39,21 +36,13 @@ impl ZoneModel {
 
     /// The pitch whose band starts at latitude `lo` (inverse of `band().0`).
     pub fn pitch_for_band_start(&self, lo: f64) -> f64 {
-        let s = if lo > 0.0 {
-            lo
-        } else {
-            (lo.sin() / self.k).clamp(-1.0, 1.0).asin()
-        };
+        let s = if lo > 0.0 { lo } else { (lo.sin() / self.k).clamp(-1.0, 1.0).asin() };
         s + self.half_fov
     }
 
     /// The pitch whose band ends at latitude `hi` (inverse of `band().1`).
     pub fn pitch_for_band_end(&self, hi: f64) -> f64 {
-        let n = if hi < 0.0 {
-            hi
-        } else {
-            (hi.sin() / self.k).clamp(-1.0, 1.0).asin()
-        };
+        let n = if hi < 0.0 { hi } else { (hi.sin() / self.k).clamp(-1.0, 1.0).asin() };
         n - self.half_fov
     }
 
@@ -75,12 +64,7 @@ impl ZoneModel {
 /// The seamless stack from `first` northwards until a band reaches `lat_max`
 /// (Sec. 4.2.2, first step). Fails when the stack cannot advance (too near a
 /// pole) or would exceed `max_zones`.
-pub(crate) fn seamless_stack(
-    model: &ZoneModel,
-    first: f64,
-    lat_max: f64,
-    max_zones: usize,
-) -> Result<Vec<f64>, StackError> {
+pub(crate) fn seamless_stack(model: &ZoneModel, first: f64, lat_max: f64, max_zones: usize) -> Result<Vec<f64>, StackError> {
     let mut zones = vec![first];
     let mut theta = first;
     while model.band(theta).1 < lat_max {
@@ -179,10 +163,7 @@ mod tests {
         while t < 1.0 {
             let next = m.next(t);
             assert!(next > t);
-            assert!(
-                (m.band(t).1 - m.band(next).0).abs() < 1e-13,
-                "gap between zones at {t}"
-            );
+            assert!((m.band(t).1 - m.band(next).0).abs() < 1e-13, "gap between zones at {t}");
             t = next;
         }
         assert!(t > 0.5, "stack should pass the equator, reached {t}");
@@ -212,23 +193,14 @@ mod tests {
             let (lo, hi) = m.band(theta);
             let step = cam.zonal_step(m.base_low(theta));
             let rolls: Vec<f64> = (-3..=3).map(|j| f64::from(j) * step).collect();
-            let cams: Vec<_> = rolls
-                .iter()
-                .map(|&roll| crate::geometry::Orientation { pitch: theta, roll })
-                .collect();
+            let cams: Vec<_> = rolls.iter().map(|&roll| crate::geometry::Orientation { pitch: theta, roll }).collect();
             for a in 0..=40 {
                 let lat = lo + (hi - lo) * f64::from(a) / 40.0;
                 // Out to the outer sidelines as the Step 3 formula models them.
-                let (w, e) = (
-                    rolls[0] - cam.zonal_step(lat) / 2.0,
-                    rolls[6] + cam.zonal_step(lat) / 2.0,
-                );
+                let (w, e) = (rolls[0] - cam.zonal_step(lat) / 2.0, rolls[6] + cam.zonal_step(lat) / 2.0);
                 for b in 0..=200 {
                     let lon = w + (e - w) * f64::from(b) / 200.0;
-                    assert!(
-                        cams.iter().any(|&o| sees(&cam, o, lat, lon)),
-                        "zone {theta}: gap at lat {lat}, lon {lon}"
-                    );
+                    assert!(cams.iter().any(|&o| sees(&cam, o, lat, lon)), "zone {theta}: gap at lat {lat}, lon {lon}");
                 }
             }
         }
@@ -245,17 +217,11 @@ mod tests {
             assert_eq!(zones.len(), stack.len());
             if zones.len() > 1 {
                 assert!(*zones.last().unwrap() >= last - 1e-15);
-                assert!(
-                    (zones.last().unwrap() - last).abs() < 1e-12,
-                    "{zones:?} vs {last}"
-                );
+                assert!((zones.last().unwrap() - last).abs() < 1e-12, "{zones:?} vs {last}");
             }
             assert!(m.band(*zones.last().unwrap()).1 >= hi - 1e-15);
             for w in zones.windows(2) {
-                assert!(
-                    m.band(w[1]).0 <= m.band(w[0]).1,
-                    "bands must overlap or touch"
-                );
+                assert!(m.band(w[1]).0 <= m.band(w[0]).1, "bands must overlap or touch");
             }
         }
     }

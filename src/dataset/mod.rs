@@ -31,16 +31,9 @@ impl RoiSampler {
     /// # Panics
     /// If the threshold admits no disk at all (see [`resolution_radius`]).
     pub fn new(seed: u64, camera: &Camera, platform: &Platform, threshold: f64) -> Self {
-        let r_max = resolution_radius(camera, platform.altitude, threshold)
-            .expect("threshold admits a resolution disk");
-        let r_min = camera.pixel_size * platform.altitude / camera.focal_length
-            * f64::from(camera.pixels_x.max(camera.pixels_y));
-        RoiSampler {
-            rng: ChaCha8Rng::seed_from_u64(seed),
-            center: platform.position,
-            r_min: r_min.min(r_max),
-            r_max,
-        }
+        let r_max = resolution_radius(camera, platform.altitude, threshold).expect("threshold admits a resolution disk");
+        let r_min = camera.pixel_size * platform.altitude / camera.focal_length * f64::from(camera.pixels_x.max(camera.pixels_y));
+        RoiSampler { rng: ChaCha8Rng::seed_from_u64(seed), center: platform.position, r_min: r_min.min(r_max), r_max }
     }
 
     /// Radius of the resolution disk `S_M`.
@@ -52,13 +45,7 @@ impl RoiSampler {
         let r = self.rng.random_range(self.r_min..=self.r_max);
         let rho = self.rng.random_range(0.0..=(self.r_max - r));
         let alpha = self.rng.random_range(0.0..std::f64::consts::TAU);
-        (
-            [
-                self.center[0] + rho * alpha.cos(),
-                self.center[1] + rho * alpha.sin(),
-            ],
-            r,
-        )
+        ([self.center[0] + rho * alpha.cos(), self.center[1] + rho * alpha.sin()], r)
     }
 
     /// A random circle ROI.
@@ -82,8 +69,7 @@ impl RoiSampler {
             let hull = MultiPoint(pts).convex_hull();
             let ring = &hull.exterior().0;
             if ring.len() >= 4 {
-                let vertices: Vec<[f64; 2]> =
-                    ring[..ring.len() - 1].iter().map(|c| [c.x, c.y]).collect();
+                let vertices: Vec<[f64; 2]> = ring[..ring.len() - 1].iter().map(|c| [c.x, c.y]).collect();
                 let shape = RoiShape::Polygon { vertices };
                 if crate::geometry::validate_roi(&shape).is_ok() {
                     return shape;

@@ -35,12 +35,7 @@ pub struct Camera {
 impl Camera {
     /// The paper's Table 1 camera: f = 50 mm, 12 µm pixels, 640 × 480.
     pub fn table1() -> Self {
-        Camera {
-            focal_length: 0.050,
-            pixel_size: 12e-6,
-            pixels_x: 640,
-            pixels_y: 480,
-        }
+        Camera { focal_length: 0.050, pixel_size: 12e-6, pixels_x: 640, pixels_y: 480 }
     }
 
     /// Sensor width `l_x` in metres.
@@ -98,12 +93,7 @@ impl Camera {
     /// ordered so that their ground images run counter-clockwise seen from above.
     pub fn sensor_corners(&self) -> [Vector3<f64>; 4] {
         let (hx, hy, f) = (self.width() / 2.0, self.height() / 2.0, self.focal_length);
-        [
-            Vector3::new(hy, hx, f),
-            Vector3::new(hy, -hx, f),
-            Vector3::new(-hy, -hx, f),
-            Vector3::new(-hy, hx, f),
-        ]
+        [Vector3::new(hy, hx, f), Vector3::new(hy, -hx, f), Vector3::new(-hy, -hx, f), Vector3::new(-hy, hx, f)]
     }
 
     /// Exact angular half-width of a sensor at pitch `pitch` on the parallel
@@ -164,20 +154,14 @@ pub struct GimbalLimits {
 impl Default for GimbalLimits {
     fn default() -> Self {
         let q = std::f64::consts::FRAC_PI_2;
-        GimbalLimits {
-            pitch: [-q, q],
-            roll: [-q, q],
-        }
+        GimbalLimits { pitch: [-q, q], roll: [-q, q] }
     }
 }
 
 impl GimbalLimits {
     /// Whether `o` lies within both ranges.
     pub fn contains(&self, o: Orientation) -> bool {
-        o.pitch >= self.pitch[0]
-            && o.pitch <= self.pitch[1]
-            && o.roll >= self.roll[0]
-            && o.roll <= self.roll[1]
+        o.pitch >= self.pitch[0] && o.pitch <= self.pitch[1] && o.roll >= self.roll[0] && o.roll <= self.roll[1]
     }
 }
 
@@ -196,11 +180,7 @@ pub struct Platform {
 impl Platform {
     /// The paper's Sec. 5.1 platform: at the origin, h = 5000 m, heading 20°.
     pub fn table1() -> Self {
-        Platform {
-            position: [0.0, 0.0],
-            altitude: 5000.0,
-            heading: 20f64.to_radians(),
-        }
+        Platform { position: [0.0, 0.0], altitude: 5000.0, heading: 20f64.to_radians() }
     }
 
     /// World point → body-aligned ground offsets `(a, b)`: `a` forward along
@@ -214,10 +194,7 @@ impl Platform {
     /// Body-aligned ground offsets `(a, b)` → world point.
     pub fn to_world(&self, l: [f64; 2]) -> [f64; 2] {
         let (s, c) = self.heading.sin_cos();
-        [
-            self.position[0] + l[0] * s + l[1] * c,
-            self.position[1] + l[0] * c - l[1] * s,
-        ]
+        [self.position[0] + l[0] * s + l[1] * c, self.position[1] + l[0] * c - l[1] * s]
     }
 
     /// Latitude and longitude on the VSS of a ground point given in local
@@ -286,8 +263,8 @@ mod tests {
             let want = Vector3::new(t.sin(), t.cos() * p.sin(), t.cos() * p.cos());
             assert!((los - want).norm() < 1e-15, "{los:?} vs {want:?}");
             // The contract's note: R_x(φ) is nalgebra's rotation by −φ about x.
-            let na = nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), -p)
-                * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), t);
+            let na =
+                nalgebra::Rotation3::from_axis_angle(&Vector3::x_axis(), -p) * nalgebra::Rotation3::from_axis_angle(&Vector3::y_axis(), t);
             assert!((na.matrix() - o.rotation()).norm() < 1e-14);
         }
     }
@@ -295,40 +272,21 @@ mod tests {
     #[test]
     fn nadir_footprint_is_768_by_576() {
         let cam = Camera::table1();
-        let pf = Platform {
-            heading: 0.0,
-            ..Platform::table1()
-        };
-        let fp = pf
-            .footprint(
-                &cam,
-                Orientation {
-                    pitch: 0.0,
-                    roll: 0.0,
-                },
-            )
-            .unwrap();
+        let pf = Platform { heading: 0.0, ..Platform::table1() };
+        let fp = pf.footprint(&cam, Orientation { pitch: 0.0, roll: 0.0 }).unwrap();
         let xs: Vec<f64> = fp.iter().map(|p| p[0]).collect();
         let ys: Vec<f64> = fp.iter().map(|p| p[1]).collect();
-        let w = xs.iter().cloned().fold(f64::MIN, f64::max)
-            - xs.iter().cloned().fold(f64::MAX, f64::min);
-        let h = ys.iter().cloned().fold(f64::MIN, f64::max)
-            - ys.iter().cloned().fold(f64::MAX, f64::min);
+        let w = xs.iter().cloned().fold(f64::MIN, f64::max) - xs.iter().cloned().fold(f64::MAX, f64::min);
+        let h = ys.iter().cloned().fold(f64::MIN, f64::max) - ys.iter().cloned().fold(f64::MAX, f64::min);
         assert!(close(w, 768.0, 1e-9), "across track {w}");
         assert!(close(h, 576.0, 1e-9), "along track {h}");
         // Counter-clockwise: positive shoelace area.
-        let area: f64 = (0..4)
-            .map(|i| fp[i][0] * fp[(i + 1) % 4][1] - fp[(i + 1) % 4][0] * fp[i][1])
-            .sum::<f64>()
-            / 2.0;
+        let area: f64 = (0..4).map(|i| fp[i][0] * fp[(i + 1) % 4][1] - fp[(i + 1) % 4][0] * fp[i][1]).sum::<f64>() / 2.0;
         assert!(close(area, 768.0 * 576.0, 1e-6));
     }
 
     fn centroid(fp: &[[f64; 2]; 4]) -> [f64; 2] {
-        [
-            fp.iter().map(|p| p[0]).sum::<f64>() / 4.0,
-            fp.iter().map(|p| p[1]).sum::<f64>() / 4.0,
-        ]
+        [fp.iter().map(|p| p[0]).sum::<f64>() / 4.0, fp.iter().map(|p| p[1]).sum::<f64>() / 4.0]
     }
 
     #[test]
@@ -339,67 +297,31 @@ mod tests {
         let fwd = [s, c];
         let right = [c, -s];
         let dot = |p: [f64; 2], d: [f64; 2]| p[0] * d[0] + p[1] * d[1];
-        let rolled = centroid(
-            &pf.footprint(
-                &cam,
-                Orientation {
-                    pitch: 0.0,
-                    roll: 0.3,
-                },
-            )
-            .unwrap(),
-        );
+        let rolled = centroid(&pf.footprint(&cam, Orientation { pitch: 0.0, roll: 0.3 }).unwrap());
         assert!(dot(rolled, right) > 1000.0 && dot(rolled, fwd).abs() < 1e-6);
-        let pitched = centroid(
-            &pf.footprint(
-                &cam,
-                Orientation {
-                    pitch: 0.3,
-                    roll: 0.0,
-                },
-            )
-            .unwrap(),
-        );
+        let pitched = centroid(&pf.footprint(&cam, Orientation { pitch: 0.3, roll: 0.0 }).unwrap());
         assert!(dot(pitched, fwd) > 1000.0 && dot(pitched, right).abs() < 1e-6);
     }
 
     #[test]
     fn sphere_round_trips() {
-        let pf = Platform {
-            position: [120.0, -40.0],
-            altitude: 3000.0,
-            heading: 1.1,
-        };
-        for &p in &[
-            [0.0, 0.0],
-            [5000.0, -2000.0],
-            [-300.0, 7000.0],
-            [1e-3, 2e-3],
-        ] {
+        let pf = Platform { position: [120.0, -40.0], altitude: 3000.0, heading: 1.1 };
+        for &p in &[[0.0, 0.0], [5000.0, -2000.0], [-300.0, 7000.0], [1e-3, 2e-3]] {
             let l = pf.to_local(p);
             let back = pf.to_world(l);
             assert!(close(back[0], p[0], 1e-9) && close(back[1], p[1], 1e-9));
             let (lat, lon) = pf.local_to_sphere(l);
             let l2 = pf.sphere_to_local(lat, lon).unwrap();
-            assert!(
-                close(l2[0], l[0], 1e-8) && close(l2[1], l[1], 1e-8),
-                "{l:?} {l2:?}"
-            );
+            assert!(close(l2[0], l[0], 1e-8) && close(l2[1], l[1], 1e-8), "{l:?} {l2:?}");
         }
-        assert!(
-            pf.sphere_to_local(0.0, std::f64::consts::FRAC_PI_2 + 0.01)
-                .is_none()
-        );
+        assert!(pf.sphere_to_local(0.0, std::f64::consts::FRAC_PI_2 + 0.01).is_none());
     }
 
     #[test]
     fn latitude_is_pitch_and_longitude_is_roll() {
         let cam = Camera::table1();
         let pf = Platform::table1();
-        let o = Orientation {
-            pitch: 0.4,
-            roll: -0.25,
-        };
+        let o = Orientation { pitch: 0.4, roll: -0.25 };
         let los = o.line_of_sight();
         let lat = los.x.asin();
         let lon = los.y.atan2(los.z);
@@ -426,10 +348,7 @@ mod tests {
             let hi = cam.corner_latitude(pitch + cam.fov_pitch() / 2.0);
             for j in 0..=50 {
                 let lat = lo + (hi - lo) * f64::from(j) / 50.0;
-                assert!(
-                    cam.side_half_width(pitch, lat) >= cam.zonal_step(lat) / 2.0 - 1e-15,
-                    "pitch {pitch} lat {lat}"
-                );
+                assert!(cam.side_half_width(pitch, lat) >= cam.zonal_step(lat) / 2.0 - 1e-15, "pitch {pitch} lat {lat}");
             }
         }
     }

@@ -14,10 +14,7 @@ pub struct FieldError {
 impl FieldError {
     /// Shorthand constructor.
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        FieldError {
-            field: field.into(),
-            message: message.into(),
-        }
+        FieldError { field: field.into(), message: message.into() }
     }
 }
 
@@ -69,10 +66,7 @@ impl Roi {
     pub fn max_distance_from(&self, p: [f64; 2]) -> f64 {
         match self {
             Roi::Circle { center, radius } => (center[0] - p[0]).hypot(center[1] - p[1]) + radius,
-            Roi::Polygon { vertices } => vertices
-                .iter()
-                .map(|v| (v[0] - p[0]).hypot(v[1] - p[1]))
-                .fold(0.0, f64::max),
+            Roi::Polygon { vertices } => vertices.iter().map(|v| (v[0] - p[0]).hypot(v[1] - p[1])).fold(0.0, f64::max),
         }
     }
 }
@@ -101,27 +95,14 @@ pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<FieldError>> {
         RoiShape::Circle { center, radius } => {
             let mut errs = Vec::new();
             if !(center[0].is_finite() && center[1].is_finite()) {
-                errs.push(FieldError::new(
-                    "roi.center_m",
-                    "coordinates must be finite numbers",
-                ));
+                errs.push(FieldError::new("roi.center_m", "coordinates must be finite numbers"));
             }
             if !radius.is_finite() {
                 errs.push(FieldError::new("roi.radius_m", "must be a finite number"));
             } else if *radius <= 0.0 {
-                errs.push(FieldError::new(
-                    "roi.radius_m",
-                    format!("must be > 0, got {radius}"),
-                ));
+                errs.push(FieldError::new("roi.radius_m", format!("must be > 0, got {radius}")));
             }
-            if errs.is_empty() {
-                Ok(Roi::Circle {
-                    center: *center,
-                    radius: *radius,
-                })
-            } else {
-                Err(errs)
-            }
+            if errs.is_empty() { Ok(Roi::Circle { center: *center, radius: *radius }) } else { Err(errs) }
         }
         RoiShape::Polygon { vertices } => validate_polygon(vertices),
     }
@@ -132,25 +113,14 @@ fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
         .iter()
         .enumerate()
         .filter(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
-        .map(|(i, _)| {
-            FieldError::new(
-                format!("roi.vertices_m[{i}]"),
-                "coordinates must be finite numbers",
-            )
-        })
+        .map(|(i, _)| FieldError::new(format!("roi.vertices_m[{i}]"), "coordinates must be finite numbers"))
         .collect();
     if !bad.is_empty() {
         return Err(bad);
     }
     let field = "roi.vertices_m";
     if input.len() < 3 {
-        return Err(vec![FieldError::new(
-            field,
-            format!(
-                "a polygon needs at least 3 distinct vertices, got {}",
-                input.len()
-            ),
-        )]);
+        return Err(vec![FieldError::new(field, format!("a polygon needs at least 3 distinct vertices, got {}", input.len()))]);
     }
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
     for p in input {
@@ -175,10 +145,7 @@ fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
     if diam == 0.0 || verts.len() < 3 {
         return Err(vec![FieldError::new(
             field,
-            format!(
-                "a polygon needs at least 3 distinct vertices, got {}",
-                if diam == 0.0 { 1 } else { verts.len() }
-            ),
+            format!("a polygon needs at least 3 distinct vertices, got {}", if diam == 0.0 { 1 } else { verts.len() }),
         )]);
     }
     let pts: Vec<[f64; 2]> = verts.iter().map(|v| v.0).collect();
@@ -187,17 +154,10 @@ fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
         // Zero area from collinear vertices, or from lobes that cancel (a bow tie).
         let o = pts[0];
         let dist = |p: &[f64; 2]| (p[0] - o[0]).hypot(p[1] - o[1]);
-        let far = pts
-            .iter()
-            .copied()
-            .max_by(|a, b| dist(a).total_cmp(&dist(b)))
-            .unwrap_or(o);
+        let far = pts.iter().copied().max_by(|a, b| dist(a).total_cmp(&dist(b))).unwrap_or(o);
         let d = [far[0] - o[0], far[1] - o[1]];
         let len = d[0].hypot(d[1]);
-        let off_line = pts
-            .iter()
-            .map(|p| ((p[0] - o[0]) * d[1] - (p[1] - o[1]) * d[0]).abs() / len)
-            .fold(0.0, f64::max);
+        let off_line = pts.iter().map(|p| ((p[0] - o[0]) * d[1] - (p[1] - o[1]) * d[0]).abs() / len).fold(0.0, f64::max);
         let msg = if off_line <= REL_TOL * diam {
             "the polygon has zero area (its vertices are collinear)"
         } else {
@@ -224,10 +184,7 @@ fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
         turning += cross.atan2(dot);
     }
     if turning.abs() > 2.0 * std::f64::consts::PI + 1e-6 {
-        return Err(vec![FieldError::new(
-            field,
-            "the polygon intersects itself (its boundary winds around more than once)",
-        )]);
+        return Err(vec![FieldError::new(field, "the polygon intersects itself (its boundary winds around more than once)")]);
     }
     let mut pts = pts;
     if sign < 0.0 {
@@ -241,9 +198,7 @@ mod tests {
     use super::*;
 
     fn poly(v: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
-        validate_roi(&RoiShape::Polygon {
-            vertices: v.to_vec(),
-        })
+        validate_roi(&RoiShape::Polygon { vertices: v.to_vec() })
     }
 
     #[test]
@@ -259,69 +214,26 @@ mod tests {
         // A closed ring is the same polygon.
         let closed = poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]).unwrap();
         assert!(matches!(closed, Roi::Polygon { ref vertices } if vertices.len() == 3));
-        assert!(
-            validate_roi(&RoiShape::Circle {
-                center: [0.0, 0.0],
-                radius: 1e-6
-            })
-            .is_ok()
-        );
+        assert!(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: 1e-6 }).is_ok());
     }
 
     #[test]
     fn names_the_field_of_each_defect() {
         let f = |r: Result<Roi, Vec<FieldError>>| r.unwrap_err()[0].field.clone();
-        assert_eq!(
-            f(validate_roi(&RoiShape::Circle {
-                center: [f64::NAN, 0.0],
-                radius: 1.0
-            })),
-            "roi.center_m"
-        );
-        assert_eq!(
-            f(validate_roi(&RoiShape::Circle {
-                center: [0.0, 0.0],
-                radius: 0.0
-            })),
-            "roi.radius_m"
-        );
-        assert_eq!(
-            f(validate_roi(&RoiShape::Circle {
-                center: [0.0, 0.0],
-                radius: -2.0
-            })),
-            "roi.radius_m"
-        );
-        assert_eq!(
-            f(validate_roi(&RoiShape::Circle {
-                center: [0.0, 0.0],
-                radius: f64::INFINITY
-            })),
-            "roi.radius_m"
-        );
-        assert_eq!(
-            f(poly(&[[0.0, 0.0], [1.0, f64::INFINITY], [1.0, 1.0]])),
-            "roi.vertices_m[1]"
-        );
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [f64::NAN, 0.0], radius: 1.0 })), "roi.center_m");
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: 0.0 })), "roi.radius_m");
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: -2.0 })), "roi.radius_m");
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: f64::INFINITY })), "roi.radius_m");
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, f64::INFINITY], [1.0, 1.0]])), "roi.vertices_m[1]");
         assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0]])), "roi.vertices_m");
-        assert_eq!(
-            f(poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])),
-            "roi.vertices_m"
-        );
-        assert_eq!(
-            f(poly(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])),
-            "roi.vertices_m"
-        );
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])), "roi.vertices_m");
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])), "roi.vertices_m");
         // Non-convex: a dart; the reflex vertex is index 2.
-        assert_eq!(
-            f(poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 2.0]])),
-            "roi.vertices_m[2]"
-        );
+        assert_eq!(f(poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 2.0]])), "roi.vertices_m[2]");
         // Self-intersecting: a pentagram has all turns of one sign.
         let star: Vec<[f64; 2]> = (0..5)
             .map(|k| {
-                let a =
-                    std::f64::consts::PI / 2.0 + f64::from(k) * 4.0 * std::f64::consts::PI / 5.0;
+                let a = std::f64::consts::PI / 2.0 + f64::from(k) * 4.0 * std::f64::consts::PI / 5.0;
                 [a.cos(), a.sin()]
             })
             .collect();

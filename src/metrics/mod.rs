@@ -11,10 +11,7 @@ use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 pub const CIRCLE_SEGMENTS: usize = 1024;
 
 fn ring(points: impl IntoIterator<Item = [f64; 2]>) -> Polygon<f64> {
-    let mut cs: Vec<Coord<f64>> = points
-        .into_iter()
-        .map(|p| Coord { x: p[0], y: p[1] })
-        .collect();
+    let mut cs: Vec<Coord<f64>> = points.into_iter().map(|p| Coord { x: p[0], y: p[1] }).collect();
     cs.push(cs[0]);
     Polygon::new(LineString(cs), vec![])
 }
@@ -38,10 +35,7 @@ pub fn roi_polygon(roi: &Roi) -> Polygon<f64> {
 /// Footprints of every cell of `cov`, as world polygons. Cells whose
 /// footprint is unbounded are left out (planners never return such cells).
 pub fn footprints(scene: &Scene, cov: &Coverage) -> Vec<[[f64; 2]; 4]> {
-    cov.cells
-        .iter()
-        .filter_map(|c| scene.platform().footprint(scene.camera(), c.orientation))
-        .collect()
+    cov.cells.iter().filter_map(|c| scene.platform().footprint(scene.camera(), c.orientation)).collect()
 }
 
 /// Coverage rate `CR = Area(ROI ∩ ⋃ footprints) / Area(ROI)` by exact
@@ -64,15 +58,9 @@ pub fn coverage_rate_of(roi: &Roi, footprints: &[[[f64; 2]; 4]]) -> f64 {
     // would cost precision.
     let o = roi_poly.exterior().0[0];
     let shift = |p: [f64; 2]| [p[0] - o.x, p[1] - o.y];
-    let roi_local = MultiPolygon(vec![ring(
-        roi_poly.exterior().0[..roi_poly.exterior().0.len() - 1]
-            .iter()
-            .map(|c| [c.x - o.x, c.y - o.y]),
-    )]);
-    let polys: Vec<Polygon<f64>> = footprints
-        .iter()
-        .map(|f| ring(f.iter().map(|&p| shift(p))))
-        .collect();
+    let roi_local =
+        MultiPolygon(vec![ring(roi_poly.exterior().0[..roi_poly.exterior().0.len() - 1].iter().map(|c| [c.x - o.x, c.y - o.y]))]);
+    let polys: Vec<Polygon<f64>> = footprints.iter().map(|f| ring(f.iter().map(|&p| shift(p)))).collect();
     let union = geo::unary_union(&polys);
     // Measure what is left uncovered rather than what is covered: a fully
     // covered ROI then leaves an empty difference and a rate of exactly 1,
@@ -87,9 +75,7 @@ mod tests {
 
     #[test]
     fn half_covered_square() {
-        let roi = Roi::Polygon {
-            vertices: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]],
-        };
+        let roi = Roi::Polygon { vertices: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]] };
         let fp = [[[1.0, -1.0], [3.0, -1.0], [3.0, 3.0], [1.0, 3.0]]];
         assert!((coverage_rate_of(&roi, &fp) - 0.5).abs() < 1e-12);
         let two = [fp[0], [[-1.0, -1.0], [1.5, -1.0], [1.5, 1.0], [-1.0, 1.0]]];
@@ -99,17 +85,9 @@ mod tests {
 
     #[test]
     fn a_square_inscribed_in_the_circle_does_not_cover_it() {
-        let roi = Roi::Circle {
-            center: [10.0, 10.0],
-            radius: 1.0,
-        };
+        let roi = Roi::Circle { center: [10.0, 10.0], radius: 1.0 };
         let s = std::f64::consts::FRAC_1_SQRT_2;
-        let fp = [[
-            [10.0 - s, 10.0 - s],
-            [10.0 + s, 10.0 - s],
-            [10.0 + s, 10.0 + s],
-            [10.0 - s, 10.0 + s],
-        ]];
+        let fp = [[[10.0 - s, 10.0 - s], [10.0 + s, 10.0 - s], [10.0 + s, 10.0 + s], [10.0 - s, 10.0 + s]]];
         let cr = coverage_rate_of(&roi, &fp);
         assert!((cr - 2.0 / std::f64::consts::PI).abs() < 1e-4, "{cr}");
         let big = [[[8.0, 8.0], [12.0, 8.0], [12.0, 12.0], [8.0, 12.0]]];

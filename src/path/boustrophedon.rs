@@ -10,12 +10,7 @@ use crate::coverage::Cell;
 fn rows(cells: &[Cell]) -> Vec<Vec<usize>> {
     let mut idx: Vec<usize> = (0..cells.len()).collect();
     let o = |i: usize| cells[i].orientation;
-    idx.sort_by(|&a, &b| {
-        o(a).pitch
-            .total_cmp(&o(b).pitch)
-            .then(o(a).roll.total_cmp(&o(b).roll))
-            .then(a.cmp(&b))
-    });
+    idx.sort_by(|&a, &b| o(a).pitch.total_cmp(&o(b).pitch).then(o(a).roll.total_cmp(&o(b).roll)).then(a.cmp(&b)));
     let mut rows: Vec<Vec<usize>> = Vec::new();
     for i in idx {
         match rows.last_mut() {
@@ -41,11 +36,7 @@ pub fn boustrophedon(cells: &[Cell], costs: &CostMatrix) -> Path {
     for from_top in [false, true] {
         for first_east in [true, false] {
             let mut order = Vec::with_capacity(cells.len());
-            let ordered: Box<dyn Iterator<Item = &Vec<usize>>> = if from_top {
-                Box::new(rows.iter().rev())
-            } else {
-                Box::new(rows.iter())
-            };
+            let ordered: Box<dyn Iterator<Item = &Vec<usize>>> = if from_top { Box::new(rows.iter().rev()) } else { Box::new(rows.iter()) };
             for (k, row) in ordered.enumerate() {
                 let eastward = (k % 2 == 0) == first_east;
                 if eastward {
@@ -61,14 +52,7 @@ pub fn boustrophedon(cells: &[Cell], costs: &CostMatrix) -> Path {
         }
     }
     let (length, order) = best.unwrap_or((0.0, Vec::new()));
-    Path {
-        kind: PathKind::Boustrophedon,
-        order,
-        closed: false,
-        length,
-        optimal: false,
-        lower_bound: None,
-    }
+    Path { kind: PathKind::Boustrophedon, order, closed: false, length, optimal: false, lower_bound: None }
 }
 
 #[cfg(test)]
@@ -78,47 +62,24 @@ mod tests {
     use crate::path::Chebyshev;
 
     fn cell(pitch: f64, roll: f64, zone: usize) -> Cell {
-        Cell {
-            orientation: Orientation { pitch, roll },
-            zone,
-        }
+        Cell { orientation: Orientation { pitch, roll }, zone }
     }
 
     #[test]
     fn visits_every_cell_once_and_alternates() {
-        let cells = vec![
-            cell(0.0, 0.0, 0),
-            cell(0.0, 0.1, 0),
-            cell(0.0, 0.2, 0),
-            cell(0.1, 0.05, 1),
-            cell(0.1, 0.15, 1),
-            cell(0.2, 0.1, 2),
-        ];
+        let cells =
+            vec![cell(0.0, 0.0, 0), cell(0.0, 0.1, 0), cell(0.0, 0.2, 0), cell(0.1, 0.05, 1), cell(0.1, 0.15, 1), cell(0.2, 0.1, 2)];
         let p = boustrophedon(&cells, &CostMatrix::new(&cells, &Chebyshev));
         let mut seen = p.order.clone();
         seen.sort();
         assert_eq!(seen, (0..cells.len()).collect::<Vec<_>>());
         assert!(!p.closed && !p.optimal);
-        assert!(
-            (p.length - path_length(&CostMatrix::new(&cells, &Chebyshev), &p.order, false)).abs()
-                < 1e-15
-        );
+        assert!((p.length - path_length(&CostMatrix::new(&cells, &Chebyshev), &p.order, false)).abs() < 1e-15);
         // Rows alternate direction.
         let rolls: Vec<f64> = p.order.iter().map(|&i| cells[i].orientation.roll).collect();
-        let pitches: Vec<f64> = p
-            .order
-            .iter()
-            .map(|&i| cells[i].orientation.pitch)
-            .collect();
-        let first_row: Vec<f64> = rolls
-            .iter()
-            .zip(&pitches)
-            .filter(|(_, p)| **p == pitches[0])
-            .map(|(r, _)| *r)
-            .collect();
-        assert!(
-            first_row.windows(2).all(|w| w[0] < w[1]) || first_row.windows(2).all(|w| w[0] > w[1])
-        );
+        let pitches: Vec<f64> = p.order.iter().map(|&i| cells[i].orientation.pitch).collect();
+        let first_row: Vec<f64> = rolls.iter().zip(&pitches).filter(|(_, p)| **p == pitches[0]).map(|(r, _)| *r).collect();
+        assert!(first_row.windows(2).all(|w| w[0] < w[1]) || first_row.windows(2).all(|w| w[0] > w[1]));
     }
 
     #[test]

@@ -21,9 +21,7 @@ pub use tour::{TourOptions, held_karp, tour, tour_from};
 use crate::coverage::Cell;
 
 /// Which path to compute.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PathKind {
     /// No path.
@@ -56,12 +54,7 @@ pub struct Path {
 
 /// Compute the path of `kind` through `cells` with `metric`; `None` for
 /// [`PathKind::None`].
-pub fn solve(
-    kind: PathKind,
-    cells: &[Cell],
-    metric: &dyn PathMetric,
-    opts: &TourOptions,
-) -> Option<Path> {
+pub fn solve(kind: PathKind, cells: &[Cell], metric: &dyn PathMetric, opts: &TourOptions) -> Option<Path> {
     match kind {
         PathKind::None => None,
         PathKind::Boustrophedon => Some(boustrophedon(cells, &CostMatrix::new(cells, metric))),

@@ -29,13 +29,7 @@ pub struct TourOptions {
 
 impl Default for TourOptions {
     fn default() -> Self {
-        TourOptions {
-            exact_max: 16,
-            node_limit: 200_000,
-            kicks: 100,
-            bound_iterations: 40,
-            time_budget: Duration::from_millis(200),
-        }
+        TourOptions { exact_max: 16, node_limit: 200_000, kicks: 100, bound_iterations: 40, time_budget: Duration::from_millis(200) }
     }
 }
 
@@ -52,14 +46,7 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>)
     let n = costs.len();
     let done = |order: Vec<usize>| {
         let length = path_length(costs, &order, true);
-        Path {
-            kind: PathKind::Tour,
-            order,
-            closed: true,
-            length,
-            optimal: true,
-            lower_bound: Some(length),
-        }
+        Path { kind: PathKind::Tour, order, closed: true, length, optimal: true, lower_bound: Some(length) }
     };
     if n <= 3 {
         return done((0..n).collect());
@@ -75,24 +62,14 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>)
     let lb = one_tree_bound(costs, len, opts.bound_iterations);
     let optimal = lb >= len * (1.0 - 1e-12);
     let lower_bound = Some(if optimal { len } else { lb });
-    Path {
-        kind: PathKind::Tour,
-        order,
-        closed: true,
-        length: len,
-        optimal,
-        lower_bound,
-    }
+    Path { kind: PathKind::Tour, order, closed: true, length: len, optimal, lower_bound }
 }
 
 // ---------------------------------------------------------------- heuristic
 
 fn is_permutation(order: &[usize], n: usize) -> bool {
     let mut seen = vec![false; n];
-    order.len() == n
-        && order
-            .iter()
-            .all(|&v| v < n && !std::mem::replace(&mut seen[v], true))
+    order.len() == n && order.iter().all(|&v| v < n && !std::mem::replace(&mut seen[v], true))
 }
 
 /// Candidate neighbours per cell for the local search.
@@ -126,11 +103,7 @@ impl Tour {
     fn reverse(&mut self, i: usize, j: usize) {
         let n = self.n();
         let len = (j + n - i) % n + 1;
-        let (mut a, mut b, len) = if 2 * len > n {
-            ((j + 1) % n, (i + n - 1) % n, n - len)
-        } else {
-            (i, j, len)
-        };
+        let (mut a, mut b, len) = if 2 * len > n { ((j + 1) % n, (i + n - 1) % n, n - len) } else { (i, j, len) };
         for _ in 0..len / 2 {
             self.order.swap(a, b);
             self.pos[self.order[a]] = a;
@@ -148,19 +121,13 @@ impl Tour {
 /// neighbour lists to a local optimum; with `perturb`, double-bridge kicks
 /// from a fixed-seed generator, each followed by local search, keeping
 /// improvements.
-fn local_search_tour(
-    c: &CostMatrix,
-    opts: &TourOptions,
-    perturb: bool,
-    seed: Option<&[usize]>,
-) -> (Vec<usize>, f64) {
+fn local_search_tour(c: &CostMatrix, opts: &TourOptions, perturb: bool, seed: Option<&[usize]>) -> (Vec<usize>, f64) {
     let n = c.len();
     let k = NEIGHBOURS.min(n - 1);
     let nbrs: Vec<Vec<usize>> = (0..n)
         .map(|v| {
             let mut nb: Vec<usize> = (0..n).filter(|&u| u != v).collect();
-            let by_cost =
-                |a: &usize, b: &usize| c.get(v, *a).total_cmp(&c.get(v, *b)).then(a.cmp(b));
+            let by_cost = |a: &usize, b: &usize| c.get(v, *a).total_cmp(&c.get(v, *b)).then(a.cmp(b));
             if nb.len() > k {
                 nb.select_nth_unstable_by(k, by_cost);
                 nb.truncate(k);
@@ -176,10 +143,7 @@ fn local_search_tour(
     order.push(0);
     for _ in 1..n {
         let row = c.row(cur);
-        let next = (0..n)
-            .filter(|&j| !used[j])
-            .min_by(|&a, &b| row[a].total_cmp(&row[b]).then(a.cmp(&b)))
-            .expect("unvisited cell");
+        let next = (0..n).filter(|&j| !used[j]).min_by(|&a, &b| row[a].total_cmp(&row[b]).then(a.cmp(&b))).expect("unvisited cell");
         used[next] = true;
         order.push(next);
         cur = next;
@@ -225,14 +189,7 @@ fn local_search_tour(
             cand.extend_from_slice(&o[cut[1]..cut[2]]);
             cand.extend_from_slice(&o[cut[0]..cut[1]]);
             cand.extend_from_slice(&o[cut[2]..]);
-            let touched = [
-                o[cut[0] - 1],
-                o[cut[0]],
-                o[cut[1] - 1],
-                o[cut[1]],
-                o[cut[2] - 1],
-                o[cut[2] % n],
-            ];
+            let touched = [o[cut[0] - 1], o[cut[0]], o[cut[1] - 1], o[cut[1]], o[cut[2] - 1], o[cut[2] % n]];
             let mut ct = Tour::new(cand);
             improve_from(c, &nbrs, &mut ct, &touched);
             let len = path_length(c, &ct.order, true);
@@ -286,13 +243,7 @@ fn improve_from(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, start: &[usiz
 /// One improving 2-opt move with a new edge `(a, x)`, `x` among `a`'s
 /// neighbours: on the successor side the other new edge is
 /// `(succ a, succ x)`, on the predecessor side `(pred a, pred x)`.
-fn two_opt_at(
-    c: &CostMatrix,
-    nbrs: &[Vec<usize>],
-    t: &mut Tour,
-    a: usize,
-    touched: &mut Vec<usize>,
-) -> bool {
+fn two_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
     let eps = 1e-12;
     for forward in [true, false] {
         let b = if forward { t.succ(a) } else { t.pred(a) };
@@ -303,11 +254,7 @@ fn two_opt_at(
             }
             let d = if forward { t.succ(x) } else { t.pred(x) };
             if x != b && d != a && gain_edge + c.get(x, d) - c.get(b, d) > eps {
-                let (i, j) = if forward {
-                    (t.pos[b], t.pos[x])
-                } else {
-                    (t.pos[x], t.pos[b])
-                };
+                let (i, j) = if forward { (t.pos[b], t.pos[x]) } else { (t.pos[x], t.pos[b]) };
                 t.reverse(i, j);
                 touched.extend([b, x, d]);
                 return true;
@@ -319,13 +266,7 @@ fn two_opt_at(
 
 /// One improving Or-opt move of a segment of 1–3 cells starting at `a`,
 /// reinserted next to a neighbour of one of its ends, either way round.
-fn or_opt_at(
-    c: &CostMatrix,
-    nbrs: &[Vec<usize>],
-    t: &mut Tour,
-    a: usize,
-    touched: &mut Vec<usize>,
-) -> bool {
+fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
     let n = t.n();
     let eps = 1e-12;
     let i = t.pos[a];
@@ -358,12 +299,7 @@ fn or_opt_at(
                     if add - removed < -eps && best.is_none_or(|(b, ..)| add < b) {
                         // Write the insertion point as the ordered edge (left, succ left).
                         let (left, first) = if y == t.succ(x) { (x, end) } else { (y, other) };
-                        best = Some((
-                            add,
-                            left,
-                            first == s1 && len > 1,
-                            if y == t.succ(x) { y } else { x },
-                        ));
+                        best = Some((add, left, first == s1 && len > 1, if y == t.succ(x) { y } else { x }));
                     }
                 }
             }
@@ -713,24 +649,15 @@ mod tests {
     use super::*;
 
     fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {
-        let mut s = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         let mut next = || {
             s ^= s << 13;
             s ^= s >> 7;
             s ^= s << 17;
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
-        let pts: Vec<(f64, f64)> = (0..n)
-            .map(|i| {
-                if grid {
-                    ((i / 4) as f64 * 0.1, (i % 4) as f64 * 0.08 + next() * 0.01)
-                } else {
-                    (next(), next())
-                }
-            })
-            .collect();
+        let pts: Vec<(f64, f64)> =
+            (0..n).map(|i| if grid { ((i / 4) as f64 * 0.1, (i % 4) as f64 * 0.08 + next() * 0.01) } else { (next(), next()) }).collect();
         let mut v = vec![0.0; n * n];
         for i in 0..n {
             for j in 0..n {
@@ -780,11 +707,7 @@ mod tests {
                 assert!(is_permutation(&p.order, n));
                 assert!(p.optimal && p.closed);
                 let want = if n <= 1 { 0.0 } else { brute_force(&c) };
-                assert!(
-                    (p.length - want).abs() < 1e-12,
-                    "n {n} seed {seed}: {} vs {want}",
-                    p.length
-                );
+                assert!((p.length - want).abs() < 1e-12, "n {n} seed {seed}: {} vs {want}", p.length);
                 assert!((p.length - path_length(&c, &p.order, true)).abs() < 1e-12);
             }
         }
@@ -799,19 +722,9 @@ mod tests {
                 let (hk_order, hk) = held_karp(&c);
                 assert!(is_permutation(&hk_order, n));
                 assert!((path_length(&c, &hk_order, true) - hk).abs() < 1e-12);
-                assert!(
-                    (p.length - hk).abs() < 1e-12,
-                    "n {n} seed {seed}: {} vs {hk}",
-                    p.length
-                );
+                assert!((p.length - hk).abs() < 1e-12, "n {n} seed {seed}: {} vs {hk}", p.length);
                 // With no node budget at all, Held–Karp answers.
-                let fallback = tour(
-                    &c,
-                    &TourOptions {
-                        node_limit: 0,
-                        ..TourOptions::default()
-                    },
-                );
+                let fallback = tour(&c, &TourOptions { node_limit: 0, ..TourOptions::default() });
                 assert!((fallback.length - hk).abs() < 1e-12 && fallback.optimal);
             }
         }
@@ -825,11 +738,7 @@ mod tests {
             assert!(is_permutation(&p.order, n) && p.order[0] == 0);
             assert!(!p.optimal || p.lower_bound == Some(p.length));
             let lb = p.lower_bound.unwrap();
-            assert!(
-                lb <= p.length + 1e-12 && lb > 0.5 * p.length,
-                "bound {lb} vs {}",
-                p.length
-            );
+            assert!(lb <= p.length + 1e-12 && lb > 0.5 * p.length, "bound {lb} vs {}", p.length);
             assert_eq!(tour(&c, &TourOptions::default()), p);
         }
         // The bound never exceeds the optimum (checked where it is known).

@@ -1,0 +1,78 @@
+//! In-memory profile store.
+
+use super::{ProfileRecord, ProfileStore, StoreError, new_id, now_rfc3339};
+use std::sync::Mutex;
+
+/// Profiles in a vector behind a mutex: for tests and throwaway servers.
+#[derive(Debug, Default)]
+pub struct MemoryStore {
+    records: Mutex<Vec<ProfileRecord>>,
+}
+
+impl MemoryStore {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<ProfileRecord>> {
+        // A panic while holding the lock cannot leave a record half-written
+        // (every write is one assignment), so a poisoned lock is still sound.
+        self.records.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+fn check_version(r: &ProfileRecord, if_match: Option<u64>) -> Result<(), StoreError> {
+    match if_match {
+        Some(v) if v != r.version => Err(StoreError::VersionMismatch { current: r.version }),
+        _ => Ok(()),
+    }
+}
+
+impl ProfileStore for MemoryStore {
+    fn create(&self, name: &str, body: &str) -> Result<ProfileRecord, StoreError> {
+        let mut recs = self.lock();
+        if recs.iter().any(|r| r.name == name) {
+            return Err(StoreError::DuplicateName(name.into()));
+        }
+        let now = now_rfc3339();
+        let r = ProfileRecord { id: new_id(), name: name.into(), body: body.into(), version: 1, created_at: now.clone(), updated_at: now };
+        recs.push(r.clone());
+        Ok(r)
+    }
+
+    fn list(&self) -> Result<Vec<ProfileRecord>, StoreError> {
+        Ok(self.lock().clone())
+    }
+
+    fn get(&self, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
+        Ok(self.lock().iter().find(|r| r.id == id).cloned())
+    }
+
+    fn replace(&self, id: &str, name: &str, body: &str, if_match: Option<u64>) -> Result<ProfileRecord, StoreError> {
+        let mut recs = self.lock();
+        let i = recs.iter().position(|r| r.id == id).ok_or(StoreError::NotFound)?;
+        check_version(&recs[i], if_match)?;
+        if recs.iter().any(|r| r.name == name && r.id != id) {
+            return Err(StoreError::DuplicateName(name.into()));
+        }
+        let r = &mut recs[i];
+        *r = ProfileRecord { name: name.into(), body: body.into(), version: r.version + 1, updated_at: now_rfc3339(), ..r.clone() };
+        Ok(r.clone())
+    }
+
+    fn delete(&self, id: &str, if_match: Option<u64>) -> Result<(), StoreError> {
+        let mut recs = self.lock();
+        let i = recs.iter().position(|r| r.id == id).ok_or(StoreError::NotFound)?;
+        check_version(&recs[i], if_match)?;
+        recs.remove(i);
+        Ok(())
+    }
+
+    fn ping(&self) -> Result<(), StoreError> {
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn behaves_like_a_store() {
+        super::super::suite::run(&super::MemoryStore::default());
+    }
+}

@@ -1,0 +1,170 @@
+//! SQLite profile store: WAL journal with `synchronous = FULL`, so a write
+//! that was acknowledged survives `kill -9` and power loss.
+
+use super::{ProfileRecord, ProfileStore, StoreError, new_id, now_rfc3339};
+use rusqlite::{Connection, ErrorCode, OptionalExtension, params};
+use std::path::Path;
+use std::sync::Mutex;
+
+/// Schema migrations, applied in order; `PRAGMA user_version` records how
+/// many have run.
+const MIGRATIONS: &[&str] = &["CREATE TABLE profiles (
+        id TEXT PRIMARY KEY,
+        name TEXT NOT NULL UNIQUE,
+        body TEXT NOT NULL,
+        version INTEGER NOT NULL,
+        created_at TEXT NOT NULL,
+        updated_at TEXT NOT NULL
+    );
+    CREATE INDEX profiles_created ON profiles (created_at, id);"];
+
+/// Profiles in one SQLite file. One connection behind a mutex: profile
+/// traffic is light, and SQLite serialises writers anyway.
+#[derive(Debug)]
+pub struct SqliteStore {
+    conn: Mutex<Connection>,
+}
+
+fn unavailable(e: rusqlite::Error) -> StoreError {
+    StoreError::Unavailable(e.to_string())
+}
+
+impl SqliteStore {
+    /// Open (creating if needed) the database file at `path`, with its parent folder.
+    pub fn open(path: &Path) -> Result<Self, StoreError> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| StoreError::Unavailable(format!("cannot create {}: {e}", dir.display())))?;
+        }
+        let conn = Connection::open(path).map_err(unavailable)?;
+        Self::init(conn)
+    }
+
+    /// A private in-memory database (tests).
+    pub fn open_in_memory() -> Result<Self, StoreError> {
+        Self::init(Connection::open_in_memory().map_err(unavailable)?)
+    }
+
+    fn init(conn: Connection) -> Result<Self, StoreError> {
+        conn.busy_timeout(std::time::Duration::from_secs(5)).map_err(unavailable)?;
+        conn.pragma_update(None, "journal_mode", "WAL").map_err(unavailable)?;
+        conn.pragma_update(None, "synchronous", "FULL").map_err(unavailable)?;
+        let done: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).map_err(unavailable)?;
+        let done = usize::try_from(done).unwrap_or(0);
+        for (i, m) in MIGRATIONS.iter().enumerate().skip(done) {
+            conn.execute_batch(&format!("BEGIN; {m}; PRAGMA user_version = {}; COMMIT;", i + 1)).map_err(unavailable)?;
+        }
+        Ok(SqliteStore { conn: Mutex::new(conn) })
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Connection> {
+        // SQLite transactions keep the file consistent whatever the panicking
+        // thread was doing, so a poisoned lock is still safe to use.
+        self.conn.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+fn row(r: &rusqlite::Row<'_>) -> rusqlite::Result<ProfileRecord> {
+    Ok(ProfileRecord {
+        id: r.get(0)?,
+        name: r.get(1)?,
+        body: r.get(2)?,
+        version: r.get::<_, i64>(3)? as u64,
+        created_at: r.get(4)?,
+        updated_at: r.get(5)?,
+    })
+}
+
+const COLUMNS: &str = "id, name, body, version, created_at, updated_at";
+
+fn is_unique_violation(e: &rusqlite::Error) -> bool {
+    matches!(e, rusqlite::Error::SqliteFailure(f, _) if f.code == ErrorCode::ConstraintViolation)
+}
+
+fn current(conn: &Connection, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
+    conn.query_row(&format!("SELECT {COLUMNS} FROM profiles WHERE id = ?1"), params![id], row).optional().map_err(unavailable)
+}
+
+impl ProfileStore for SqliteStore {
+    fn create(&self, name: &str, body: &str) -> Result<ProfileRecord, StoreError> {
+        let now = now_rfc3339();
+        let r = ProfileRecord { id: new_id(), name: name.into(), body: body.into(), version: 1, created_at: now.clone(), updated_at: now };
+        let conn = self.lock();
+        conn.execute(
+            "INSERT INTO profiles (id, name, body, version, created_at, updated_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+            params![r.id, r.name, r.body, r.version as i64, r.created_at, r.updated_at],
+        )
+        .map_err(|e| if is_unique_violation(&e) { StoreError::DuplicateName(name.into()) } else { unavailable(e) })?;
+        Ok(r)
+    }
+
+    fn list(&self) -> Result<Vec<ProfileRecord>, StoreError> {
+        let conn = self.lock();
+        let mut st = conn.prepare_cached(&format!("SELECT {COLUMNS} FROM profiles ORDER BY created_at, rowid")).map_err(unavailable)?;
+        let rows = st.query_map([], row).map_err(unavailable)?;
+        rows.collect::<Result<_, _>>().map_err(unavailable)
+    }
+
+    fn get(&self, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
+        current(&self.lock(), id)
+    }
+
+    fn replace(&self, id: &str, name: &str, body: &str, if_match: Option<u64>) -> Result<ProfileRecord, StoreError> {
+        let mut conn = self.lock();
+        let tx = conn.transaction().map_err(unavailable)?;
+        let old = current(&tx, id)?.ok_or(StoreError::NotFound)?;
+        if if_match.is_some_and(|v| v != old.version) {
+            return Err(StoreError::VersionMismatch { current: old.version });
+        }
+        let new = ProfileRecord { name: name.into(), body: body.into(), version: old.version + 1, updated_at: now_rfc3339(), ..old };
+        tx.execute(
+            "UPDATE profiles SET name = ?2, body = ?3, version = ?4, updated_at = ?5 WHERE id = ?1",
+            params![id, new.name, new.body, new.version as i64, new.updated_at],
+        )
+        .map_err(|e| if is_unique_violation(&e) { StoreError::DuplicateName(name.into()) } else { unavailable(e) })?;
+        tx.commit().map_err(unavailable)?;
+        Ok(new)
+    }
+
+    fn delete(&self, id: &str, if_match: Option<u64>) -> Result<(), StoreError> {
+        let mut conn = self.lock();
+        let tx = conn.transaction().map_err(unavailable)?;
+        let old = current(&tx, id)?.ok_or(StoreError::NotFound)?;
+        if if_match.is_some_and(|v| v != old.version) {
+            return Err(StoreError::VersionMismatch { current: old.version });
+        }
+        tx.execute("DELETE FROM profiles WHERE id = ?1", params![id]).map_err(unavailable)?;
+        tx.commit().map_err(unavailable)
+    }
+
+    fn ping(&self) -> Result<(), StoreError> {
+        self.lock().query_row("SELECT 1", [], |_| Ok(())).map_err(unavailable)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn behaves_like_a_store() {
+        super::super::suite::run(&SqliteStore::open_in_memory().unwrap());
+    }
+
+    #[test]
+    fn survives_reopening_and_migrates_once() {
+        let dir = std::env::temp_dir().join(format!("stepstare-sqlite-{}", std::process::id()));
+        let path = dir.join("nested").join("p.db");
+        let id = {
+            let s = SqliteStore::open(&path).unwrap();
+            s.create("kept", r#"{"k":true}"#).unwrap().id
+        };
+        let s = SqliteStore::open(&path).unwrap();
+        let r = s.get(&id).unwrap().unwrap();
+        assert_eq!((r.name.as_str(), r.body.as_str()), ("kept", r#"{"k":true}"#));
+        let mode: String = s.lock().pragma_query_value(None, "journal_mode", |r| r.get(0)).unwrap();
+        let sync: i64 = s.lock().pragma_query_value(None, "synchronous", |r| r.get(0)).unwrap();
+        assert_eq!((mode.as_str(), sync), ("wal", 2));
+        drop(s);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
