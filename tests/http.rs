@@ -221,6 +221,10 @@ async fn every_error_class_is_a_problem() {
     let mut bad_cam = plan_inline(circle());
     bad_cam["profile"]["camera"]["pixel_size_um"] = json!(0.0);
     assert_eq!(problem(app.post("/v1/plans", &bad_cam).await, 422).await["errors"][0]["field"], "profile.camera.pixel_size_um");
+    // An array where an object belongs is refused, not read positionally.
+    let mut positional = plan_inline(circle());
+    positional["profile"]["camera"] = json!([50.0, 12.0, 640, 480]);
+    assert_eq!(problem(app.post("/v1/plans", &positional).await, 422).await["errors"][0]["field"], "profile.camera");
     let mut no_alt = plan_inline(circle());
     no_alt["platform"] = json!({"heading_deg": 3});
     assert_eq!(problem(app.post("/v1/plans", &no_alt).await, 422).await["errors"][0]["field"], "platform");

@@ -45,15 +45,19 @@ impl CameraDto {
 pub struct GimbalDto {
     /// `[min, max]` pitch in degrees; default `[-90, 90]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 2, max_items = 2)]
     pub pitch_limits_deg: Option<[f64; 2]>,
     /// `[min, max]` roll in degrees; default `[-90, 90]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 2, max_items = 2)]
     pub roll_limits_deg: Option<[f64; 2]>,
     /// Maximum rates `[pitch, roll]`, degrees per second.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 2, max_items = 2)]
     pub max_rate_deg_s: Option<[f64; 2]>,
     /// Maximum accelerations `[pitch, roll]`, degrees per second squared.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 2, max_items = 2)]
     pub max_accel_deg_s2: Option<[f64; 2]>,
 }
 
@@ -61,6 +65,12 @@ pub struct GimbalDto {
 /// what a plan request may carry inline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "name": "lwir-50mm",
+    "camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480},
+    "gimbal": {"pitch_limits_deg": [-80.0, 80.0], "roll_limits_deg": [-80.0, 80.0], "max_rate_deg_s": [60.0, 60.0], "max_accel_deg_s2": [200.0, 200.0]},
+    "resolution_threshold_m": 2.0
+}))]
 pub struct Profile {
     /// Profile name; stored profiles need one (unique, 1–200 characters), inline ones may omit it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -99,6 +109,7 @@ pub struct PlatformDto {
     pub heading_deg: f64,
     /// Nadir point `[x, y]` in world metres (east, north); default `[0, 0]`.
     #[serde(default)]
+    #[schema(min_items = 2, max_items = 2)]
     pub position_m: [f64; 2],
 }
 
@@ -116,6 +127,7 @@ pub enum RoiDto {
     /// A disk.
     Circle {
         /// Centre `[x, y]`.
+        #[schema(min_items = 2, max_items = 2)]
         center_m: [f64; 2],
         /// Radius, > 0.
         #[schema(exclusive_minimum = 0.0, example = 900.0)]
@@ -168,6 +180,14 @@ fn default_method() -> Method {
 /// `POST /v1/plans` body, and one line of `stepstare plan --jsonl`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
+#[schema(example = json!({
+    "profile": {"camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480}, "resolution_threshold_m": 2.0},
+    "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+    "roi": {"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0},
+    "method": "ahg",
+    "path": "tour",
+    "include_footprints": true
+}))]
 pub struct PlanRequest {
     /// A stored profile's id (HTTP only).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -122,7 +122,7 @@ async fn blocking<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> 
 /// for JSON of the wrong shape.
 pub struct JsonBody<T>(pub T);
 
-impl<S: Send + Sync, T: serde::de::DeserializeOwned> FromRequest<S> for JsonBody<T> {
+impl<S: Send + Sync, T: serde::de::DeserializeOwned + super::Shape> FromRequest<S> for JsonBody<T> {
     type Rejection = Problem;
 
     async fn from_request(req: Request, state: &S) -> Result<Self, Self::Rejection> {
@@ -150,30 +150,47 @@ impl<S: Send + Sync, T: serde::de::DeserializeOwned> FromRequest<S> for JsonBody
 
 // ------------------------------------------------------------------ models
 
-/// A stored profile as answered.
+/// A stored profile as answered: the profile plus `id`, `created_at` and
+/// `updated_at`.
 #[derive(Debug, Clone, Serialize, Deserialize, ToSchema)]
 pub struct StoredProfile {
     /// Opaque id.
     pub id: String,
     /// Unique name.
     pub name: String,
-    /// The profile.
-    #[serde(flatten)]
-    pub profile: Profile,
+    /// Camera intrinsics.
+    pub camera: super::dto::CameraDto,
+    /// Gimbal limits and dynamics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gimbal: Option<super::dto::GimbalDto>,
+    /// Largest acceptable ground sample distance of the line of sight, metres.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resolution_threshold_m: Option<f64>,
     /// Creation time, RFC 3339 UTC.
     pub created_at: String,
     /// Last write, RFC 3339 UTC.
     pub updated_at: String,
 }
 
+impl StoredProfile {
+    fn profile(&self) -> Profile {
+        Profile {
+            name: Some(self.name.clone()),
+            camera: self.camera.clone(),
+            gimbal: self.gimbal.clone(),
+            resolution_threshold_m: self.resolution_threshold_m,
+        }
+    }
+}
+
 fn stored(r: &ProfileRecord) -> Result<StoredProfile, Problem> {
-    let mut profile: Profile =
-        serde_json::from_str(&r.body).map_err(|e| internal(format!("stored profile {} is unreadable: {e}", r.id)))?;
-    profile.name = None;
+    let p: Profile = serde_json::from_str(&r.body).map_err(|e| internal(format!("stored profile {} is unreadable: {e}", r.id)))?;
     Ok(StoredProfile {
         id: r.id.clone(),
         name: r.name.clone(),
-        profile,
+        camera: p.camera,
+        gimbal: p.gimbal,
+        resolution_threshold_m: p.resolution_threshold_m,
         created_at: r.created_at.clone(),
         updated_at: r.updated_at.clone(),
     })
@@ -360,7 +377,12 @@ async fn delete_profile(State(state): State<AppState>, Path(id): Path<String>, h
 /// Resolve the profile a plan request names (inline or stored).
 async fn resolve_profile(state: &AppState, req: &PlanRequest, prefix: &str) -> Result<(Profile, String), Problem> {
     match (&req.profile, &req.profile_id) {
-        (Some(p), None) => Ok((p.clone(), format!("{prefix}profile."))),
+        (Some(p), None) => {
+            if p.name.as_ref().is_some_and(|n| n.trim().is_empty() || n.chars().count() > 200) {
+                return Err(Problem::invalid(vec![FieldError::new(format!("{prefix}profile.name"), "when given, 1 to 200 characters")]));
+            }
+            Ok((p.clone(), format!("{prefix}profile.")))
+        }
         (Some(_), Some(_)) => Err(Problem::invalid(vec![FieldError::new(
             format!("{prefix}profile_id"),
             "give either \"profile_id\" or an inline \"profile\", not both",
@@ -370,7 +392,7 @@ async fn resolve_profile(state: &AppState, req: &PlanRequest, prefix: &str) -> R
             let key = id.clone();
             let rec = blocking(move || store.get(&key)).await?.map_err(|e| store_problem(e, Some(id)))?;
             let rec = rec.ok_or_else(|| Problem::not_found(format!("no stored profile with id {id:?} ({prefix}profile_id)")))?;
-            Ok((stored(&rec)?.profile, "profile.".to_string()))
+            Ok((stored(&rec)?.profile(), "profile.".to_string()))
         }
         (None, None) => {
             Err(Problem::invalid(vec![FieldError::new(format!("{prefix}profile"), "give either \"profile_id\" or an inline \"profile\"")]))
@@ -416,12 +438,18 @@ async fn create_plan(State(state): State<AppState>, JsonBody(req): JsonBody<Plan
     Ok(axum::Json(answer).into_response())
 }
 
+impl super::Shape for BatchRequest {
+    const OBJECTS: &'static [&'static str] = &[""];
+}
+
 /// A batch of plan requests.
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct BatchRequest {
-    /// The plan requests, answered in order.
-    #[schema(value_type = Vec<PlanRequest>, min_items = 1, max_items = 100)]
+    /// The plan requests (each a `PlanRequest`), answered in order. Items are
+    /// checked one by one: an invalid item gets its own problem in `results`
+    /// and fails only itself.
+    #[schema(value_type = Vec<Object>, min_items = 1, max_items = 100)]
     pub requests: Vec<serde_json::Value>,
 }
 
@@ -434,7 +462,8 @@ pub struct BatchResponse {
 }
 
 /// One batch answer: a plan, or the problem of that request alone.
-#[derive(ToSchema)]
+#[derive(Serialize, ToSchema)]
+#[serde(untagged)]
 #[allow(dead_code)]
 pub enum BatchItem {
     /// A plan.
@@ -477,6 +506,9 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
     }
     // Resolve every item's profile first (store access is async), then plan
     // all of them in one blocking task.
+    if let Some(i) = batch.requests.iter().position(|v| !v.is_object()) {
+        return Err(Problem::invalid(vec![FieldError::new(format!("requests[{i}]"), "each request must be a JSON object")]));
+    }
     let mut items: Vec<Result<(PlanRequest, Profile, String), Problem>> = Vec::with_capacity(batch.requests.len());
     for v in batch.requests {
         let item = match parse_json::<PlanRequest>(&v.to_string()) {
