@@ -60,6 +60,12 @@ enum Command {
     Serve(ServeArgs),
     /// Print the OpenAPI document (as served at /openapi.json).
     Openapi,
+    /// Exit 0 when the service answers 2xx at URL (for container health checks).
+    Healthcheck {
+        /// The URL to GET.
+        #[arg(long, default_value = "http://127.0.0.1:8080/healthz")]
+        url: String,
+    },
     /// Plan one request (JSON of api.md with the profile inline) from FILE or
     /// standard input and print the answer; with --jsonl, one request per line.
     Plan {
@@ -138,8 +144,58 @@ fn init_logs(format: &str) {
     let builder = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr);
     if format == "json" {
         builder.json().init();
+        // The default panic hook prints plain text; in JSON mode every line
+        // on stderr must be an object, so panics go through tracing too.
+        std::panic::set_hook(Box::new(|info| {
+            let location = info.location().map(|l| format!("{}:{}", l.file(), l.line())).unwrap_or_default();
+            let payload = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            tracing::error!(panic = %payload, %location, "panic");
+        }));
     } else {
         builder.init();
+    }
+}
+
+/// `stepstare healthcheck`: GET the URL over plain HTTP/1.1 and exit 0 on a
+/// 2xx answer. For container health checks, where no curl is installed.
+fn healthcheck(url: &str) -> ExitCode {
+    use std::io::{Read, Write};
+    let Some(rest) = url.strip_prefix("http://") else {
+        eprintln!("healthcheck: only http:// URLs are supported");
+        return ExitCode::FAILURE;
+    };
+    let (host, path) = rest.split_once('/').map_or((rest, "/".to_string()), |(h, p)| (h, format!("/{p}")));
+    let addr = match std::net::ToSocketAddrs::to_socket_addrs(host).ok().and_then(|mut a| a.next()) {
+        Some(a) => a,
+        None => {
+            eprintln!("healthcheck: cannot resolve {host}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let timeout = std::time::Duration::from_secs(2);
+    let result = (|| -> std::io::Result<String> {
+        let mut s = std::net::TcpStream::connect_timeout(&addr, timeout)?;
+        s.set_read_timeout(Some(timeout))?;
+        write!(s, "GET {path} HTTP/1.1\r\nHost: {host}\r\nConnection: close\r\n\r\n")?;
+        let mut head = [0u8; 64];
+        let n = s.read(&mut head)?;
+        Ok(String::from_utf8_lossy(&head[..n]).into_owned())
+    })();
+    match result {
+        Ok(head) if head.split_whitespace().nth(1).is_some_and(|c| c.starts_with('2')) => ExitCode::SUCCESS,
+        Ok(head) => {
+            eprintln!("healthcheck: {}", head.lines().next().unwrap_or("no answer"));
+            ExitCode::FAILURE
+        }
+        Err(e) => {
+            eprintln!("healthcheck: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
@@ -226,6 +282,7 @@ fn main() -> ExitCode {
     };
     match command {
         Command::Serve(args) => serve(args),
+        Command::Healthcheck { url } => healthcheck(&url),
         Command::Openapi => {
             print!("{}", stepstare::api::http::openapi_json());
             ExitCode::SUCCESS

@@ -4,6 +4,7 @@
 
 use super::dto::{PlanRequest, PlanResponse, Profile};
 use super::problem::Problem;
+use super::telemetry::{self, Metrics};
 use super::{PlanConfig, parse_json, plan_with_profile};
 use crate::geometry::FieldError;
 use crate::store::{ProfileRecord, ProfileStore, StoreError};
@@ -64,13 +65,26 @@ pub struct AppState {
     store: Arc<dyn ProfileStore>,
     cfg: Arc<ServiceConfig>,
     planners: Arc<Semaphore>,
+    metrics: Arc<Metrics>,
 }
 
 impl AppState {
     /// State over `store` with `cfg`.
     pub fn new(store: Arc<dyn ProfileStore>, cfg: ServiceConfig) -> Self {
         let planners = Arc::new(Semaphore::new(cfg.planner_threads.max(1)));
-        AppState { store, cfg: Arc::new(cfg), planners }
+        AppState { store, cfg: Arc::new(cfg), planners, metrics: Arc::new(Metrics::default()) }
+    }
+
+    /// Map a store error to its problem, counting unreachable-store errors.
+    fn store_err(&self, e: StoreError, id: Option<&str>) -> Problem {
+        if matches!(e, StoreError::Unavailable(_)) {
+            self.metrics.store_error();
+        }
+        store_problem(e, id)
+    }
+
+    fn record(&self, plan: &PlanResponse) {
+        self.metrics.plan(plan.method.name(), plan.cells.len(), plan.metrics.total_time_us * 1e-6);
     }
 }
 
@@ -274,7 +288,7 @@ async fn create_profile(State(state): State<AppState>, headers: HeaderMap, JsonB
     let name = validate_profile(&p)?;
     let body = profile_body(&p);
     let store = state.store.clone();
-    let rec = blocking(move || store.create(&name, &body)).await?.map_err(|e| store_problem(e, None))?;
+    let rec = blocking(move || store.create(&name, &body)).await?.map_err(|e| state.store_err(e, None))?;
     let mut resp = with_etag(StatusCode::CREATED, &rec)?;
     let loc = HeaderValue::from_str(&format!("/v1/profiles/{}", rec.id)).map_err(|e| internal(e.to_string()))?;
     resp.headers_mut().insert(header::LOCATION, loc);
@@ -291,7 +305,7 @@ async fn create_profile(State(state): State<AppState>, headers: HeaderMap, JsonB
 )]
 async fn list_profiles(State(state): State<AppState>) -> Result<Response, Problem> {
     let store = state.store.clone();
-    let recs = blocking(move || store.list()).await?.map_err(|e| store_problem(e, None))?;
+    let recs = blocking(move || store.list()).await?.map_err(|e| state.store_err(e, None))?;
     let out: Vec<StoredProfile> = recs.iter().map(stored).collect::<Result<_, _>>()?;
     Ok(axum::Json(out).into_response())
 }
@@ -309,7 +323,7 @@ async fn list_profiles(State(state): State<AppState>) -> Result<Response, Proble
 async fn get_profile(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, Problem> {
     let store = state.store.clone();
     let key = id.clone();
-    let rec = blocking(move || store.get(&key)).await?.map_err(|e| store_problem(e, Some(&id)))?;
+    let rec = blocking(move || store.get(&key)).await?.map_err(|e| state.store_err(e, Some(&id)))?;
     let rec = rec.ok_or_else(|| store_problem(StoreError::NotFound, Some(&id)))?;
     with_etag(StatusCode::OK, &rec)
 }
@@ -346,7 +360,7 @@ async fn replace_profile(
     let body = profile_body(&p);
     let store = state.store.clone();
     let key = id.clone();
-    let rec = blocking(move || store.replace(&key, &name, &body, version)).await?.map_err(|e| store_problem(e, Some(&id)))?;
+    let rec = blocking(move || store.replace(&key, &name, &body, version)).await?.map_err(|e| state.store_err(e, Some(&id)))?;
     with_etag(StatusCode::OK, &rec)
 }
 
@@ -370,7 +384,7 @@ async fn delete_profile(State(state): State<AppState>, Path(id): Path<String>, h
     let version = if_match(&headers)?;
     let store = state.store.clone();
     let key = id.clone();
-    blocking(move || store.delete(&key, version)).await?.map_err(|e| store_problem(e, Some(&id)))?;
+    blocking(move || store.delete(&key, version)).await?.map_err(|e| state.store_err(e, Some(&id)))?;
     Ok(StatusCode::NO_CONTENT)
 }
 
@@ -390,7 +404,7 @@ async fn resolve_profile(state: &AppState, req: &PlanRequest, prefix: &str) -> R
         (None, Some(id)) => {
             let store = state.store.clone();
             let key = id.clone();
-            let rec = blocking(move || store.get(&key)).await?.map_err(|e| store_problem(e, Some(id)))?;
+            let rec = blocking(move || store.get(&key)).await?.map_err(|e| state.store_err(e, Some(id)))?;
             let rec = rec.ok_or_else(|| Problem::not_found(format!("no stored profile with id {id:?} ({prefix}profile_id)")))?;
             Ok((stored(&rec)?.profile(), "profile.".to_string()))
         }
@@ -435,6 +449,7 @@ async fn create_plan(State(state): State<AppState>, JsonBody(req): JsonBody<Plan
     let (profile, prefix) = resolve_profile(&state, &req, "").await?;
     let cfg = state.cfg.plan;
     let answer = run_planner(&state, move || plan_with_profile(&req, &profile, &prefix, &cfg)).await??;
+    state.record(&answer);
     Ok(axum::Json(answer).into_response())
 }
 
@@ -523,16 +538,24 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
             .into_iter()
             .enumerate()
             .map(|(i, item)| {
-                let r = item.and_then(|(req, profile, prefix)| plan_with_profile(&req, &profile, &prefix, &cfg));
-                match r {
-                    Ok(plan) => serde_json::to_value(plan),
-                    Err(p) => serde_json::to_value(in_batch(p, i)),
-                }
-                .unwrap_or(serde_json::Value::Null)
+                item.and_then(|(req, profile, prefix)| plan_with_profile(&req, &profile, &prefix, &cfg)).map_err(|p| in_batch(p, i))
             })
             .collect::<Vec<_>>()
     })
     .await?;
+    let results = results
+        .into_iter()
+        .map(|r| {
+            match r {
+                Ok(plan) => {
+                    state.record(&plan);
+                    serde_json::to_value(plan)
+                }
+                Err(p) => serde_json::to_value(p),
+            }
+            .unwrap_or(serde_json::Value::Null)
+        })
+        .collect();
     Ok(axum::Json(BatchResponse { results }).into_response())
 }
 
@@ -559,7 +582,7 @@ async fn healthz() -> axum::Json<Status> {
 )]
 async fn readyz(State(state): State<AppState>) -> Result<axum::Json<Status>, Problem> {
     let store = state.store.clone();
-    blocking(move || store.ping()).await?.map_err(|e| store_problem(e, None))?;
+    blocking(move || store.ping()).await?.map_err(|e| state.store_err(e, None))?;
     Ok(axum::Json(Status { status: "ready".into() }))
 }
 
@@ -645,6 +668,7 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
     use tower::ServiceBuilder;
     use tower_http::cors::{AllowOrigin, CorsLayer};
     let cfg = state.cfg.clone();
+    let metrics = state.metrics.clone();
     let (api, _) = api_router();
     let spec = openapi_json();
     let origins: Vec<HeaderValue> = cfg.cors_origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()).collect();
@@ -661,9 +685,11 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
             async move { ([(header::CONTENT_TYPE, "application/json")], spec) }
         }),
     )
+    .route("/metrics", axum::routing::get(telemetry::metrics_handler).with_state(metrics.clone()))
     .merge(super::docs::router())
     .merge(extra)
     .fallback(not_found)
+    .layer(axum::middleware::from_fn_with_state(metrics, telemetry::observe))
     .layer(DefaultBodyLimit::max(cfg.body_limit))
     .with_state(state)
     .layer(

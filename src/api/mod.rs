@@ -11,6 +11,7 @@ pub mod dto;
 pub mod http;
 mod openapi;
 pub mod problem;
+mod telemetry;
 
 pub use dto::{PlanRequest, PlanResponse, Profile};
 pub use problem::Problem;

@@ -1,0 +1,40 @@
+# stepstare service image. Build from the repository root:
+#   docker build -f docker/Dockerfile -t stepstare .
+# Not built on the project's machines (they run no Docker engine); the
+# stages below are checked by tests/docker.rs instead.
+
+# --- build stage: dependencies first, so source edits reuse their layer ---
+FROM rust:1.95-slim-bookworm AS build
+WORKDIR /src
+COPY Cargo.toml Cargo.lock rustfmt.toml ./
+# Dummy targets with the manifest's names let `cargo build` compile and cache
+# every dependency before the real sources are copied in.
+RUN mkdir -p src benches \
+ && echo 'fn main() {}' > src/main.rs \
+ && echo '' > src/lib.rs \
+ && echo 'fn main() {}' > benches/coverage.rs \
+ && echo 'fn main() {}' > benches/paths.rs \
+ && cargo build --release --locked \
+ && rm -rf src benches
+COPY src ./src
+COPY benches ./benches
+COPY openapi ./openapi
+# Touch so cargo sees the real sources as newer than the dummy build.
+RUN touch src/main.rs src/lib.rs && cargo build --release --locked
+
+# --- runtime stage: a small Debian with the binary, as a non-root user ---
+FROM debian:bookworm-slim AS runtime
+RUN useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin stepstare \
+ && mkdir -p /data && chown stepstare:stepstare /data
+COPY --from=build /src/target/release/stepstare /usr/local/bin/stepstare
+ENV STEPSTARE_LISTEN=0.0.0.0:8080 \
+    STEPSTARE_DATABASE=sqlite:///data/stepstare.db \
+    STEPSTARE_LOG_FORMAT=json
+VOLUME ["/data"]
+EXPOSE 8080
+USER stepstare
+WORKDIR /data
+HEALTHCHECK --interval=10s --timeout=3s --start-period=5s --retries=3 \
+  CMD ["/usr/local/bin/stepstare", "healthcheck", "--url", "http://127.0.0.1:8080/healthz"]
+ENTRYPOINT ["/usr/local/bin/stepstare"]
+CMD ["serve"]
