@@ -36,13 +36,13 @@ fn parse_prometheus(text: &str) -> HashMap<String, f64> {
         };
         let name = series.split('{').next().unwrap();
         assert!(name_ok(name), "bad series name {line:?}");
-        if let Some(labels) = series.strip_prefix(name) {
-            if !labels.is_empty() {
-                let inner = labels.strip_prefix('{').and_then(|l| l.strip_suffix('}')).unwrap_or_else(|| panic!("bad labels {line:?}"));
-                for pair in inner.split(',') {
-                    let (k, v) = pair.split_once('=').unwrap_or_else(|| panic!("bad label {pair:?} in {line:?}"));
-                    assert!(name_ok(k) && v.starts_with('"') && v.ends_with('"'), "bad label {pair:?} in {line:?}");
-                }
+        if let Some(labels) = series.strip_prefix(name)
+            && !labels.is_empty()
+        {
+            let inner = labels.strip_prefix('{').and_then(|l| l.strip_suffix('}')).unwrap_or_else(|| panic!("bad labels {line:?}"));
+            for pair in inner.split(',') {
+                let (k, v) = pair.split_once('=').unwrap_or_else(|| panic!("bad label {pair:?} in {line:?}"));
+                assert!(name_ok(k) && v.starts_with('"') && v.ends_with('"'), "bad label {pair:?} in {line:?}");
             }
         }
         out.insert(series.to_string(), value);
