@@ -14,6 +14,7 @@ RUN mkdir -p src benches \
  && echo '' > src/lib.rs \
  && echo 'fn main() {}' > benches/coverage.rs \
  && echo 'fn main() {}' > benches/paths.rs \
+ && echo 'fn main() {}' > benches/e2e.rs \
  && cargo build --release --locked \
  && rm -rf src benches
 COPY src ./src

@@ -176,7 +176,7 @@ fn container_files_match_the_local_build() {
         }
     }
     let manifest = read("Cargo.toml");
-    for bench in ["coverage", "paths"] {
+    for bench in ["coverage", "paths", "e2e"] {
         assert!(
             manifest.contains(&format!("name = \"{bench}\"")) && dockerfile.contains(&format!("benches/{bench}.rs")),
             "dummy bench {bench}"

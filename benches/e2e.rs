@@ -1,0 +1,37 @@
+//! One plan request end to end without HTTP: JSON decode, validation,
+//! coverage, path, answer assembly (with the coverage rate by clipping)
+//! and JSON encode.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use stepstare::api::{self, PlanConfig};
+
+fn request(roi: &str, path: &str) -> String {
+    format!(
+        r#"{{"profile": {{"camera": {{"focal_length_mm": 50, "pixel_size_um": 12, "pixels_x": 640, "pixels_y": 480}}, "resolution_threshold_m": 2}},
+            "platform": {{"altitude_m": 5000, "heading_deg": 20}}, "roi": {roi}, "method": "ahg", "path": "{path}"}}"#
+    )
+}
+
+fn bench(c: &mut Criterion) {
+    let cfg = PlanConfig::default();
+    let circle = r#"{"type": "circle", "center_m": [1200, -300], "radius_m": 900}"#;
+    let polygon = r#"{"type": "polygon", "vertices_m": [[-1500, -1000], [2500, -800], [2000, 1800], [-1200, 1500]]}"#;
+    let mut g = c.benchmark_group("e2e");
+    for (kind, roi) in [("circle", circle), ("polygon", polygon)] {
+        for path in ["none", "tour"] {
+            let body = request(roi, path);
+            g.bench_with_input(BenchmarkId::new(kind, path), &body, |b, body| {
+                b.iter(|| {
+                    let req = api::parse_plan_request(black_box(body)).unwrap();
+                    let ans = api::plan_inline(&req, &cfg).unwrap();
+                    black_box(serde_json::to_vec(&ans).unwrap())
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
