@@ -7,21 +7,26 @@
 FROM rust:1.95-slim-bookworm AS build
 WORKDIR /src
 COPY Cargo.toml Cargo.lock rustfmt.toml ./
+# The workspace's other member (the load test) must be present for cargo to
+# read the workspace; `cargo build` builds only the root package.
+COPY load/Cargo.toml ./load/Cargo.toml
 # Dummy targets with the manifest's names let `cargo build` compile and cache
 # every dependency before the real sources are copied in.
-RUN mkdir -p src benches \
+RUN mkdir -p src benches load/src \
  && echo 'fn main() {}' > src/main.rs \
+ && echo 'fn main() {}' > load/src/main.rs \
  && echo '' > src/lib.rs \
  && echo 'fn main() {}' > benches/coverage.rs \
  && echo 'fn main() {}' > benches/paths.rs \
  && echo 'fn main() {}' > benches/e2e.rs \
  && cargo build --release --locked \
- && rm -rf src benches
+ && rm -rf src benches load/src
 COPY src ./src
+COPY load/src ./load/src
 COPY benches ./benches
 COPY openapi ./openapi
 # Touch so cargo sees the real sources as newer than the dummy build.
-RUN touch src/main.rs src/lib.rs && cargo build --release --locked
+RUN touch src/main.rs src/lib.rs load/src/main.rs && cargo build --release --locked
 
 # --- runtime stage: a small Debian with the binary, as a non-root user ---
 FROM debian:bookworm-slim AS runtime
