@@ -19,7 +19,7 @@ struct ServeArgs {
     /// Address to listen on.
     #[arg(long, env = "STEPSTARE_LISTEN", default_value = "127.0.0.1:8080")]
     listen: String,
-    /// Profile store: sqlite://PATH or memory://.
+    /// Profile store: sqlite://PATH, postgres://user:pass@host:port/db or memory://.
     #[arg(long, env = "STEPSTARE_DATABASE", default_value = "sqlite://data/stepstare.db")]
     database: String,
     /// Refuse plans with more cells than this (422).

@@ -3,6 +3,8 @@
 //! status and problem body, tokens, CORS, the spec file, and a profile
 //! surviving `kill -9` of the server process.
 
+mod common;
+
 use reqwest::{Client, Response, StatusCode};
 use serde_json::{Value, json};
 use std::sync::Arc;
@@ -365,53 +367,24 @@ async fn served_spec_equals_the_checked_in_file() {
     let _ = http::ServiceConfig::default();
 }
 
-/// Start the real binary, read the address it reports.
-fn start_binary(db: &str) -> (std::process::Child, String) {
-    use std::io::{BufRead, BufReader};
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_stepstare"))
-        .args(["serve", "--listen", "127.0.0.1:0", "--database", db])
-        .env("STEPSTARE_LOG_FORMAT", "text")
-        .env("NO_COLOR", "1")
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
-    let addr = loop {
-        let line = lines.next().expect("the server reports its address").unwrap();
-        if let Some(i) = line.find("http://127.0.0.1:") {
-            let rest = &line[i + 7..];
-            break rest.split(|c: char| c.is_whitespace()).next().unwrap().to_string();
-        }
-    };
-    // Keep draining stderr so the server never blocks on a full pipe.
-    std::thread::spawn(move || for _ in lines {});
-    (child, format!("http://{addr}"))
-}
-
 #[tokio::test]
 async fn profiles_survive_kill_9() {
     let dir = std::env::temp_dir().join(format!("stepstare-restart-{}", std::process::id()));
     let db = format!("sqlite://{}/profiles.db", dir.display());
-    let (mut child, base) = start_binary(&db);
+    let (mut child, base) = common::start_binary(&db);
     let client = Client::new();
     let r = client.post(format!("{base}/v1/profiles")).json(&profile("durable")).send().await.unwrap();
     assert_eq!(r.status(), StatusCode::CREATED);
     let created: Value = r.json().await.unwrap();
     child.kill().unwrap(); // SIGKILL: no shutdown path runs
     child.wait().unwrap();
-    let (mut child, base) = start_binary(&db);
+    let (mut child, base) = common::start_binary(&db);
     let r = client.get(format!("{base}/v1/profiles/{}", created["id"].as_str().unwrap())).send().await.unwrap();
     assert_eq!(r.status(), StatusCode::OK);
     assert_eq!(r.json::<Value>().await.unwrap(), created);
     // SIGTERM: a graceful stop.
-    unsafe_sigterm(child.id());
+    common::sigterm(child.id());
     let status = child.wait().unwrap();
     assert!(status.success(), "graceful shutdown exits 0, got {status:?}");
     std::fs::remove_dir_all(&dir).unwrap();
-}
-
-fn unsafe_sigterm(pid: u32) {
-    let ok = std::process::Command::new("kill").args(["-TERM", &pid.to_string()]).status().unwrap();
-    assert!(ok.success());
 }

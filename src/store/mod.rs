@@ -6,9 +6,11 @@
 //! turns into an `ETag` and checks against `If-Match`.
 
 mod memory;
+mod postgres;
 mod sqlite;
 
 pub use memory::MemoryStore;
+pub use postgres::{PostgresStore, test_database};
 pub use sqlite::SqliteStore;
 
 use std::sync::Arc;
@@ -68,11 +70,15 @@ pub trait ProfileStore: Send + Sync + 'static {
 }
 
 /// Open the store named by a database URL: `sqlite://PATH` (the parent
-/// folder is created), or `memory://` for a store that lives as long as the
-/// process.
+/// folder is created), `postgres://user:pass@host:port/db` (migrations
+/// applied at start-up), or `memory://` for a store that lives as long as
+/// the process.
 pub fn open(url: &str) -> Result<Arc<dyn ProfileStore>, StoreError> {
     if let Some(path) = url.strip_prefix("sqlite://") {
         return Ok(Arc::new(SqliteStore::open(std::path::Path::new(path))?));
+    }
+    if url.starts_with("postgres://") || url.starts_with("postgresql://") {
+        return Ok(Arc::new(PostgresStore::connect(url)?));
     }
     if url == "memory://" || url == "memory" {
         return Ok(Arc::new(MemoryStore::default()));
