@@ -216,29 +216,20 @@ impl Scene {
         }
         let sphere = SphereRoi::new(&platform, &roi);
         let mut out = Vec::new();
-        if sphere.lat_min < gimbal.pitch[0] || sphere.lat_max > gimbal.pitch[1] {
-            out.push(FieldError::new(
-                "roi",
-                format!(
-                    "seeing the ROI needs pitch from {:.3} to {:.3} degrees, beyond the gimbal's pitch limits [{:.3}, {:.3}]",
-                    deg(sphere.lat_min),
-                    deg(sphere.lat_max),
-                    deg(gimbal.pitch[0]),
-                    deg(gimbal.pitch[1])
-                ),
-            ));
-        }
-        if sphere.lon_min < gimbal.roll[0] || sphere.lon_max > gimbal.roll[1] {
-            out.push(FieldError::new(
-                "roi",
-                format!(
-                    "seeing the ROI needs roll from {:.3} to {:.3} degrees, beyond the gimbal's roll limits [{:.3}, {:.3}]",
-                    deg(sphere.lon_min),
-                    deg(sphere.lon_max),
-                    deg(gimbal.roll[0]),
-                    deg(gimbal.roll[1])
-                ),
-            ));
+        let reach = [("pitch", sphere.lat_min, sphere.lat_max, gimbal.pitch), ("roll", sphere.lon_min, sphere.lon_max, gimbal.roll)];
+        for (axis, lo, hi, limits) in reach {
+            if lo < limits[0] || hi > limits[1] {
+                out.push(FieldError::new(
+                    "roi",
+                    format!(
+                        "seeing the ROI needs {axis} from {:.3} to {:.3} degrees, beyond the gimbal's {axis} limits [{:.3}, {:.3}]",
+                        deg(lo),
+                        deg(hi),
+                        deg(limits[0]),
+                        deg(limits[1])
+                    ),
+                ));
+            }
         }
         if !out.is_empty() {
             return Err(PlanError::Invalid(out));
