@@ -1,5 +1,8 @@
 //! `stepstare` command line: thin argument parsing over the library.
 
+// Problems travel only on the error path, once per request (see src/api).
+#![allow(clippy::result_large_err)]
+
 use clap::{Parser, Subcommand};
 use std::io::{BufRead, Read, Write};
 use std::process::ExitCode;
@@ -74,6 +77,9 @@ enum Command {
         /// Read one request per line and write one answer (or problem) per line.
         #[arg(long)]
         jsonl: bool,
+        /// Also draw the plan as an SVG picture into this file (one request only).
+        #[arg(long, conflicts_with = "jsonl")]
+        svg: Option<std::path::PathBuf>,
         /// Refuse plans with more cells than this.
         #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
         max_cells: usize,
@@ -95,7 +101,7 @@ fn problem_json(p: &Problem) -> String {
     serde_json::to_string(p).expect("problems serialise")
 }
 
-fn run_plan(file: Option<std::path::PathBuf>, jsonl: bool, cfg: &PlanConfig) -> std::io::Result<ExitCode> {
+fn run_plan(file: Option<std::path::PathBuf>, jsonl: bool, svg: Option<std::path::PathBuf>, cfg: &PlanConfig) -> std::io::Result<ExitCode> {
     let input: Box<dyn BufRead> = match file.as_deref() {
         Some(p) if p != std::path::Path::new("-") => Box::new(std::io::BufReader::new(std::fs::File::open(p)?)),
         _ => Box::new(std::io::BufReader::new(std::io::stdin())),
@@ -129,7 +135,20 @@ fn run_plan(file: Option<std::path::PathBuf>, jsonl: bool, cfg: &PlanConfig) -> 
         let mut text = String::new();
         let mut input = input;
         input.read_to_string(&mut text)?;
-        let (answer, ok) = answer(&text, cfg);
+        let (answer, ok) = match svg {
+            None => answer(&text, cfg),
+            Some(path) => {
+                let drawn = api::parse_plan_request(&text)
+                    .and_then(|req| api::inline_profile(&req).and_then(|p| api::plan_svg(&req, p, "profile.", cfg)));
+                match drawn {
+                    Ok((plan, picture)) => {
+                        std::fs::write(&path, picture)?;
+                        (serde_json::to_string(&plan).expect("answers serialise"), true)
+                    }
+                    Err(p) => (problem_json(&p), false),
+                }
+            }
+        };
         writeln!(out, "{answer}")?;
         out.flush()?;
         if !ok {
@@ -287,9 +306,9 @@ fn main() -> ExitCode {
             print!("{}", stepstare::api::http::openapi_json());
             ExitCode::SUCCESS
         }
-        Command::Plan { file, jsonl, max_cells } => {
+        Command::Plan { file, jsonl, svg, max_cells } => {
             let cfg = PlanConfig { plan: PlanOptions { max_cells }, ..PlanConfig::default() };
-            match run_plan(file, jsonl, &cfg) {
+            match run_plan(file, jsonl, svg, &cfg) {
                 Ok(code) => code,
                 Err(e) => {
                     eprintln!("stepstare plan: {e}");

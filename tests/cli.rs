@@ -62,6 +62,21 @@ fn plans_one_request_from_stdin_and_from_a_file() {
 }
 
 #[test]
+fn draws_the_plan_as_svg() {
+    let mut req = request(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}));
+    req["path"] = json!("tour");
+    let file = std::env::temp_dir().join(format!("stepstare-cli-{}.svg", std::process::id()));
+    let (code, out, _) = run(&["plan", "--svg", file.to_str().unwrap()], &req.to_string());
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    let text = std::fs::read_to_string(&file).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let n = doc.descendants().filter(|n| n.attribute("class") == Some("footprint")).count();
+    assert_eq!(n, v["cells"].as_array().unwrap().len());
+    std::fs::remove_file(&file).unwrap();
+}
+
+#[test]
 fn a_bad_request_is_a_problem_on_stdout_and_a_failure_code() {
     let req = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": -1.0}));
     let (code, out, err) = run(&["plan"], &req.to_string());

@@ -388,3 +388,33 @@ async fn profiles_survive_kill_9() {
     assert!(status.success(), "graceful shutdown exits 0, got {status:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[tokio::test]
+async fn plan_pictures_are_svg_with_one_footprint_per_cell() {
+    let app = spawn_app().await;
+    for (roi, path) in
+        [(circle(), "tour"), (json!({"type": "polygon", "vertices_m": [[-900, -600], [1500, -500], [1200, 1100]]}), "boustrophedon")]
+    {
+        let mut req = plan_inline(roi);
+        req["path"] = json!(path);
+        let plan: Value = app.post("/v1/plans", &req).await.json().await.unwrap();
+        let r = app.post("/v1/plans/svg", &req).await;
+        assert_eq!(r.status(), StatusCode::OK);
+        assert_eq!(r.headers()["content-type"], "image/svg+xml");
+        let text = r.text().await.unwrap();
+        let doc = roxmltree::Document::parse(&text).expect("the picture is well-formed XML");
+        let root = doc.root_element();
+        assert_eq!(root.tag_name().name(), "svg");
+        let footprints = root.descendants().filter(|n| n.attribute("class") == Some("footprint")).count();
+        assert_eq!(footprints, plan["cells"].as_array().unwrap().len());
+        let centres = root.descendants().filter(|n| n.attribute("class") == Some("centre")).count();
+        assert_eq!(centres, footprints);
+        for id in ["roi", "path", "nadir", "scale", "metrics"] {
+            assert!(root.descendants().any(|n| n.attribute("id") == Some(id)), "{id} missing");
+        }
+        let closed = root.descendants().any(|n| n.attribute("id") == Some("path") && n.tag_name().name() == "polygon");
+        assert_eq!(closed, path == "tour");
+    }
+    let bad = plan_inline(json!({"type": "circle", "center_m": [0, 0], "radius_m": 0}));
+    problem(app.post("/v1/plans/svg", &bad).await, 422).await;
+}

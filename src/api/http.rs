@@ -457,6 +457,30 @@ impl super::Shape for BatchRequest {
     const OBJECTS: &'static [&'static str] = &[""];
 }
 
+/// The plan of one ROI as an SVG picture: ROI, footprints, centres in
+/// visiting order, path, nadir and heading, scale bar, metrics.
+#[utoipa::path(
+    post, path = "/v1/plans/svg", tag = "plans",
+    request_body = PlanRequest,
+    responses(
+        (status = 200, description = "The plan as a picture", body = String, content_type = "image/svg+xml"),
+        (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 404, description = "Unknown profile_id", body = Problem, content_type = "application/problem+json"),
+        (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
+        (status = 415, description = "Not JSON", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid values or too many cells", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Overloaded", body = Problem, content_type = "application/problem+json"),
+        (status = 504, description = "Timed out", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+async fn create_plan_svg(State(state): State<AppState>, JsonBody(req): JsonBody<PlanRequest>) -> Result<Response, Problem> {
+    let (profile, prefix) = resolve_profile(&state, &req, "").await?;
+    let cfg = state.cfg.plan;
+    let (answer, picture) = run_planner(&state, move || super::plan_svg(&req, &profile, &prefix, &cfg)).await??;
+    state.record(&answer);
+    Ok(([(header::CONTENT_TYPE, "image/svg+xml")], picture).into_response())
+}
+
 /// A batch of plan requests.
 #[derive(Debug, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
@@ -598,6 +622,7 @@ pub fn api_router() -> (axum::Router<AppState>, utoipa::openapi::OpenApi) {
         .routes(routes!(delete_profile))
         .routes(routes!(create_plan))
         .routes(routes!(create_batch))
+        .routes(routes!(create_plan_svg))
         .routes(routes!(healthz))
         .routes(routes!(readyz))
         .split_for_parts()

@@ -11,6 +11,7 @@ pub mod dto;
 pub mod http;
 mod openapi;
 pub mod problem;
+pub mod svg;
 mod telemetry;
 
 pub use dto::{PlanRequest, PlanResponse, Profile};
@@ -45,6 +46,17 @@ fn prefixed(prefix: &str, errs: Vec<FieldError>) -> Vec<FieldError> {
 /// Plan `req` with the camera and gimbal of `profile`. `profile_prefix` is
 /// how errors in the profile are named (`"profile."` for an inline profile).
 pub fn plan_with_profile(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<PlanResponse, Problem> {
+    plan_scene(req, profile, profile_prefix, cfg).map(|(_, answer)| answer)
+}
+
+/// [`plan_with_profile`] rendered as an SVG picture ([`svg::render`]).
+pub fn plan_svg(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<(PlanResponse, String), Problem> {
+    let (scene, answer) = plan_scene(req, profile, profile_prefix, cfg)?;
+    let picture = svg::render(&scene, &answer);
+    Ok((answer, picture))
+}
+
+fn plan_scene(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<(Scene, PlanResponse), Problem> {
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
     let scene = Scene::new(
@@ -60,13 +72,19 @@ pub fn plan_with_profile(req: &PlanRequest, profile: &Profile, profile_prefix: &
     let start = Instant::now();
     let path = path::solve(req.path, &cov.cells, &Chebyshev, &cfg.tour);
     let path_time_us = start.elapsed().as_secs_f64() * 1e6;
-    PlanResponse::build(req, &scene, &cov, path.as_ref(), coverage_time_us, path_time_us)
+    let answer = PlanResponse::build(req, &scene, &cov, path.as_ref(), coverage_time_us, path_time_us)?;
+    Ok((scene, answer))
 }
 
 /// Plan a request that carries its profile inline (the CLI's only form).
 pub fn plan_inline(req: &PlanRequest, cfg: &PlanConfig) -> Result<PlanResponse, Problem> {
+    inline_profile(req).and_then(|p| plan_with_profile(req, p, "profile.", cfg))
+}
+
+/// The inline profile of a request, or the problem of its absence.
+pub fn inline_profile(req: &PlanRequest) -> Result<&Profile, Problem> {
     match (&req.profile, &req.profile_id) {
-        (Some(p), _) => plan_with_profile(req, p, "profile.", cfg),
+        (Some(p), _) => Ok(p),
         (None, Some(id)) => Err(Problem::not_found(format!(
             "no stored profile {id:?} here: the command line has no profile store; give the profile inline as \"profile\""
         ))),
