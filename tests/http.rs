@@ -9,8 +9,8 @@ use reqwest::{Client, Response, StatusCode};
 use serde_json::{Value, json};
 use std::sync::Arc;
 use std::time::Duration;
+use stepstare::api::PlanConfig;
 use stepstare::api::http::{AppState, ServiceConfig, app_with, openapi_json, run_app};
-use stepstare::api::{PlanConfig, http};
 use stepstare::coverage::PlanOptions;
 use stepstare::store::{MemoryStore, ProfileStore};
 
@@ -364,7 +364,6 @@ async fn served_spec_equals_the_checked_in_file() {
     let problem_ct = &spec["paths"]["/v1/plans"]["post"]["responses"]["422"]["content"]["application/problem+json"];
     assert!(problem_ct.is_object(), "422 must be documented as application/problem+json");
     assert!(spec["components"]["securitySchemes"]["bearer"].is_object());
-    let _ = http::ServiceConfig::default();
 }
 
 #[tokio::test]

@@ -283,12 +283,12 @@ pub struct PlanResponse {
     pub metrics: MetricsDto,
 }
 
+fn non_finite(field: &str) -> Problem {
+    Problem::new("internal", "Internal error", 500, format!("the planner produced a non-finite {field}; please report this input"))
+}
+
 fn finite(field: &str, v: f64) -> Result<f64, Problem> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(Problem::new("internal", "Internal error", 500, format!("the planner produced a non-finite {field}; please report this input")))
-    }
+    if v.is_finite() { Ok(v) } else { Err(non_finite(field)) }
 }
 
 impl PlanResponse {
@@ -304,8 +304,7 @@ impl PlanResponse {
         let mut cells = Vec::with_capacity(cov.cells.len());
         for (index, c) in cov.cells.iter().enumerate() {
             let footprint_m = if req.include_footprints {
-                let fp =
-                    scene.platform().footprint(scene.camera(), c.orientation).ok_or_else(|| finite("footprint", f64::NAN).unwrap_err())?;
+                let fp = scene.platform().footprint(scene.camera(), c.orientation).ok_or_else(|| non_finite("footprint"))?;
                 Some(fp)
             } else {
                 None

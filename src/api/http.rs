@@ -550,7 +550,7 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
     }
     let mut items: Vec<Result<(PlanRequest, Profile, String), Problem>> = Vec::with_capacity(batch.requests.len());
     for v in batch.requests {
-        let item = match parse_json::<PlanRequest>(&v.to_string()) {
+        let item = match super::parse_value::<PlanRequest>(v) {
             Ok(req) => resolve_profile(&state, &req, "").await.map(|(p, pre)| (req, p, pre)),
             Err(p) => Err(p),
         };
@@ -631,8 +631,11 @@ pub fn api_router() -> (axum::Router<AppState>, utoipa::openapi::OpenApi) {
 /// The OpenAPI document as served at `/openapi.json` and checked in as
 /// `openapi/openapi.json`.
 pub fn openapi_json() -> String {
-    let (_, api) = api_router();
-    let mut s = api.to_pretty_json().expect("the OpenAPI document serialises");
+    spec_text(&api_router().1)
+}
+
+fn spec_text(doc: &utoipa::openapi::OpenApi) -> String {
+    let mut s = doc.to_pretty_json().expect("the OpenAPI document serialises");
     s.push('\n');
     s
 }
@@ -694,8 +697,8 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
     use tower_http::cors::{AllowOrigin, CorsLayer};
     let cfg = state.cfg.clone();
     let metrics = state.metrics.clone();
-    let (api, _) = api_router();
-    let spec = openapi_json();
+    let (api, doc) = api_router();
+    let spec = spec_text(&doc);
     let origins: Vec<HeaderValue> = cfg.cors_origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()).collect();
     let cors = CorsLayer::new()
         .allow_origin(AllowOrigin::list(origins))

@@ -146,6 +146,11 @@ fn check_objects(v: &serde_json::Value, paths: &[&str]) -> Result<(), Problem> {
 pub fn parse_json<T: serde::de::DeserializeOwned + Shape>(text: &str) -> Result<T, Problem> {
     let value: serde_json::Value =
         serde_json::from_str(text).map_err(|e| Problem::malformed(format!("the body is not valid JSON: {e}")))?;
+    parse_value(value)
+}
+
+/// [`parse_json`] for a body already parsed as JSON (a batch item).
+pub fn parse_value<T: serde::de::DeserializeOwned + Shape>(value: serde_json::Value) -> Result<T, Problem> {
     check_objects(&value, T::OBJECTS)?;
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();

@@ -51,7 +51,10 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>)
     if n <= 3 {
         return done((0..n).collect());
     }
-    let (order, len) = local_search_tour(costs, opts, n > opts.exact_max.min(20), seed);
+    // One wall-clock budget for the heuristic's kicks and the bound's
+    // iterations: on thousands of cells each bound iteration is O(n²).
+    let deadline = Instant::now() + opts.time_budget;
+    let (order, len) = local_search_tour(costs, opts, n > opts.exact_max.min(20), seed, deadline);
     if n <= opts.exact_max.min(20) {
         let order = match branch_and_bound(costs, &order, len, opts.node_limit) {
             Some(o) => o,
@@ -59,7 +62,7 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>)
         };
         return done(order);
     }
-    let lb = one_tree_bound(costs, len, opts.bound_iterations);
+    let lb = one_tree_bound(costs, len, opts.bound_iterations, Some(deadline));
     let optimal = lb >= len * (1.0 - 1e-12);
     let lower_bound = Some(if optimal { len } else { lb });
     Path { kind: PathKind::Tour, order, closed: true, length: len, optimal, lower_bound }
@@ -121,7 +124,7 @@ impl Tour {
 /// neighbour lists to a local optimum; with `perturb`, double-bridge kicks
 /// from a fixed-seed generator, each followed by local search, keeping
 /// improvements.
-fn local_search_tour(c: &CostMatrix, opts: &TourOptions, perturb: bool, seed: Option<&[usize]>) -> (Vec<usize>, f64) {
+fn local_search_tour(c: &CostMatrix, opts: &TourOptions, perturb: bool, seed: Option<&[usize]>, deadline: Instant) -> (Vec<usize>, f64) {
     let n = c.len();
     let k = NEIGHBOURS.min(n - 1);
     let nbrs: Vec<Vec<usize>> = (0..n)
@@ -161,7 +164,6 @@ fn local_search_tour(c: &CostMatrix, opts: &TourOptions, perturb: bool, seed: Op
         }
     }
     if perturb && n >= 8 {
-        let start = Instant::now();
         let mut rng = 0x9E37_79B9_7F4A_7C15_u64;
         let mut rand = |m: usize| {
             rng ^= rng << 13;
@@ -170,7 +172,7 @@ fn local_search_tour(c: &CostMatrix, opts: &TourOptions, perturb: bool, seed: Op
             (rng % m as u64) as usize
         };
         for _ in 0..opts.kicks {
-            if start.elapsed() > opts.time_budget {
+            if Instant::now() > deadline {
                 break;
             }
             // A local double bridge: three cuts within a short window, so the
@@ -443,7 +445,7 @@ impl Bnb<'_> {
 /// become much tighter.
 fn branch_and_bound(c: &CostMatrix, order: &[usize], len: f64, limit: usize) -> Option<Vec<usize>> {
     let n = c.len();
-    let (_, pi) = one_tree_penalties(c, len, 30);
+    let (_, pi) = one_tree_penalties(c, len, 30, None);
     let mut v = vec![0.0; n * n];
     for i in 0..n {
         for j in 0..n {
@@ -554,12 +556,14 @@ pub fn held_karp(c: &CostMatrix) -> (Vec<usize>, f64) {
 /// cells 1..n plus the two cheapest edges at cell 0, with node penalties
 /// tuned by subgradient ascent towards degree 2). `upper` is a known tour
 /// length, used for the step size.
-fn one_tree_bound(c: &CostMatrix, upper: f64, iterations: usize) -> f64 {
-    one_tree_penalties(c, upper, iterations).0
+fn one_tree_bound(c: &CostMatrix, upper: f64, iterations: usize, deadline: Option<Instant>) -> f64 {
+    one_tree_penalties(c, upper, iterations, deadline).0
 }
 
 /// [`one_tree_bound`] and the node penalties `π` that achieved it.
-fn one_tree_penalties(c: &CostMatrix, upper: f64, iterations: usize) -> (f64, Vec<f64>) {
+/// Stops early, after at least one iteration, at `deadline`: the bound is
+/// valid after any number of iterations, only weaker.
+fn one_tree_penalties(c: &CostMatrix, upper: f64, iterations: usize, deadline: Option<Instant>) -> (f64, Vec<f64>) {
     let n = c.len();
     let mut pi = vec![0.0; n];
     let mut best_pi = pi.clone();
@@ -570,7 +574,10 @@ fn one_tree_penalties(c: &CostMatrix, upper: f64, iterations: usize) -> (f64, Ve
     let mut from = vec![0usize; n];
     let mut deg = vec![0i32; n];
     let mut outside: Vec<usize> = Vec::with_capacity(n);
-    for _ in 0..iterations {
+    for it in 0..iterations {
+        if it > 0 && deadline.is_some_and(|d| Instant::now() > d) {
+            break;
+        }
         deg.iter_mut().for_each(|d| *d = 0);
         // Prim over cells 1..n with costs c_ij + π_i + π_j; `outside` shrinks
         // as cells join, so each step only scans the cells still outside.
@@ -744,7 +751,7 @@ mod tests {
         // The bound never exceeds the optimum (checked where it is known).
         for seed in 0..10 {
             let c = random_matrix(seed + 100, 11, seed % 2 == 0);
-            let lb = one_tree_bound(&c, held_karp(&c).1 * 1.05, 60);
+            let lb = one_tree_bound(&c, held_karp(&c).1 * 1.05, 60, None);
             assert!(lb <= held_karp(&c).1 + 1e-12);
         }
     }
