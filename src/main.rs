@@ -243,7 +243,7 @@ fn serve(args: ServeArgs) -> ExitCode {
     let defaults = ServiceConfig::default();
     let timeout = std::time::Duration::from_millis(args.request_timeout_ms.max(1));
     let cfg = ServiceConfig {
-        plan: PlanConfig { plan: PlanOptions { max_cells: args.max_cells }, ..PlanConfig::default() },
+        plan: PlanConfig { plan: PlanOptions { max_cells: args.max_cells, ..PlanOptions::default() }, ..PlanConfig::default() },
         body_limit: args.body_limit,
         max_batch: args.max_batch,
         request_timeout: timeout,
@@ -307,7 +307,7 @@ fn main() -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Plan { file, jsonl, svg, max_cells } => {
-            let cfg = PlanConfig { plan: PlanOptions { max_cells }, ..PlanConfig::default() };
+            let cfg = PlanConfig { plan: PlanOptions { max_cells, ..PlanOptions::default() }, ..PlanConfig::default() };
             match run_plan(file, jsonl, svg, &cfg) {
                 Ok(code) => code,
                 Err(e) => {

@@ -186,7 +186,7 @@ async fn plans_by_id_and_inline() {
 async fn every_error_class_is_a_problem() {
     let cfg = ServiceConfig {
         body_limit: 4096,
-        plan: PlanConfig { plan: PlanOptions { max_cells: 20 }, ..PlanConfig::default() },
+        plan: PlanConfig { plan: PlanOptions { max_cells: 20, ..PlanOptions::default() }, ..PlanConfig::default() },
         ..ServiceConfig::default()
     };
     let app = spawn_with(cfg).await;

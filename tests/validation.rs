@@ -143,7 +143,11 @@ fn the_cell_cap() {
     for m in Method::ALL {
         let full = plan(m, &sc, &PlanOptions::default()).unwrap().cells.len();
         assert!(full > 20);
-        assert_eq!(plan(m, &sc, &PlanOptions { max_cells: full }).unwrap().cells.len(), full);
-        assert_eq!(plan(m, &sc, &PlanOptions { max_cells: 20 }), Err(PlanError::TooManyCells { limit: 20 }), "{m:?}");
+        assert_eq!(plan(m, &sc, &PlanOptions { max_cells: full, ..PlanOptions::default() }).unwrap().cells.len(), full);
+        assert_eq!(
+            plan(m, &sc, &PlanOptions { max_cells: 20, ..PlanOptions::default() }),
+            Err(PlanError::TooManyCells { limit: 20 }),
+            "{m:?}"
+        );
     }
 }

@@ -9,13 +9,20 @@
 //! | [`Method::GridDco`] | fixed steps in pitch and roll | dual calipers | yes |
 //! | [`Method::ShgFill`] | seamless hyperbolic grid | scanline fill | yes |
 //! | [`Method::GridFill`] | fixed steps `(θ_y, θ_x)` | scanline fill | no |
+//! | [`Method::FloodFill`] | fixed steps `(θ_y, θ_x)` from the ROI's centre | flood fill, clipping test | no |
+//! | [`Method::Pso`] | none: free orientations | particle swarm, `CR ≥ 98 %` | no |
+//! | [`Method::Sidewinder`] | nadir-footprint tiles on the ground | replanning sidewinder | yes |
 
 mod ahg;
 mod fill;
+mod flood_fill;
+mod pso;
+mod sidewinder;
 mod slice;
 mod trig;
 mod zones;
 
+pub use pso::{PSO_THRESHOLD, PsoOptions};
 pub use slice::CIRCLE_MARGIN;
 
 use crate::geometry::{Camera, FieldError, GimbalLimits, Orientation, Platform, Roi, RoiShape, resolution_radius, validate_roi};
@@ -37,11 +44,18 @@ pub enum Method {
     ShgFill,
     /// Ablation: fixed-step grid + dual calipers (DCO, no SHG).
     GridDco,
+    /// Baseline: flood fill on a uniform `(θ_y, θ_x)` grid (Sec. 5.4).
+    FloodFill,
+    /// Baseline: particle swarm optimisation of free orientations (Sec. 5.4).
+    Pso,
+    /// Baseline: replanning sidewinder on nadir-footprint tiles (Sec. 5.4).
+    Sidewinder,
 }
 
 impl Method {
     /// Every method, in the order the docs list them.
-    pub const ALL: [Method; 4] = [Method::Ahg, Method::GridFill, Method::ShgFill, Method::GridDco];
+    pub const ALL: [Method; 7] =
+        [Method::Ahg, Method::GridFill, Method::ShgFill, Method::GridDco, Method::FloodFill, Method::Pso, Method::Sidewinder];
 
     /// The request name of the method.
     pub fn name(self) -> &'static str {
@@ -50,6 +64,9 @@ impl Method {
             Method::GridFill => "grid_fill",
             Method::ShgFill => "shg_fill",
             Method::GridDco => "grid_dco",
+            Method::FloodFill => "flood_fill",
+            Method::Pso => "pso",
+            Method::Sidewinder => "sidewinder",
         }
     }
 }
@@ -77,11 +94,13 @@ pub struct Coverage {
 pub struct PlanOptions {
     /// Refuse plans with more cells than this.
     pub max_cells: usize,
+    /// Tunables of [`Method::Pso`].
+    pub pso: PsoOptions,
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        PlanOptions { max_cells: 5000 }
+        PlanOptions { max_cells: 5000, pso: PsoOptions::default() }
     }
 }
 
@@ -266,6 +285,9 @@ pub fn plan(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<Coverag
         Method::GridDco => ahg::plan(scene, opts, ahg::Strides::Fixed),
         Method::ShgFill => fill::plan(scene, opts, fill::Grid::Seamless),
         Method::GridFill => fill::plan(scene, opts, fill::Grid::Fixed),
+        Method::FloodFill => flood_fill::plan(scene, opts),
+        Method::Pso => pso::plan(scene, opts),
+        Method::Sidewinder => sidewinder::plan(scene, opts),
     }?;
     check_cells(scene, &cov)?;
     Ok(cov)

@@ -10,8 +10,10 @@
 //! longitude `atan2(q_y, q_z)` (= roll), paper Eq. A4. All angles are radians
 //! and all lengths metres inside the library; the API converts at its edge.
 
+mod clip;
 mod roi;
 
+pub use clip::{CIRCLE_SEGMENTS, RoiClipper, ring, roi_polygon};
 pub use roi::{FieldError, Roi, RoiShape, validate_roi};
 
 use nalgebra::{Matrix3, Vector3};

@@ -3,34 +3,8 @@
 
 use crate::coverage::{Coverage, Scene};
 use crate::geometry::Roi;
-use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 
-/// Vertices of the polygon that stands in for a circle ROI when clipping. It
-/// is circumscribed (it contains the circle), so a coverage rate measured
-/// against it never flatters the plan.
-pub const CIRCLE_SEGMENTS: usize = 1024;
-
-fn ring(points: impl IntoIterator<Item = [f64; 2]>) -> Polygon<f64> {
-    let mut cs: Vec<Coord<f64>> = points.into_iter().map(|p| Coord { x: p[0], y: p[1] }).collect();
-    cs.push(cs[0]);
-    Polygon::new(LineString(cs), vec![])
-}
-
-/// The ROI as a counter-clockwise polygon (a circle as its circumscribed
-/// [`CIRCLE_SEGMENTS`]-gon).
-pub fn roi_polygon(roi: &Roi) -> Polygon<f64> {
-    match roi {
-        Roi::Polygon { vertices } => ring(vertices.iter().copied()),
-        Roi::Circle { center, radius } => {
-            let n = CIRCLE_SEGMENTS;
-            let rv = radius / (std::f64::consts::PI / n as f64).cos();
-            ring((0..n).map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / n as f64;
-                [center[0] + rv * a.cos(), center[1] + rv * a.sin()]
-            }))
-        }
-    }
-}
+pub use crate::geometry::{CIRCLE_SEGMENTS, RoiClipper, ring, roi_polygon};
 
 /// Footprints of every cell of `cov`, as world polygons. Cells whose
 /// footprint is unbounded are left out (planners never return such cells).
@@ -48,25 +22,7 @@ pub fn coverage_rate(scene: &Scene, cov: &Coverage) -> f64 {
 
 /// [`coverage_rate`] for explicit footprints.
 pub fn coverage_rate_of(roi: &Roi, footprints: &[[[f64; 2]; 4]]) -> f64 {
-    let roi_poly = roi_polygon(roi);
-    let area = roi_poly.unsigned_area();
-    if footprints.is_empty() || area <= 0.0 {
-        return 0.0;
-    }
-    // Clip around the ROI's own first vertex: the boolean ops work in a
-    // fixed-point grid scaled to the inputs' extent, so far-away origins
-    // would cost precision.
-    let o = roi_poly.exterior().0[0];
-    let shift = |p: [f64; 2]| [p[0] - o.x, p[1] - o.y];
-    let roi_local =
-        MultiPolygon(vec![ring(roi_poly.exterior().0[..roi_poly.exterior().0.len() - 1].iter().map(|c| [c.x - o.x, c.y - o.y]))]);
-    let polys: Vec<Polygon<f64>> = footprints.iter().map(|f| ring(f.iter().map(|&p| shift(p)))).collect();
-    let union = geo::unary_union(&polys);
-    // Measure what is left uncovered rather than what is covered: a fully
-    // covered ROI then leaves an empty difference and a rate of exactly 1,
-    // instead of the fixed-point grid's rounding of the whole area.
-    let uncovered = roi_local.difference(&union).unsigned_area();
-    (1.0 - uncovered / area).clamp(0.0, 1.0)
+    RoiClipper::new(roi).coverage_rate(footprints)
 }
 
 #[cfg(test)]

@@ -1,23 +1,27 @@
-//! Open boustrophedon path (Sec. 4.3): rows of cells in pitch order, the
-//! roll direction alternating from row to row.
+//! Open boustrophedon path (Sec. 4.3): the planner's rows (zones) in pitch
+//! order, the roll direction alternating from row to row.
 
 use super::{CostMatrix, Path, PathKind, path_length};
 use crate::coverage::Cell;
 
-/// Rows of equal pitch, in increasing pitch, each sorted by roll. Cells of
-/// one zone share a pitch; methods without zones are grouped by pitch too
-/// (within 1e-9 rad).
+/// Rows: the planner's zones, in increasing mean pitch, each sorted by
+/// roll. Grid methods make a zone of each row of equal pitch; the
+/// sidewinder's rows of tiles share a ground line rather than a pitch, so
+/// grouping by zone rather than by pitch keeps its rows whole.
 fn rows(cells: &[Cell]) -> Vec<Vec<usize>> {
-    let mut idx: Vec<usize> = (0..cells.len()).collect();
     let o = |i: usize| cells[i].orientation;
-    idx.sort_by(|&a, &b| o(a).pitch.total_cmp(&o(b).pitch).then(o(a).roll.total_cmp(&o(b).roll)).then(a.cmp(&b)));
-    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut rows: Vec<(usize, Vec<usize>)> = Vec::new();
+    let mut idx: Vec<usize> = (0..cells.len()).collect();
+    idx.sort_by_key(|&i| (cells[i].zone, i));
     for i in idx {
         match rows.last_mut() {
-            Some(r) if (o(r[0]).pitch - o(i).pitch).abs() <= 1e-9 => r.push(i),
-            _ => rows.push(vec![i]),
+            Some((z, r)) if *z == cells[i].zone => r.push(i),
+            _ => rows.push((cells[i].zone, vec![i])),
         }
     }
+    let mean = |r: &[usize]| r.iter().map(|&i| o(i).pitch).sum::<f64>() / r.len() as f64;
+    rows.sort_by(|a, b| mean(&a.1).total_cmp(&mean(&b.1)).then(a.0.cmp(&b.0)));
+    let mut rows: Vec<Vec<usize>> = rows.into_iter().map(|(_, r)| r).collect();
     for r in &mut rows {
         r.sort_by(|&a, &b| o(a).roll.total_cmp(&o(b).roll).then(a.cmp(&b)));
     }
@@ -96,9 +100,11 @@ mod tests {
         let p = boustrophedon(&cells, &CostMatrix::new(&cells, &Chebyshev));
         assert_eq!(p.order, vec![2, 1, 0, 3]);
         assert!((p.length - 0.3).abs() < 1e-12);
-        // Rows are found by pitch even without zone labels.
-        let unlabelled: Vec<Cell> = cells.iter().map(|c| Cell { zone: 0, ..*c }).collect();
-        let q = boustrophedon(&unlabelled, &CostMatrix::new(&unlabelled, &Chebyshev));
+        // Rows are the zones: a row whose pitch varies (sidewinder tiles on
+        // one ground line) is still run as one row, in roll order.
+        let tilted: Vec<Cell> =
+            cells.iter().enumerate().map(|(i, c)| cell(c.orientation.pitch + 0.01 * i as f64, c.orientation.roll, c.zone)).collect();
+        let q = boustrophedon(&tilted, &CostMatrix::new(&tilted, &Chebyshev));
         assert_eq!(q.order, p.order);
     }
 

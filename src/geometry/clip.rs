@@ -1,0 +1,80 @@
+//! Exact polygon clipping of footprints against an ROI (geo's boolean
+//! operations), shared by the coverage-rate metric and the baselines whose
+//! collision test is a clipping.
+
+use super::Roi;
+use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
+
+/// Vertices of the polygon that stands in for a circle ROI when clipping. It
+/// is circumscribed (it contains the circle), so a coverage rate measured
+/// against it never flatters the plan.
+pub const CIRCLE_SEGMENTS: usize = 1024;
+
+/// A closed polygon (no holes) through `points`, in their order.
+pub fn ring(points: impl IntoIterator<Item = [f64; 2]>) -> Polygon<f64> {
+    let mut cs: Vec<Coord<f64>> = points.into_iter().map(|p| Coord { x: p[0], y: p[1] }).collect();
+    cs.push(cs[0]);
+    Polygon::new(LineString(cs), vec![])
+}
+
+/// The ROI as a counter-clockwise polygon (a circle as its circumscribed
+/// [`CIRCLE_SEGMENTS`]-gon).
+pub fn roi_polygon(roi: &Roi) -> Polygon<f64> {
+    match roi {
+        Roi::Polygon { vertices } => ring(vertices.iter().copied()),
+        Roi::Circle { center, radius } => {
+            let n = CIRCLE_SEGMENTS;
+            let rv = radius / (std::f64::consts::PI / n as f64).cos();
+            ring((0..n).map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                [center[0] + rv * a.cos(), center[1] + rv * a.sin()]
+            }))
+        }
+    }
+}
+
+/// An ROI ready for clipping: its polygon moved to its own first vertex,
+/// because the boolean operations work in a fixed-point grid scaled to the
+/// inputs' extent and far-away origins would cost precision.
+#[derive(Debug, Clone)]
+pub struct RoiClipper {
+    origin: [f64; 2],
+    roi: MultiPolygon<f64>,
+    area: f64,
+}
+
+impl RoiClipper {
+    /// Prepare `roi` (a circle as its circumscribed polygon).
+    pub fn new(roi: &Roi) -> Self {
+        let poly = roi_polygon(roi);
+        let pts = &poly.exterior().0;
+        let origin = [pts[0].x, pts[0].y];
+        let roi = MultiPolygon(vec![ring(pts[..pts.len() - 1].iter().map(|c| [c.x - origin[0], c.y - origin[1]]))]);
+        let area = roi.unsigned_area();
+        RoiClipper { origin, roi, area }
+    }
+
+    fn local(&self, quad: &[[f64; 2]; 4]) -> Polygon<f64> {
+        ring(quad.iter().map(|p| [p[0] - self.origin[0], p[1] - self.origin[1]]))
+    }
+
+    /// Area (m²) of the ROI inside the world quadrilateral `quad`.
+    pub fn overlap(&self, quad: &[[f64; 2]; 4]) -> f64 {
+        self.roi.intersection(&MultiPolygon(vec![self.local(quad)])).unsigned_area()
+    }
+
+    /// `CR = Area(ROI ∩ ⋃ footprints) / Area(ROI)` (paper Sec. 5.2), computed
+    /// as `1 − Area(ROI ∖ ⋃ footprints) / Area(ROI)`: a fully covered ROI
+    /// then leaves an empty difference and a rate of exactly 1, instead of
+    /// the fixed-point grid's rounding of the whole area. Coordinates must be
+    /// finite (validated ROIs, footprints below the horizon).
+    pub fn coverage_rate(&self, footprints: &[[[f64; 2]; 4]]) -> f64 {
+        if footprints.is_empty() || self.area <= 0.0 {
+            return 0.0;
+        }
+        let polys: Vec<Polygon<f64>> = footprints.iter().map(|f| self.local(f)).collect();
+        let union = geo::unary_union(&polys);
+        let uncovered = self.roi.difference(&union).unsigned_area();
+        (1.0 - uncovered / self.area).clamp(0.0, 1.0)
+    }
+}
