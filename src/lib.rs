@@ -23,6 +23,7 @@
 pub mod api;
 pub mod coverage;
 pub mod dataset;
+pub mod experiment;
 pub mod geometry;
 pub mod metrics;
 pub mod path;

@@ -129,3 +129,72 @@ fn without_time(v: &Value) -> Value {
     }
     v
 }
+
+#[test]
+fn reproduce_writes_the_report_and_a_dataset_that_replans_to_its_groups() {
+    let dir = std::env::temp_dir().join(format!("stepstare-reproduce-{}", std::process::id()));
+    let (code, _, err) = run(&["reproduce", "--per-group", "1", "--seed", "3", "--out", dir.to_str().unwrap()], "");
+    assert_eq!(code, 0, "{err}");
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for heading in
+        ["## Table 2", "## Table 3", "## Table 4", "## Table 5", "## Table 6", "## Table 7", "## Figure 13", "## Headline claims"]
+    {
+        assert!(report.contains(&format!("{heading}\n")) || report.contains(&format!("{heading} (")), "{heading}");
+    }
+    // Each of the ten groups has a row in Table 3, and every claim has a verdict.
+    let table3 = &report[report.find("## Table 3").unwrap()..report.find("## Table 4").unwrap()];
+    for g in 1..=10 {
+        assert!(table3.contains(&format!("\n| {g} |")), "group {g} missing");
+    }
+    let claims = &report[report.find("## Headline claims").unwrap()..];
+    let lines: Vec<&str> = claims.lines().filter(|l| l.starts_with("- ")).collect();
+    assert!(lines.len() >= 9 && lines.iter().all(|l| l.contains("**holds**") || l.contains("**does not hold**")), "{claims}");
+
+    let data: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("dataset.json")).unwrap()).unwrap();
+    let data = data.as_array().unwrap();
+    assert_eq!(data.len(), 20);
+    let mut lines = String::new();
+    for (i, s) in data.iter().enumerate() {
+        assert_eq!(s["id"], i);
+        assert_eq!(s["ahg_cells"].as_u64().unwrap(), s["group"].as_u64().unwrap() + 5);
+        let req = json!({
+            "profile": {
+                "camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480},
+                "resolution_threshold_m": 2.0
+            },
+            "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+            "roi": s["roi"],
+        });
+        lines.push_str(&req.to_string());
+        lines.push('\n');
+    }
+    let (code, out, err) = run(&["plan", "--jsonl"], &lines);
+    assert_eq!(code, 0, "{err}");
+    for (answer, s) in out.lines().zip(data) {
+        let a: Value = serde_json::from_str(answer).unwrap();
+        assert_eq!(a["metrics"]["cell_count"], s["ahg_cells"], "sample {}", s["id"]);
+    }
+    assert_eq!(out.lines().count(), 20);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn pso_has_no_boustrophedon_and_takes_a_seed() {
+    let mut req = request(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}));
+    req["method"] = json!("pso");
+    req["path"] = json!("boustrophedon");
+    let (code, out, _) = run(&["plan"], &req.to_string());
+    assert_ne!(code, 0);
+    let p: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(p["status"], 422);
+    assert_eq!(p["errors"][0]["field"], "path");
+    req["path"] = json!("tour");
+    req["seed"] = json!(4);
+    let (code, a, err) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 0, "{err}");
+    let (_, b, _) = run(&["plan"], &req.to_string());
+    let (a, b): (Value, Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
+    assert_eq!(a["cells"], b["cells"], "same seed, same cells");
+    assert!(a["metrics"]["coverage_rate"].as_f64().unwrap() >= 0.98);
+    assert_eq!(a["path"]["closed"], true);
+}

@@ -9,6 +9,10 @@ use stepstare::metrics::coverage_rate;
 
 const N: usize = 2000;
 
+/// AHG and its three ablations, in Fig. 12's order (the baselines have
+/// their own tests in tests/baselines.rs).
+const GRID: [Method; 4] = [Method::Ahg, Method::GridFill, Method::ShgFill, Method::GridDco];
+
 fn scene(roi: &RoiShape) -> Scene {
     Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi).expect("sampled ROIs are valid")
 }
@@ -27,7 +31,7 @@ fn run(kind: &str, seed: u64, draw: fn(&mut RoiSampler) -> RoiShape) {
         let roi = draw(&mut sampler);
         let sc = scene(&roi);
         let mut counts = [0usize; 4];
-        for (k, m) in Method::ALL.iter().enumerate() {
+        for (k, m) in GRID.iter().enumerate() {
             let cov = plan(*m, &sc, &opts).unwrap_or_else(|e| panic!("{kind} #{i} {m:?}: {e}"));
             totals[k] += cov.cells.len();
             counts[k] = cov.cells.len();

@@ -132,6 +132,13 @@ fn footprints_reaching_the_horizon() {
     for m in Method::ALL {
         match plan(m, &sc, &PlanOptions::default()) {
             Err(PlanError::Invalid(e)) => assert!(e[0].field == "roi" && e[0].message.contains("horizon"), "{m:?}: {e:?}"),
+            // Flood fill's and the sidewinder's grids are centred on the
+            // ROI, so their one row can stay just below the horizon where
+            // the bands of the others cannot; every footprint must then be
+            // bounded.
+            Ok(cov) if matches!(m, Method::FloodFill | Method::Sidewinder) => {
+                assert!(cov.cells.iter().all(|c| sc.platform().footprint(sc.camera(), c.orientation).is_some()), "{cov:?}")
+            }
             other => panic!("{m:?}: {other:?}"),
         }
     }

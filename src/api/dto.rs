@@ -142,6 +142,14 @@ pub enum RoiDto {
 }
 
 impl RoiDto {
+    /// The API form of a library shape.
+    pub fn from_domain(shape: &RoiShape) -> Self {
+        match shape {
+            RoiShape::Circle { center, radius } => RoiDto::Circle { center_m: *center, radius_m: *radius },
+            RoiShape::Polygon { vertices } => RoiDto::Polygon { vertices_m: vertices.clone() },
+        }
+    }
+
     /// The library's unvalidated shape.
     pub fn to_domain(&self) -> RoiShape {
         match self {
@@ -210,6 +218,11 @@ pub struct PlanRequest {
     /// Whether cells carry their ground footprints.
     #[serde(default)]
     pub include_footprints: bool,
+    /// Seed of the stochastic method `pso` (ignored by the others); the
+    /// same seed gives the same answer. Default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(minimum = 0, example = 7)]
+    pub seed: Option<u64>,
 }
 
 /// One cell of an answer.

@@ -67,7 +67,17 @@ fn plan_scene(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &
         &req.roi.to_domain(),
     )
     .map_err(|e| Problem::from_plan_error(prefixed(profile_prefix, e.field_errors()), &e))?;
-    let cov = coverage::plan(req.method, &scene, &cfg.plan).map_err(|e| Problem::from_plan_error(e.field_errors(), &e))?;
+    if req.method == coverage::Method::Pso && req.path == path::PathKind::Boustrophedon {
+        return Err(Problem::invalid(vec![FieldError::new(
+            "path",
+            "pso places its cells freely, not in rows, so it has no boustrophedon path: use \"tour\" or \"none\"",
+        )]));
+    }
+    let mut opts = cfg.plan;
+    if let Some(seed) = req.seed {
+        opts.pso.seed = seed;
+    }
+    let cov = coverage::plan(req.method, &scene, &opts).map_err(|e| Problem::from_plan_error(e.field_errors(), &e))?;
     let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
     let start = Instant::now();
     let path = path::solve(req.path, &cov.cells, &Chebyshev, &cfg.tour);

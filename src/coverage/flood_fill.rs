@@ -35,10 +35,25 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     // Far enough that the fill can never run away: a cell beyond the
     // horizon is never kept, so rows and columns are bounded by ±90°.
     let reach = |i: i64, j: i64| (seed_pitch + step_pitch * i as f64).abs() < 1.6 && (seed_roll + step_roll * j as f64).abs() < 1.6;
+    let s = &scene.sphere;
     let mut meets = |i: i64, j: i64| -> bool {
-        *known
-            .entry((i, j))
-            .or_insert_with(|| reach(i, j) && platform.footprint(cam, orientation(i, j)).is_some_and(|quad| clipper.overlap(&quad) > 0.0))
+        *known.entry((i, j)).or_insert_with(|| {
+            let o = orientation(i, j);
+            match platform.footprint(cam, o) {
+                Some(quad) => reach(i, j) && clipper.overlap(&quad) > 0.0,
+                // A footprint past the horizon cannot be clipped. Where the
+                // ROI's angular extent reaches the cell it is needed: keep it
+                // so that the horizon check refuses the plan instead of
+                // leaving a silent hole.
+                None => {
+                    reach(i, j)
+                        && o.pitch - step_pitch / 2.0 <= s.lat_max
+                        && o.pitch + step_pitch / 2.0 >= s.lat_min
+                        && o.roll - step_roll / 2.0 <= s.lon_max
+                        && o.roll + step_roll / 2.0 >= s.lon_min
+                }
+            }
+        })
     };
     let mut kept: Vec<(i64, i64)> = Vec::new();
     let mut filled: std::collections::HashSet<(i64, i64)> = std::collections::HashSet::new();
