@@ -11,9 +11,11 @@
 //! and all lengths metres inside the library; the API converts at its edge.
 
 mod clip;
+mod geodetic;
 mod roi;
 
 pub use clip::{CIRCLE_SEGMENTS, RoiClipper, ring, roi_polygon};
+pub use geodetic::{LocalPlane, check_lon_lat};
 pub use roi::{FieldError, Roi, RoiShape, validate_roi};
 
 use nalgebra::{Matrix3, Vector3};
