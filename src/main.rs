@@ -149,12 +149,10 @@ fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(), S
 }
 
 fn answer(line: &str, cfg: &PlanConfig) -> (String, bool) {
-    let result = match api::parse_plan_request(line) {
-        Ok(req) => api::plan_inline(&req, cfg),
-        Err(p) => Err(p),
-    };
+    let result = api::parse_plan_request(line)
+        .and_then(|req| api::inline_profile(&req).and_then(|p| api::plan_body(&req, p, "profile.", cfg, api::wants_geojson(&req))));
     match result {
-        Ok(plan) => (serde_json::to_string(&plan).expect("answers serialise"), true),
+        Ok((_, body)) => (body.to_string(), true),
         Err(p) => (problem_json(&p), false),
     }
 }

@@ -2,7 +2,7 @@
 
 use super::problem::Problem;
 use crate::coverage::{Coverage, Method, Scene};
-use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+use crate::geometry::{Camera, FieldError, GimbalLimits, LocalPlane, Platform, RoiShape};
 use crate::path::Path;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
@@ -108,15 +108,34 @@ pub struct PlatformDto {
     #[serde(default)]
     pub heading_deg: f64,
     /// Nadir point `[x, y]` in world metres (east, north); default `[0, 0]`.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2)]
-    pub position_m: [f64; 2],
+    pub position_m: Option<[f64; 2]>,
+    /// Nadir point `[lon, lat]` in WGS84 degrees (RFC 7946 order), instead
+    /// of `position_m`. World metres are then east and north on the plane
+    /// tangent to the ellipsoid at this point, and ROIs may be given in
+    /// WGS84 too; GeoJSON answers need it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 2, max_items = 2, example = json!([7.75, 46.017]))]
+    pub position_wgs84: Option<[f64; 2]>,
 }
 
 impl PlatformDto {
-    /// Convert to SI units.
+    /// Convert to SI units (a geodetic platform sits at the origin of its
+    /// own tangent plane).
     pub fn to_domain(&self) -> Platform {
-        Platform { position: self.position_m, altitude: self.altitude_m, heading: self.heading_deg.to_radians() }
+        Platform { position: self.position_m.unwrap_or_default(), altitude: self.altitude_m, heading: self.heading_deg.to_radians() }
+    }
+
+    /// The tangent plane of a geodetic platform, `None` for a metric one.
+    pub fn plane(&self) -> Result<Option<LocalPlane>, Vec<FieldError>> {
+        match (self.position_m, self.position_wgs84) {
+            (Some(_), Some(_)) => {
+                Err(vec![FieldError::new("platform.position_wgs84", "give either position_m or position_wgs84, not both")])
+            }
+            (_, None) => Ok(None),
+            (None, Some(p)) => LocalPlane::new(p).map(Some).map_err(|m| vec![FieldError::new("platform.position_wgs84", m)]),
+        }
     }
 }
 
@@ -124,11 +143,16 @@ impl PlatformDto {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RoiDto {
-    /// A disk.
+    /// A disk, centred by `center_m` or `center_wgs84`.
     Circle {
-        /// Centre `[x, y]`.
+        /// Centre `[x, y]`, world metres.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
         #[schema(min_items = 2, max_items = 2)]
-        center_m: [f64; 2],
+        center_m: Option<[f64; 2]>,
+        /// Centre `[lon, lat]`, WGS84 degrees (needs `platform.position_wgs84`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[schema(min_items = 2, max_items = 2)]
+        center_wgs84: Option<[f64; 2]>,
         /// Radius, > 0.
         #[schema(exclusive_minimum = 0.0, example = 900.0)]
         radius_m: f64,
@@ -139,22 +163,119 @@ pub enum RoiDto {
         #[schema(min_items = 3)]
         vertices_m: Vec<[f64; 2]>,
     },
+    /// A convex polygon as a GeoJSON `Polygon` geometry in WGS84 (RFC 7946;
+    /// needs `platform.position_wgs84`). Only the outer ring: holes are
+    /// refused until they are supported.
+    Geojson {
+        /// `{"type": "Polygon", "coordinates": [[[lon, lat], …]]}`.
+        geometry: GeoJsonPolygon,
+    },
+}
+
+/// A GeoJSON geometry object, of which only `Polygon` is accepted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+pub struct GeoJsonPolygon {
+    /// Must be `Polygon`.
+    #[serde(rename = "type")]
+    #[schema(example = "Polygon")]
+    pub kind: String,
+    /// Linear rings of `[lon, lat]` or `[lon, lat, alt]` positions, each
+    /// closed (last = first); the first is the outer ring.
+    #[schema(value_type = Vec<Vec<Vec<f64>>>)]
+    pub coordinates: serde_json::Value,
+}
+
+fn lon_lat(v: &serde_json::Value, field: &str) -> Result<[f64; 2], FieldError> {
+    let nums: Option<Vec<f64>> = v.as_array().and_then(|a| a.iter().map(|x| x.as_f64()).collect());
+    match nums.as_deref() {
+        Some([lon, lat]) | Some([lon, lat, _]) => {
+            let p = [*lon, *lat];
+            crate::geometry::check_lon_lat(p).map(|_| p).map_err(|m| FieldError::new(field, m))
+        }
+        _ => Err(FieldError::new(field, "a position is [lon, lat] or [lon, lat, altitude] (numbers)")),
+    }
+}
+
+impl GeoJsonPolygon {
+    /// The outer ring's vertices in WGS84 (closing repeat dropped).
+    pub fn outer_ring(&self) -> Result<Vec<[f64; 2]>, Vec<FieldError>> {
+        let f = "roi.geometry";
+        if self.kind != "Polygon" {
+            return Err(vec![FieldError::new(
+                format!("{f}.type"),
+                format!("only \"Polygon\" geometries are accepted, got {:?}", self.kind),
+            )]);
+        }
+        let Some(rings) = self.coordinates.as_array() else {
+            return Err(vec![FieldError::new(format!("{f}.coordinates"), "must be an array of linear rings")]);
+        };
+        if rings.len() > 1 {
+            return Err(vec![FieldError::new(
+                format!("{f}.coordinates[1]"),
+                "polygons with holes are not supported yet: give the outer ring only",
+            )]);
+        }
+        let Some(ring) = rings.first().and_then(|r| r.as_array()) else {
+            return Err(vec![FieldError::new(format!("{f}.coordinates"), "must hold the outer ring, an array of positions")]);
+        };
+        let mut pts = Vec::with_capacity(ring.len());
+        let mut errs = Vec::new();
+        for (i, v) in ring.iter().enumerate() {
+            match lon_lat(v, &format!("{f}.coordinates[0][{i}]")) {
+                Ok(p) => pts.push(p),
+                Err(e) => errs.push(e),
+            }
+        }
+        if !errs.is_empty() {
+            return Err(errs);
+        }
+        if pts.len() < 4 || pts.first() != pts.last() {
+            return Err(vec![FieldError::new(
+                format!("{f}.coordinates[0]"),
+                "a linear ring has at least 4 positions and ends where it starts (RFC 7946, 3.1.6)",
+            )]);
+        }
+        pts.pop();
+        Ok(pts)
+    }
 }
 
 impl RoiDto {
     /// The API form of a library shape.
     pub fn from_domain(shape: &RoiShape) -> Self {
         match shape {
-            RoiShape::Circle { center, radius } => RoiDto::Circle { center_m: *center, radius_m: *radius },
+            RoiShape::Circle { center, radius } => RoiDto::Circle { center_m: Some(*center), center_wgs84: None, radius_m: *radius },
             RoiShape::Polygon { vertices } => RoiDto::Polygon { vertices_m: vertices.clone() },
         }
     }
 
-    /// The library's unvalidated shape.
-    pub fn to_domain(&self) -> RoiShape {
+    /// The library's unvalidated shape in world metres; WGS84 coordinates
+    /// go through `plane`, the platform's tangent plane.
+    pub fn to_domain(&self, plane: Option<&LocalPlane>) -> Result<RoiShape, Vec<FieldError>> {
+        let need_plane =
+            |field: &str| FieldError::new(field, "WGS84 coordinates need the platform's position in WGS84 too (platform.position_wgs84)");
         match self {
-            RoiDto::Circle { center_m, radius_m } => RoiShape::Circle { center: *center_m, radius: *radius_m },
-            RoiDto::Polygon { vertices_m } => RoiShape::Polygon { vertices: vertices_m.clone() },
+            RoiDto::Circle { center_m, center_wgs84, radius_m } => {
+                let center = match (center_m, center_wgs84, plane) {
+                    (Some(_), Some(_), _) => {
+                        return Err(vec![FieldError::new("roi.center_wgs84", "give either center_m or center_wgs84, not both")]);
+                    }
+                    (None, None, _) => return Err(vec![FieldError::new("roi.center_m", "a circle needs center_m or center_wgs84")]),
+                    (Some(c), None, _) => *c,
+                    (None, Some(_), None) => return Err(vec![need_plane("roi.center_wgs84")]),
+                    (None, Some(c), Some(plane)) => {
+                        crate::geometry::check_lon_lat(*c).map_err(|m| vec![FieldError::new("roi.center_wgs84", m)])?;
+                        plane.to_local(*c)
+                    }
+                };
+                Ok(RoiShape::Circle { center, radius: *radius_m })
+            }
+            RoiDto::Polygon { vertices_m } => Ok(RoiShape::Polygon { vertices: vertices_m.clone() }),
+            RoiDto::Geojson { geometry } => {
+                let Some(plane) = plane else { return Err(vec![need_plane("roi.geometry")]) };
+                let ring = geometry.outer_ring()?;
+                Ok(RoiShape::Polygon { vertices: ring.into_iter().map(|p| plane.to_local(p)).collect() })
+            }
         }
     }
 }
@@ -223,6 +344,22 @@ pub struct PlanRequest {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0, example = 7)]
     pub seed: Option<u64>,
+    /// Answer format: `json` (the default, a `PlanResponse`) or `geojson`
+    /// (an RFC 7946 FeatureCollection in WGS84; needs
+    /// `platform.position_wgs84`). `Accept: application/geo+json` on
+    /// `POST /v1/plans` asks for GeoJSON too.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<OutputFormat>,
+}
+
+/// Answer formats of a plan request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum OutputFormat {
+    /// A `PlanResponse`.
+    Json,
+    /// An RFC 7946 FeatureCollection.
+    Geojson,
 }
 
 /// One cell of an answer.

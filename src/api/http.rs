@@ -5,7 +5,7 @@
 use super::dto::{PlanRequest, PlanResponse, Profile};
 use super::problem::Problem;
 use super::telemetry::{self, Metrics};
-use super::{PlanConfig, parse_json, plan_with_profile};
+use super::{PlanConfig, parse_json};
 use crate::geometry::FieldError;
 use crate::store::{ProfileRecord, ProfileStore, StoreError};
 use axum::body::{Body, Bytes};
@@ -435,7 +435,10 @@ async fn run_planner<T: Send + 'static>(state: &AppState, f: impl FnOnce() -> T 
     post, path = "/v1/plans", tag = "plans",
     request_body = PlanRequest,
     responses(
-        (status = 200, description = "The plan", body = PlanResponse),
+        (status = 200, description = "The plan; with `format: geojson` or `Accept: application/geo+json` an RFC 7946 FeatureCollection", content(
+            (PlanResponse = "application/json"),
+            (Object = "application/geo+json"),
+        )),
         (status = 400, description = "Malformed JSON", body = Problem, content_type = "application/problem+json"),
         (status = 404, description = "Unknown profile_id", body = Problem, content_type = "application/problem+json"),
         (status = 413, description = "Body too large", body = Problem, content_type = "application/problem+json"),
@@ -445,12 +448,17 @@ async fn run_planner<T: Send + 'static>(state: &AppState, f: impl FnOnce() -> T 
         (status = 504, description = "Timed out", body = Problem, content_type = "application/problem+json"),
     )
 )]
-async fn create_plan(State(state): State<AppState>, JsonBody(req): JsonBody<PlanRequest>) -> Result<Response, Problem> {
+async fn create_plan(State(state): State<AppState>, headers: HeaderMap, JsonBody(req): JsonBody<PlanRequest>) -> Result<Response, Problem> {
     let (profile, prefix) = resolve_profile(&state, &req, "").await?;
     let cfg = state.cfg.plan;
-    let answer = run_planner(&state, move || plan_with_profile(&req, &profile, &prefix, &cfg)).await??;
+    let accept_geojson = headers.get_all(header::ACCEPT).iter().filter_map(|v| v.to_str().ok()).any(|v| v.contains("application/geo+json"));
+    let geojson = super::wants_geojson(&req) || accept_geojson;
+    let (answer, body) = run_planner(&state, move || super::plan_body(&req, &profile, &prefix, &cfg, geojson)).await??;
     state.record(&answer);
-    Ok(axum::Json(answer).into_response())
+    if geojson {
+        return Ok(([(header::CONTENT_TYPE, "application/geo+json")], body.to_string()).into_response());
+    }
+    Ok(axum::Json(body).into_response())
 }
 
 impl super::Shape for BatchRequest {
@@ -562,7 +570,8 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
             .into_iter()
             .enumerate()
             .map(|(i, item)| {
-                item.and_then(|(req, profile, prefix)| plan_with_profile(&req, &profile, &prefix, &cfg)).map_err(|p| in_batch(p, i))
+                item.and_then(|(req, profile, prefix)| super::plan_body(&req, &profile, &prefix, &cfg, super::wants_geojson(&req)))
+                    .map_err(|p| in_batch(p, i))
             })
             .collect::<Vec<_>>()
     })
@@ -571,9 +580,9 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
         .into_iter()
         .map(|r| {
             match r {
-                Ok(plan) => {
+                Ok((plan, body)) => {
                     state.record(&plan);
-                    serde_json::to_value(plan)
+                    Ok(body)
                 }
                 Err(p) => serde_json::to_value(p),
             }

@@ -8,6 +8,7 @@
 
 mod docs;
 pub mod dto;
+pub mod geojson;
 pub mod http;
 mod openapi;
 pub mod problem;
@@ -18,7 +19,7 @@ pub use dto::{PlanRequest, PlanResponse, Profile};
 pub use problem::Problem;
 
 use crate::coverage::{self, PlanOptions, Scene};
-use crate::geometry::FieldError;
+use crate::geometry::{FieldError, LocalPlane};
 use crate::path::{self, Chebyshev, TourOptions};
 use std::time::Instant;
 
@@ -46,27 +47,75 @@ fn prefixed(prefix: &str, errs: Vec<FieldError>) -> Vec<FieldError> {
 /// Plan `req` with the camera and gimbal of `profile`. `profile_prefix` is
 /// how errors in the profile are named (`"profile."` for an inline profile).
 pub fn plan_with_profile(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<PlanResponse, Problem> {
-    plan_scene(req, profile, profile_prefix, cfg).map(|(_, answer)| answer)
+    plan_scene(req, profile, profile_prefix, cfg).map(|p| p.answer)
 }
 
 /// [`plan_with_profile`] rendered as an SVG picture ([`svg::render`]).
 pub fn plan_svg(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<(PlanResponse, String), Problem> {
-    let (scene, answer) = plan_scene(req, profile, profile_prefix, cfg)?;
-    let picture = svg::render(&scene, &answer);
-    Ok((answer, picture))
+    let p = plan_scene(req, profile, profile_prefix, cfg)?;
+    let picture = svg::render(&p.scene, &p.answer);
+    Ok((p.answer, picture))
 }
 
-fn plan_scene(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<(Scene, PlanResponse), Problem> {
+/// Whether `req` asks for a GeoJSON answer (`"format": "geojson"`).
+pub fn wants_geojson(req: &PlanRequest) -> bool {
+    req.format == Some(dto::OutputFormat::Geojson)
+}
+
+/// The answer body of `req`: the [`PlanResponse`] as JSON, or with
+/// `geojson` its RFC 7946 FeatureCollection ([`geojson::feature_collection`]),
+/// which needs the platform's WGS84 position. The plan itself comes too, for
+/// the service's metrics.
+pub fn plan_body(
+    req: &PlanRequest,
+    profile: &Profile,
+    profile_prefix: &str,
+    cfg: &PlanConfig,
+    geojson: bool,
+) -> Result<(PlanResponse, serde_json::Value), Problem> {
+    if geojson && req.platform.position_wgs84.is_none() {
+        return Err(Problem::invalid(vec![FieldError::new(
+            "platform.position_wgs84",
+            "a GeoJSON answer is in WGS84 longitude/latitude (RFC 7946 allows no other coordinates): give the platform's position as position_wgs84",
+        )]));
+    }
+    let p = plan_scene(req, profile, profile_prefix, cfg)?;
+    let body = match (&p.plane, geojson) {
+        (Some(plane), true) => geojson::feature_collection(&p.scene, &p.answer, plane),
+        _ => serde_json::to_value(&p.answer).map_err(|e| Problem::new("internal", "Internal error", 500, e.to_string()))?,
+    };
+    Ok((p.answer, body))
+}
+
+/// A plan with what it was planned in.
+struct Planned {
+    scene: Scene,
+    answer: PlanResponse,
+    plane: Option<LocalPlane>,
+}
+
+/// Errors of a GeoJSON ROI are named by its coordinates, not by the
+/// `vertices_m` they were converted to.
+fn rename_roi_fields(errs: Vec<FieldError>, req: &PlanRequest) -> Vec<FieldError> {
+    if !matches!(req.roi, dto::RoiDto::Geojson { .. }) {
+        return errs;
+    }
+    errs.into_iter()
+        .map(|e| match e.field.strip_prefix("roi.vertices_m") {
+            Some(rest) => FieldError { field: format!("roi.geometry.coordinates[0]{rest}"), message: e.message },
+            None => e,
+        })
+        .collect()
+}
+
+fn plan_scene(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &PlanConfig) -> Result<Planned, Problem> {
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
-    let scene = Scene::new(
-        profile.camera.to_domain(),
-        req.platform.to_domain(),
-        profile.gimbal_limits(),
-        profile.resolution_threshold_m,
-        &req.roi.to_domain(),
-    )
-    .map_err(|e| Problem::from_plan_error(prefixed(profile_prefix, e.field_errors()), &e))?;
+    let plane = req.platform.plane().map_err(Problem::invalid)?;
+    let roi = req.roi.to_domain(plane.as_ref()).map_err(Problem::invalid)?;
+    let scene =
+        Scene::new(profile.camera.to_domain(), req.platform.to_domain(), profile.gimbal_limits(), profile.resolution_threshold_m, &roi)
+            .map_err(|e| Problem::from_plan_error(rename_roi_fields(prefixed(profile_prefix, e.field_errors()), req), &e))?;
     if req.method == coverage::Method::Pso && req.path == path::PathKind::Boustrophedon {
         return Err(Problem::invalid(vec![FieldError::new(
             "path",
@@ -83,7 +132,7 @@ fn plan_scene(req: &PlanRequest, profile: &Profile, profile_prefix: &str, cfg: &
     let path = path::solve(req.path, &cov.cells, &Chebyshev, &cfg.tour);
     let path_time_us = start.elapsed().as_secs_f64() * 1e6;
     let answer = PlanResponse::build(req, &scene, &cov, path.as_ref(), coverage_time_us, path_time_us)?;
-    Ok((scene, answer))
+    Ok(Planned { scene, answer, plane })
 }
 
 /// Plan a request that carries its profile inline (the CLI's only form).

@@ -1,0 +1,117 @@
+//! Plans as RFC 7946 GeoJSON, for map-based ground-control UIs.
+//!
+//! A FeatureCollection in WGS84 `[lon, lat]`: the ROI (a circle as its
+//! circumscribed 128-gon, GeoJSON having no circles), one `Polygon` per
+//! footprint with `index`, `visit`, `pitch_deg`, `roll_deg`, `zone`, the
+//! path as a `LineString` through the footprint centres (a closed tour
+//! returns to its start), and the nadir point. Rings are closed and
+//! counter-clockwise (RFC 7946, 3.1.6). The plan's metrics ride along as a
+//! foreign member `metrics` of the collection (RFC 7946, 6.1).
+
+use super::PlanResponse;
+use crate::coverage::Scene;
+use crate::geometry::{LocalPlane, Orientation, Roi};
+use serde_json::{Value, json};
+
+/// Vertices of the polygon standing in for a circle ROI on a map.
+const MAP_CIRCLE_SEGMENTS: usize = 128;
+
+fn signed_area(ring: &[[f64; 2]]) -> f64 {
+    (0..ring.len())
+        .map(|k| {
+            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        / 2.0
+}
+
+/// A closed counter-clockwise ring of world points, in WGS84.
+fn ring(plane: &LocalPlane, pts: &[[f64; 2]]) -> Value {
+    let mut pts = pts.to_vec();
+    // East-north is a right-handed plane, and so is lon-lat locally:
+    // counter-clockwise in metres stays counter-clockwise on the map.
+    if signed_area(&pts) < 0.0 {
+        pts.reverse();
+    }
+    let mut out: Vec<Value> = pts.iter().map(|&p| position(plane, p)).collect();
+    if let Some(first) = out.first().cloned() {
+        out.push(first);
+    }
+    Value::Array(out)
+}
+
+fn position(plane: &LocalPlane, p: [f64; 2]) -> Value {
+    let g = plane.to_wgs84(p);
+    json!([g[0], g[1]])
+}
+
+/// The FeatureCollection of `plan`, planned in `scene` on `plane`.
+pub fn feature_collection(scene: &Scene, plan: &PlanResponse, plane: &LocalPlane) -> Value {
+    let platform = scene.platform();
+    let roi_ring: Vec<[f64; 2]> = match scene.roi() {
+        Roi::Polygon { vertices } => vertices.clone(),
+        Roi::Circle { center, radius } => {
+            let n = MAP_CIRCLE_SEGMENTS;
+            let rv = radius / (std::f64::consts::PI / n as f64).cos();
+            (0..n)
+                .map(|k| {
+                    let a = std::f64::consts::TAU * k as f64 / n as f64;
+                    [center[0] + rv * a.cos(), center[1] + rv * a.sin()]
+                })
+                .collect()
+        }
+    };
+    let mut roi_props = json!({"kind": "roi"});
+    match scene.roi() {
+        Roi::Circle { center, radius } => {
+            roi_props["shape"] = json!("circle");
+            roi_props["radius_m"] = json!(radius);
+            roi_props["center"] = position(plane, *center);
+        }
+        Roi::Polygon { .. } => roi_props["shape"] = json!("polygon"),
+    }
+    let mut features =
+        vec![json!({"type": "Feature", "properties": roi_props, "geometry": {"type": "Polygon", "coordinates": [ring(plane, &roi_ring)]}})];
+    let mut visit = vec![None; plan.cells.len()];
+    if let Some(path) = &plan.path {
+        for (k, &i) in path.order.iter().enumerate() {
+            if let Some(v) = visit.get_mut(i) {
+                *v = Some(k);
+            }
+        }
+    }
+    let mut centres = Vec::with_capacity(plan.cells.len());
+    for c in &plan.cells {
+        let o = Orientation { pitch: c.pitch_deg.to_radians(), roll: c.roll_deg.to_radians() };
+        // Planners never return a footprint past the horizon; a cell without
+        // one would have failed the plan before it got here.
+        let Some(fp) = c.footprint_m.or_else(|| platform.footprint(scene.camera(), o)) else { continue };
+        centres.push([fp.iter().map(|p| p[0]).sum::<f64>() / 4.0, fp.iter().map(|p| p[1]).sum::<f64>() / 4.0]);
+        let mut props = json!({"kind": "footprint", "index": c.index, "pitch_deg": c.pitch_deg, "roll_deg": c.roll_deg, "zone": c.zone});
+        if let Some(v) = visit[c.index] {
+            props["visit"] = json!(v);
+        }
+        features.push(json!({"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring(plane, &fp)]}}));
+    }
+    if let Some(path) = &plan.path {
+        let mut line: Vec<Value> = path.order.iter().filter_map(|&i| centres.get(i)).map(|&p| position(plane, p)).collect();
+        if path.closed && line.len() > 1 {
+            line.push(line[0].clone());
+        }
+        // A LineString needs two positions; a one-cell path is just its cell.
+        if line.len() >= 2 {
+            features.push(json!({
+                "type": "Feature",
+                "properties": {"kind": "path", "path_kind": path.kind, "closed": path.closed, "length_deg": path.length_deg, "optimal": path.optimal},
+                "geometry": {"type": "LineString", "coordinates": line}
+            }));
+        }
+    }
+    features.push(json!({
+        "type": "Feature",
+        "properties": {"kind": "nadir", "heading_deg": platform.heading.to_degrees(), "altitude_m": platform.altitude},
+        "geometry": {"type": "Point", "coordinates": position(plane, platform.position)}
+    }));
+    json!({"type": "FeatureCollection", "features": features, "metrics": plan.metrics})
+}
