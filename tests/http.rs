@@ -608,3 +608,19 @@ async fn geodetic_mistakes_are_named() {
         assert!(f.starts_with(field), "{field}: got {p}");
     }
 }
+
+#[tokio::test]
+async fn the_preview_page_is_served_at_the_root_with_a_closed_policy() {
+    let app = spawn_app().await;
+    let r = app.client.get(app.url("/")).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    assert_eq!(r.headers()["content-type"], "text/html; charset=utf-8");
+    let csp = r.headers()["content-security-policy"].to_str().unwrap().to_string();
+    assert!(csp.contains("default-src 'none'") && csp.contains("connect-src 'self'"), "{csp}");
+    let page = r.text().await.unwrap();
+    // One self-contained file: it calls the API and loads nothing else.
+    for call in ["/v1/plans\"", "/v1/plans/svg", "/v1/profiles"] {
+        assert!(page.contains(call), "{call}");
+    }
+    assert!(!page.contains("http://") && !page.contains("https://") && !page.contains("<script src"), "nothing from the network");
+}

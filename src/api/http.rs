@@ -724,6 +724,7 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
     )
     .route("/metrics", axum::routing::get(telemetry::metrics_handler).with_state(metrics.clone()))
     .merge(super::docs::router())
+    .merge(super::preview::router())
     .merge(extra)
     .fallback(not_found)
     .layer(axum::middleware::from_fn_with_state(metrics, telemetry::observe))

@@ -11,6 +11,7 @@ pub mod dto;
 pub mod geojson;
 pub mod http;
 mod openapi;
+mod preview;
 pub mod problem;
 pub mod svg;
 mod telemetry;

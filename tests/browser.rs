@@ -1,0 +1,132 @@
+//! The preview page at `/` in a real browser: headless Chromium driven by
+//! chromedriver over WebDriver (Debian's `chromium` and `chromium-driver`).
+//! The page is loaded from the real binary, a polygon is drawn by clicks on
+//! the ground canvas, the plan is asked for with the page's button, and the
+//! page must show as many footprints as the API answers for the request the
+//! page sent. A screenshot lands in `target/browser/preview.png`.
+//!
+//! Without chromedriver on the PATH (or `STEPSTARE_CHROMEDRIVER`) the test
+//! says so and passes, unless `STEPSTARE_TEST_BROWSER=1` (as in CI), where a
+//! missing browser is a failure.
+
+mod common;
+
+use fantoccini::actions::{InputSource, MOUSE_BUTTON_LEFT, MouseActions, PointerAction};
+use fantoccini::{Client, ClientBuilder, Locator};
+use serde_json::{Value, json};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+fn chromedriver() -> Option<String> {
+    let exe = std::env::var("STEPSTARE_CHROMEDRIVER").unwrap_or_else(|_| "chromedriver".into());
+    let found = Command::new(&exe).arg("--version").stdout(Stdio::null()).stderr(Stdio::null()).status().is_ok_and(|s| s.success());
+    found.then_some(exe)
+}
+
+/// Kills the child processes however the test ends.
+struct Reaper(Vec<std::process::Child>);
+
+impl Drop for Reaper {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+async fn connect(port: u16) -> Client {
+    let mut args = vec!["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1400,1000"];
+    args.push("--hide-scrollbars");
+    let mut opts = json!({"args": args});
+    if std::path::Path::new("/usr/bin/chromium").exists() {
+        opts["binary"] = json!("/usr/bin/chromium");
+    }
+    let caps = json!({"goog:chromeOptions": opts}).as_object().unwrap().clone();
+    let url = format!("http://127.0.0.1:{port}");
+    let mut last = None;
+    // chromedriver needs a moment to listen; a browser start can take seconds.
+    for _ in 0..100 {
+        match ClientBuilder::new(hyper_util::client::legacy::connect::HttpConnector::new()).capabilities(caps.clone()).connect(&url).await {
+            Ok(c) => return c,
+            Err(e) => last = Some(e.to_string()),
+        }
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+    panic!("no WebDriver session: {last:?}");
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn the_preview_page_plans_a_polygon_drawn_by_clicks() {
+    let Some(driver) = chromedriver() else {
+        assert!(std::env::var_os("STEPSTARE_TEST_BROWSER").is_none(), "STEPSTARE_TEST_BROWSER is set but chromedriver is missing");
+        eprintln!("skipped: no chromedriver (apt-get install chromium chromium-driver, or set STEPSTARE_CHROMEDRIVER)");
+        return;
+    };
+    let db = std::env::temp_dir().join(format!("stepstare-browser-{}.db", std::process::id()));
+    let (server, base) = common::start_binary(&format!("sqlite://{}", db.display()));
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let cd = Command::new(driver).arg(format!("--port={port}")).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let _reaper = Reaper(vec![server, cd]);
+    let client = connect(port).await;
+    let outcome = drive(&client, &base).await;
+    let _ = client.close().await;
+    let _ = std::fs::remove_file(&db);
+    outcome.unwrap();
+}
+
+async fn drive(client: &Client, base: &str) -> Result<(), String> {
+    let e = |x: fantoccini::error::CmdError| x.to_string();
+    client.goto(&format!("{base}/")).await.map_err(|x| x.to_string())?;
+    assert_eq!(client.title().await.map_err(e)?, "stepstare — plan preview");
+
+    // Planning with nothing drawn says what is missing.
+    client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
+    let status = client.find(Locator::Id("status")).await.map_err(e)?.text().await.map_err(e)?;
+    assert!(status.contains("draw an ROI first"), "{status}");
+
+    // Draw a triangle 1–2 km around the nadir by three clicks.
+    let canvas = client.find(Locator::Id("ground")).await.map_err(e)?;
+    let width = client.execute("return document.getElementById('ground').getBoundingClientRect().width;", vec![]).await.map_err(e)?;
+    // The canvas spans 12 km (HALF_M = 6000 m in the page's script).
+    let m_per_px = 12000.0 / width.as_f64().unwrap();
+    let wanted = [[-900.0, -600.0], [1500.0, -500.0], [1200.0, 1100.0]];
+    let mut mouse = MouseActions::new("mouse".into());
+    for [x, y] in wanted {
+        mouse = mouse
+            .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: x / m_per_px, y: -y / m_per_px })
+            .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
+            .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
+    }
+    client.perform_actions(mouse).await.map_err(e)?;
+    client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
+    client.wait().at_most(Duration::from_secs(20)).for_element(Locator::Css("#picture .footprint")).await.map_err(e)?;
+
+    // The request the page sent, and what the API answers for it.
+    let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
+    let verts = req["roi"]["vertices_m"].as_array().expect("a polygon was drawn");
+    assert_eq!(verts.len(), 3);
+    for (v, w) in verts.iter().zip(wanted) {
+        // A click lands within a pixel of where it was aimed.
+        assert!(
+            (v[0].as_f64().unwrap() - w[0]).abs() < 2.0 * m_per_px && (v[1].as_f64().unwrap() - w[1]).abs() < 2.0 * m_per_px,
+            "{v} vs {w:?}"
+        );
+    }
+    let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
+    let cells = answer["cells"].as_array().expect("a plan").len();
+    let shown = client.find_all(Locator::Css("#picture .footprint")).await.map_err(e)?.len();
+    assert_eq!(shown, cells, "footprints on the page vs cells in the API's answer");
+    let count = client.find(Locator::Id("cell-count")).await.map_err(e)?.text().await.map_err(e)?;
+    assert_eq!(count, cells.to_string());
+    assert!(cells >= 3);
+
+    let metrics = client.find(Locator::Id("metrics")).await.map_err(e)?.text().await.map_err(e)?;
+    assert!(metrics.contains("coverage rate") && metrics.contains("100.0000 %"), "{metrics}");
+
+    let png = client.screenshot().await.map_err(e)?;
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/browser");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("preview.png"), png).unwrap();
+    Ok(())
+}
