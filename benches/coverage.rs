@@ -16,8 +16,16 @@ fn scene(roi: &RoiShape) -> Result<Scene, stepstare::coverage::PlanError> {
 
 fn bench(c: &mut Criterion) {
     let data = generate(1, 20).expect("the dataset fills");
-    let sets: Vec<(&str, Vec<RoiShape>)> =
-        RoiKind::ALL.iter().map(|&k| (k.name(), data.iter().filter(|s| s.kind == k).map(|s| s.roi.clone()).collect())).collect();
+    // Round-robin over the groups, so that any prefix of the cycle (all a
+    // slow method's few samples reach) holds every size alike.
+    let sets: Vec<(&str, Vec<RoiShape>)> = RoiKind::ALL
+        .iter()
+        .map(|&k| {
+            let mut of_kind: Vec<_> = data.iter().filter(|s| s.kind == k).collect();
+            of_kind.sort_by_key(|s| (s.id % 20, s.group));
+            (k.name(), of_kind.into_iter().map(|s| s.roi.clone()).collect())
+        })
+        .collect();
     let opts = PlanOptions::default();
     let mut g = c.benchmark_group("coverage");
     for method in Method::ALL {

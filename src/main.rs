@@ -152,7 +152,8 @@ fn answer(line: &str, cfg: &PlanConfig) -> (String, bool) {
     let result = api::parse_plan_request(line)
         .and_then(|req| api::inline_profile(&req).and_then(|p| api::plan_body(&req, p, "profile.", cfg, api::wants_geojson(&req))));
     match result {
-        Ok((_, body)) => (body.to_string(), true),
+        Ok((_, Some(collection))) => (collection.to_string(), true),
+        Ok((plan, None)) => (serde_json::to_string(&plan).expect("answers serialise"), true),
         Err(p) => (problem_json(&p), false),
     }
 }

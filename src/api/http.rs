@@ -453,12 +453,12 @@ async fn create_plan(State(state): State<AppState>, headers: HeaderMap, JsonBody
     let cfg = state.cfg.plan;
     let accept_geojson = headers.get_all(header::ACCEPT).iter().filter_map(|v| v.to_str().ok()).any(|v| v.contains("application/geo+json"));
     let geojson = super::wants_geojson(&req) || accept_geojson;
-    let (answer, body) = run_planner(&state, move || super::plan_body(&req, &profile, &prefix, &cfg, geojson)).await??;
+    let (answer, collection) = run_planner(&state, move || super::plan_body(&req, &profile, &prefix, &cfg, geojson)).await??;
     state.record(&answer);
-    if geojson {
-        return Ok(([(header::CONTENT_TYPE, "application/geo+json")], body.to_string()).into_response());
+    match collection {
+        Some(fc) => Ok(([(header::CONTENT_TYPE, "application/geo+json")], fc.to_string()).into_response()),
+        None => Ok(axum::Json(answer).into_response()),
     }
-    Ok(axum::Json(body).into_response())
 }
 
 impl super::Shape for BatchRequest {
@@ -580,9 +580,12 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
         .into_iter()
         .map(|r| {
             match r {
-                Ok((plan, body)) => {
+                Ok((plan, collection)) => {
                     state.record(&plan);
-                    Ok(body)
+                    match collection {
+                        Some(fc) => Ok(fc),
+                        None => serde_json::to_value(plan),
+                    }
                 }
                 Err(p) => serde_json::to_value(p),
             }

@@ -63,17 +63,17 @@ pub fn wants_geojson(req: &PlanRequest) -> bool {
     req.format == Some(dto::OutputFormat::Geojson)
 }
 
-/// The answer body of `req`: the [`PlanResponse`] as JSON, or with
-/// `geojson` its RFC 7946 FeatureCollection ([`geojson::feature_collection`]),
-/// which needs the platform's WGS84 position. The plan itself comes too, for
-/// the service's metrics.
+/// Plan `req`, and with `geojson` also render its RFC 7946
+/// FeatureCollection ([`geojson::feature_collection`]), which needs the
+/// platform's WGS84 position. The plan comes back either way (the service
+/// counts it in its metrics); the collection is `Some` exactly when asked for.
 pub fn plan_body(
     req: &PlanRequest,
     profile: &Profile,
     profile_prefix: &str,
     cfg: &PlanConfig,
     geojson: bool,
-) -> Result<(PlanResponse, serde_json::Value), Problem> {
+) -> Result<(PlanResponse, Option<serde_json::Value>), Problem> {
     if geojson && req.platform.position_wgs84.is_none() {
         return Err(Problem::invalid(vec![FieldError::new(
             "platform.position_wgs84",
@@ -81,11 +81,11 @@ pub fn plan_body(
         )]));
     }
     let p = plan_scene(req, profile, profile_prefix, cfg)?;
-    let body = match (&p.plane, geojson) {
-        (Some(plane), true) => geojson::feature_collection(&p.scene, &p.answer, plane),
-        _ => serde_json::to_value(&p.answer).map_err(|e| Problem::new("internal", "Internal error", 500, e.to_string()))?,
+    let collection = match (&p.plane, geojson) {
+        (Some(plane), true) => Some(geojson::feature_collection(&p.scene, &p.answer, plane)),
+        _ => None,
     };
-    Ok((p.answer, body))
+    Ok((p.answer, collection))
 }
 
 /// A plan with what it was planned in.
