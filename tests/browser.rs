@@ -3,7 +3,9 @@
 //! The page is loaded from the real binary, a polygon is drawn by clicks on
 //! the ground canvas, the plan is asked for with the page's button, and the
 //! page must show as many footprints as the API answers for the request the
-//! page sent. A screenshot lands in `target/browser/preview.png`.
+//! page sent; then the same for a circle drawn by centre and rim and for a
+//! pasted GeoJSON polygon. A screenshot lands in
+//! `target/browser/preview.png`.
 //!
 //! Without chromedriver on the PATH (or `STEPSTARE_CHROMEDRIVER`) the test
 //! says so and passes, unless `STEPSTARE_TEST_BROWSER=1` (as in CI), where a
@@ -57,7 +59,7 @@ async fn connect(port: u16) -> Client {
 }
 
 #[tokio::test(flavor = "multi_thread")]
-async fn the_preview_page_plans_a_polygon_drawn_by_clicks() {
+async fn the_preview_page_plans_what_is_drawn_or_pasted() {
     let Some(driver) = chromedriver() else {
         assert!(std::env::var_os("STEPSTARE_TEST_BROWSER").is_none(), "STEPSTARE_TEST_BROWSER is set but chromedriver is missing");
         eprintln!("skipped: no chromedriver (apt-get install chromium chromium-driver, or set STEPSTARE_CHROMEDRIVER)");
@@ -125,8 +127,56 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     assert!(metrics.contains("coverage rate") && metrics.contains("100.0000 %"), "{metrics}");
 
     let png = client.screenshot().await.map_err(e)?;
+
+    // A circle by centre and rim, then a pasted GeoJSON polygon: the page
+    // again shows exactly the API's cells for the request it sent.
+    client.find(Locator::Id("clear")).await.map_err(e)?.click().await.map_err(e)?;
+    client.find(Locator::Id("mode-circle")).await.map_err(e)?.click().await.map_err(e)?;
+    let rim = MouseActions::new("mouse2".into())
+        .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: 0.0, y: -1000.0 / m_per_px })
+        .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
+        .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT })
+        .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: 900.0 / m_per_px, y: -1000.0 / m_per_px })
+        .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
+        .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
+    client.perform_actions(rim).await.map_err(e)?;
+    let req = plan_and_compare(client, base).await?;
+    assert_eq!(req["roi"]["type"], "circle");
+    assert!((req["roi"]["radius_m"].as_f64().unwrap() - 900.0).abs() < 3.0 * m_per_px, "{}", req["roi"]);
+
+    client.find(Locator::Id("lon")).await.map_err(e)?.send_keys("7.75").await.map_err(e)?;
+    client.find(Locator::Id("lat")).await.map_err(e)?.send_keys("46.017").await.map_err(e)?;
+    let ring = r#"{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [[[7.735, 46.008], [7.768, 46.010], [7.762, 46.030], [7.735, 46.008]]]}}"#;
+    client.find(Locator::Id("geojson")).await.map_err(e)?.send_keys(ring).await.map_err(e)?;
+    let req = plan_and_compare(client, base).await?;
+    assert_eq!(req["roi"]["type"], "geojson");
+    assert_eq!(req["platform"]["position_wgs84"], json!([7.75, 46.017]));
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/browser");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("preview.png"), png).unwrap();
     Ok(())
+}
+
+/// Press Plan, wait for the answer, and check that the page shows as many
+/// footprints as the API gives for the request the page built.
+async fn plan_and_compare(client: &Client, base: &str) -> Result<Value, String> {
+    let e = |x: fantoccini::error::CmdError| x.to_string();
+    client.execute("document.getElementById('status').textContent = '';", vec![]).await.map_err(e)?;
+    client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
+    let mut status = String::new();
+    for _ in 0..100 {
+        status = client.find(Locator::Id("status")).await.map_err(e)?.text().await.map_err(e)?;
+        if status.contains("stares") || status.contains(':') {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    assert!(status.contains("stares"), "the page reported {status:?}");
+    let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
+    let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
+    let cells = answer["cells"].as_array().unwrap_or_else(|| panic!("no plan: {answer}")).len();
+    let shown = client.find_all(Locator::Css("#picture .footprint")).await.map_err(e)?.len();
+    assert_eq!(shown, cells, "footprints on the page vs cells in the API's answer for {req}");
+    assert_eq!(client.find(Locator::Id("cell-count")).await.map_err(e)?.text().await.map_err(e)?, cells.to_string());
+    Ok(req)
 }
