@@ -624,3 +624,32 @@ async fn the_preview_page_is_served_at_the_root_with_a_closed_policy() {
     }
     assert!(!page.contains("http://") && !page.contains("https://") && !page.contains("<script src"), "nothing from the network");
 }
+
+#[tokio::test]
+async fn a_long_batch_answers_late_items_as_timed_out_within_the_deadline() {
+    let cfg =
+        ServiceConfig { plan_deadline: Duration::from_millis(400), request_timeout: Duration::from_secs(5), ..ServiceConfig::default() };
+    let app = spawn_with(cfg).await;
+    let mut item = plan_inline(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 1500.0}));
+    item["method"] = json!("pso");
+    let batch = json!({"requests": vec![item; 12]});
+    let start = std::time::Instant::now();
+    let r = app.post("/v1/plans/batch", &batch).await;
+    let took = start.elapsed();
+    assert_eq!(r.status(), StatusCode::OK);
+    let body: Value = r.json().await.unwrap();
+    let results = body["results"].as_array().unwrap();
+    assert_eq!(results.len(), 12);
+    // Twelve PSO plans take seconds; the batch stops planning at its
+    // deadline and says so for each item it did not plan.
+    assert!(took < Duration::from_secs(2), "{took:?}");
+    let late: Vec<&Value> = results.iter().filter(|v| v["status"] == 504).collect();
+    assert!(!late.is_empty(), "{body}");
+    for (i, v) in results.iter().enumerate() {
+        if v["status"] == 504 {
+            assert!(v["detail"].as_str().unwrap().starts_with(&format!("requests[{i}]")), "{v}");
+        } else {
+            assert!(v["metrics"]["coverage_rate"].as_f64().unwrap() >= 0.98, "{v}");
+        }
+    }
+}

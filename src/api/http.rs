@@ -565,11 +565,31 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
         items.push(item);
     }
     let cfg = state.cfg.plan;
+    // The items share the planner's deadline: once it has passed, the
+    // remaining items are answered as timed out instead of being planned
+    // for an answer nobody will read; PSO items get only the time left.
+    // (90 % of it, so that the batch still answers item by item before the
+    // whole request's planner deadline turns it into one 504.)
+    let deadline = std::time::Instant::now() + state.cfg.plan_deadline.mul_f64(0.9);
     let results = run_planner(&state, move || {
         items
             .into_iter()
             .enumerate()
             .map(|(i, item)| {
+                let left = deadline.saturating_duration_since(std::time::Instant::now());
+                if left.is_zero() {
+                    return Err(in_batch(
+                        Problem::new(
+                            "timeout",
+                            "Planning timed out",
+                            504,
+                            "the batch's planning deadline passed before this item".to_string(),
+                        ),
+                        i,
+                    ));
+                }
+                let mut cfg = cfg;
+                cfg.plan.pso.time_budget = cfg.plan.pso.time_budget.min(left);
                 item.and_then(|(req, profile, prefix)| super::plan_body(&req, &profile, &prefix, &cfg, super::wants_geojson(&req)))
                     .map_err(|p| in_batch(p, i))
             })
