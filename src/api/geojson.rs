@@ -10,28 +10,19 @@
 
 use super::PlanResponse;
 use crate::coverage::Scene;
-use crate::geometry::{LocalPlane, Orientation, Roi};
+use crate::geometry::{LocalPlane, Orientation, Roi, circumscribed};
+use geo::Area;
 use serde_json::{Value, json};
 
 /// Vertices of the polygon standing in for a circle ROI on a map.
 const MAP_CIRCLE_SEGMENTS: usize = 128;
-
-fn signed_area(ring: &[[f64; 2]]) -> f64 {
-    (0..ring.len())
-        .map(|k| {
-            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum::<f64>()
-        / 2.0
-}
 
 /// A closed counter-clockwise ring of world points, in WGS84.
 fn ring(plane: &LocalPlane, pts: &[[f64; 2]]) -> Value {
     let mut pts = pts.to_vec();
     // East-north is a right-handed plane, and so is lon-lat locally:
     // counter-clockwise in metres stays counter-clockwise on the map.
-    if signed_area(&pts) < 0.0 {
+    if crate::geometry::ring(pts.iter().copied()).signed_area() < 0.0 {
         pts.reverse();
     }
     let mut out: Vec<Value> = pts.iter().map(|&p| position(plane, p)).collect();
@@ -51,16 +42,7 @@ pub fn feature_collection(scene: &Scene, plan: &PlanResponse, plane: &LocalPlane
     let platform = scene.platform();
     let roi_ring: Vec<[f64; 2]> = match scene.roi() {
         Roi::Polygon { vertices } => vertices.clone(),
-        Roi::Circle { center, radius } => {
-            let n = MAP_CIRCLE_SEGMENTS;
-            let rv = radius / (std::f64::consts::PI / n as f64).cos();
-            (0..n)
-                .map(|k| {
-                    let a = std::f64::consts::TAU * k as f64 / n as f64;
-                    [center[0] + rv * a.cos(), center[1] + rv * a.sin()]
-                })
-                .collect()
-        }
+        Roi::Circle { center, radius } => circumscribed(*center, *radius, MAP_CIRCLE_SEGMENTS),
     };
     let mut roi_props = json!({"kind": "roi"});
     match scene.roi() {

@@ -414,6 +414,11 @@ async fn resolve_profile(state: &AppState, req: &PlanRequest, prefix: &str) -> R
     }
 }
 
+/// The 504 of planning that ran out of time.
+fn planning_timeout(detail: String) -> Problem {
+    Problem::new("timeout", "Planning timed out", 504, detail)
+}
+
 /// Run planner work on a blocking thread, at most `planner_threads` at once
 /// (the rest queue), and give up on it after the plan deadline.
 async fn run_planner<T: Send + 'static>(state: &AppState, f: impl FnOnce() -> T + Send + 'static) -> Result<T, Problem> {
@@ -424,9 +429,7 @@ async fn run_planner<T: Send + 'static>(state: &AppState, f: impl FnOnce() -> T 
     };
     match tokio::time::timeout(deadline, work).await {
         Ok(r) => r,
-        Err(_) => {
-            Err(Problem::new("timeout", "Planning timed out", 504, format!("planning did not finish within {} ms", deadline.as_millis())))
-        }
+        Err(_) => Err(planning_timeout(format!("planning did not finish within {} ms", deadline.as_millis()))),
     }
 }
 
@@ -578,15 +581,7 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
             .map(|(i, item)| {
                 let left = deadline.saturating_duration_since(std::time::Instant::now());
                 if left.is_zero() {
-                    return Err(in_batch(
-                        Problem::new(
-                            "timeout",
-                            "Planning timed out",
-                            504,
-                            "the batch's planning deadline passed before this item".to_string(),
-                        ),
-                        i,
-                    ));
+                    return Err(in_batch(planning_timeout("the batch's planning deadline passed before this item".into()), i));
                 }
                 let mut cfg = cfg;
                 cfg.plan.pso.time_budget = cfg.plan.pso.time_budget.min(left);

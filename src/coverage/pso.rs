@@ -60,21 +60,19 @@ fn halton(mut i: usize, base: usize) -> f64 {
     r
 }
 
+/// Whether `p` is inside (or on) the counter-clockwise convex polygon `ring`.
+fn convex_contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
+    (0..ring.len()).all(|k| {
+        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
+    })
+}
+
 fn roi_contains(roi: &Roi, p: [f64; 2]) -> bool {
     match roi {
         Roi::Circle { center, radius } => (p[0] - center[0]).hypot(p[1] - center[1]) <= *radius,
-        Roi::Polygon { vertices } => (0..vertices.len()).all(|k| {
-            let (a, b) = (vertices[k], vertices[(k + 1) % vertices.len()]);
-            (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
-        }),
+        Roi::Polygon { vertices } => convex_contains(vertices, p),
     }
-}
-
-fn quad_contains(q: &[[f64; 2]; 4], p: [f64; 2]) -> bool {
-    (0..4).all(|k| {
-        let (a, b) = (q[k], q[(k + 1) % 4]);
-        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
-    })
 }
 
 struct Swarm<'a> {
@@ -97,7 +95,7 @@ impl Swarm<'_> {
 
     fn sampled_rate(&self, x: &[f64]) -> f64 {
         let quads = self.footprints(x);
-        let hit = self.samples.iter().filter(|&&p| quads.iter().any(|q| quad_contains(q, p))).count();
+        let hit = self.samples.iter().filter(|&&p| quads.iter().any(|q| convex_contains(q, p))).count();
         hit as f64 / self.samples.len() as f64
     }
 

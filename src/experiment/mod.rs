@@ -153,7 +153,7 @@ impl Report<'_> {
     }
 
     fn values(&self, kind: RoiKind, group: Option<usize>, m: Method, f: &dyn Fn(&Outcome) -> Option<f64>) -> Vec<f64> {
-        self.results.iter().filter(|r| r.kind == kind && group.is_none_or(|g| r.group == g)).filter_map(|r| f(r.of(m))).collect()
+        values(self.results, kind, group, m, f)
     }
 
     /// One table: a row per group, `cols` methods for circles then polygons.
@@ -200,6 +200,11 @@ impl Report<'_> {
     }
 }
 
+/// `f` of method `m`'s outcomes on the samples of `kind` (one group or all).
+fn values(results: &[SampleResult], kind: RoiKind, group: Option<usize>, m: Method, f: &dyn Fn(&Outcome) -> Option<f64>) -> Vec<f64> {
+    results.iter().filter(|r| r.kind == kind && group.is_none_or(|g| r.group == g)).filter_map(|r| f(r.of(m))).collect()
+}
+
 /// Round up to `d` decimals (the paper's rule for standard deviations).
 fn up(x: f64, d: i32) -> f64 {
     let k = 10f64.powi(d);
@@ -217,12 +222,11 @@ fn trunc(x: f64, d: i32) -> f64 {
 /// averaged over groups as the paper does: mean over groups of
 /// `1 − mean PL(AHG) / mean PL(other)`.
 fn gain(results: &[SampleResult], kind: RoiKind, other: Method, tour: bool) -> f64 {
-    let r = Report { results, out: String::new() };
     let pick = |o: &Outcome| if tour { o.tour.map(|t| t.0) } else { o.boustrophedon.map(|b| b.0) };
     let mut gains = Vec::new();
     for g in 1..=GROUPS {
-        let (a, _) = mean_sd(&r.values(kind, Some(g), Method::Ahg, &pick));
-        let (b, _) = mean_sd(&r.values(kind, Some(g), other, &pick));
+        let (a, _) = mean_sd(&values(results, kind, Some(g), Method::Ahg, &pick));
+        let (b, _) = mean_sd(&values(results, kind, Some(g), other, &pick));
         if a.is_finite() && b.is_finite() && b > 0.0 {
             gains.push(1.0 - a / b);
         }

@@ -22,15 +22,20 @@ pub fn ring(points: impl IntoIterator<Item = [f64; 2]>) -> Polygon<f64> {
 pub fn roi_polygon(roi: &Roi) -> Polygon<f64> {
     match roi {
         Roi::Polygon { vertices } => ring(vertices.iter().copied()),
-        Roi::Circle { center, radius } => {
-            let n = CIRCLE_SEGMENTS;
-            let rv = radius / (std::f64::consts::PI / n as f64).cos();
-            ring((0..n).map(|k| {
-                let a = std::f64::consts::TAU * k as f64 / n as f64;
-                [center[0] + rv * a.cos(), center[1] + rv * a.sin()]
-            }))
-        }
+        Roi::Circle { center, radius } => ring(circumscribed(*center, *radius, CIRCLE_SEGMENTS)),
     }
+}
+
+/// The `n` counter-clockwise vertices of the regular `n`-gon circumscribed
+/// about a circle (its edges touch the circle, so it contains it).
+pub fn circumscribed(center: [f64; 2], radius: f64, n: usize) -> Vec<[f64; 2]> {
+    let rv = radius / (std::f64::consts::PI / n as f64).cos();
+    (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            [center[0] + rv * a.cos(), center[1] + rv * a.sin()]
+        })
+        .collect()
 }
 
 /// An ROI ready for clipping: its polygon moved to its own first vertex,

@@ -77,13 +77,12 @@ impl LocalPlane {
         let mut target = [l[0], l[1]];
         let mut p = geo(target[0], target[1], -d2 / (2.0 * 6_371_000.0));
         for _ in 0..4 {
-            let (e, n, _) = self.enu(p);
+            let (e, n, u) = self.enu(p);
             let r = [l[0] - e, l[1] - n];
             if r[0].abs() < 1e-9 && r[1].abs() < 1e-9 {
                 break;
             }
             target = [target[0] + r[0], target[1] + r[1]];
-            let (_, _, u) = self.enu(p);
             p = geo(target[0], target[1], u);
         }
         p
@@ -139,6 +138,13 @@ mod tests {
             assert!((7.8..7.9).contains(&drop), "{origin:?}: {drop}");
             let shift = drop * 10_000.0 / 5000.0;
             assert!((15.6..15.8).contains(&shift), "{shift}");
+            // …which is 0.036° of line of sight from 5000 m.
+            let los = ((10_000.0 + shift) / 5000.0f64).atan() - (10_000.0 / 5000.0f64).atan();
+            assert!((0.0355..0.0365).contains(&los.to_degrees()), "{}", los.to_degrees());
+            // At the 6.7 km edge of the paper's resolution disk: 3.5 m and 4.7 m.
+            let edge = plane.drop_m(plane.to_wgs84([6_667.0, 0.0]));
+            assert!((3.4..3.6).contains(&edge), "{edge}");
+            assert!((4.6..4.8).contains(&(edge * 6_667.0 / 5000.0)), "{edge}");
         }
     }
 

@@ -14,7 +14,7 @@ mod clip;
 mod geodetic;
 mod roi;
 
-pub use clip::{CIRCLE_SEGMENTS, RoiClipper, ring, roi_polygon};
+pub use clip::{CIRCLE_SEGMENTS, RoiClipper, circumscribed, ring, roi_polygon};
 pub use geodetic::{LocalPlane, check_lon_lat};
 pub use roi::{FieldError, Roi, RoiShape, validate_roi};
 
