@@ -4,7 +4,8 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use stepstare::api::{self, PlanConfig};
+use stepstare::api::{self, Limits};
+use stepstare::budget::Budget;
 
 fn request(roi: &str, path: &str) -> String {
     format!(
@@ -14,7 +15,7 @@ fn request(roi: &str, path: &str) -> String {
 }
 
 fn bench(c: &mut Criterion) {
-    let cfg = PlanConfig::default();
+    let limits = Limits::default();
     let circle = r#"{"type": "circle", "center_m": [1200, -300], "radius_m": 900}"#;
     let polygon = r#"{"type": "polygon", "vertices_m": [[-1500, -1000], [2500, -800], [2000, 1800], [-1200, 1500]]}"#;
     let mut g = c.benchmark_group("e2e");
@@ -24,8 +25,9 @@ fn bench(c: &mut Criterion) {
             g.bench_with_input(BenchmarkId::new(kind, path), &body, |b, body| {
                 b.iter(|| {
                     let req = api::parse_plan_request(black_box(body)).unwrap();
-                    let ans = api::plan_inline(&req, &cfg).unwrap();
-                    black_box(serde_json::to_vec(&ans).unwrap())
+                    let profile = req.profile.as_ref().unwrap();
+                    let planned = api::plan::plan(&req, profile, &limits, &Budget::unlimited()).unwrap();
+                    black_box(api::render(&planned, false).unwrap().body)
                 })
             });
         }

@@ -4,6 +4,7 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Instant;
+use stepstare::budget::Budget;
 use stepstare::coverage::{Cell, Method, PlanOptions, Scene, plan};
 use stepstare::dataset::RoiSampler;
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
@@ -56,7 +57,7 @@ fn bench(c: &mut Criterion) {
                 (0..20)
                     .map(|_| {
                         let t = Instant::now();
-                        black_box(solve(PathKind::Tour, p, &Chebyshev, &opts));
+                        let _ = black_box(solve(PathKind::Tour, p, &Chebyshev, &opts, &Budget::unlimited()));
                         t.elapsed().as_secs_f64() * 1e6
                     })
                     .fold(f64::INFINITY, f64::min)
@@ -68,7 +69,7 @@ fn bench(c: &mut Criterion) {
             let mut i = 0;
             b.iter(|| {
                 i += 1;
-                black_box(solve(PathKind::Tour, &plans[i % plans.len()], &Chebyshev, &opts))
+                black_box(solve(PathKind::Tour, &plans[i % plans.len()], &Chebyshev, &opts, &Budget::unlimited()))
             })
         });
     }
@@ -76,7 +77,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("large");
     for target in [50, 200] {
         let cells = plan_near(target);
-        let p = solve(PathKind::Tour, &cells, &Chebyshev, &opts).unwrap();
+        let p = solve(PathKind::Tour, &cells, &Chebyshev, &opts, &Budget::unlimited()).unwrap().unwrap();
         let lb = p.lower_bound.unwrap();
         eprintln!(
             "{} cells: heuristic tour {:.4} rad, lower bound {:.4} rad, gap {:.2} %",
@@ -86,7 +87,7 @@ fn bench(c: &mut Criterion) {
             100.0 * (p.length - lb) / lb
         );
         g.bench_function(BenchmarkId::new("tour", cells.len()), |b| {
-            b.iter(|| black_box(solve(PathKind::Tour, black_box(&cells), &Chebyshev, &opts)))
+            b.iter(|| black_box(solve(PathKind::Tour, black_box(&cells), &Chebyshev, &opts, &Budget::unlimited())))
         });
         g.bench_function(BenchmarkId::new("boustrophedon", cells.len()), |b| {
             b.iter(|| black_box(boustrophedon(black_box(&cells), &CostMatrix::new(&cells, &Chebyshev))))

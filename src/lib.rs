@@ -21,6 +21,7 @@
 //! ```
 
 pub mod api;
+pub mod budget;
 pub mod coverage;
 pub mod dataset;
 pub mod experiment;

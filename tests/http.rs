@@ -9,9 +9,8 @@ use reqwest::{Client, Response, StatusCode};
 use serde_json::{Value, json};
 use std::sync::Arc;
 use std::time::Duration;
-use stepstare::api::PlanConfig;
+use stepstare::api::Limits;
 use stepstare::api::http::{AppState, ServiceConfig, app_with, openapi_json, run_app};
-use stepstare::coverage::PlanOptions;
 use stepstare::store::{MemoryStore, ProfileStore};
 
 struct TestApp {
@@ -184,11 +183,7 @@ async fn plans_by_id_and_inline() {
 
 #[tokio::test]
 async fn every_error_class_is_a_problem() {
-    let cfg = ServiceConfig {
-        body_limit: 4096,
-        plan: PlanConfig { plan: PlanOptions { max_cells: 20, ..PlanOptions::default() }, ..PlanConfig::default() },
-        ..ServiceConfig::default()
-    };
+    let cfg = ServiceConfig { body_limit: 4096, limits: Limits { max_cells: 20, ..Limits::default() }, ..ServiceConfig::default() };
     let app = spawn_with(cfg).await;
     // 400 malformed JSON.
     let r = app.client.post(app.url("/v1/plans")).header("content-type", "application/json").body("{\"roi\":").send().await.unwrap();

@@ -2,7 +2,8 @@
 //! Held–Karp, boustrophedon permutations, and answers whose path length can
 //! be recomputed from the angles they carry.
 
-use stepstare::api::{self, PlanConfig, PlanRequest};
+use stepstare::api::{self, PlanRequest, PlanResponse};
+use stepstare::budget::Budget;
 use stepstare::coverage::{Cell, Method, PlanOptions, Scene, plan};
 use stepstare::dataset::RoiSampler;
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
@@ -57,7 +58,7 @@ fn tours_of_real_plans_are_optimal() {
             continue;
         }
         let costs = CostMatrix::new(&cells, &Chebyshev);
-        let p = solve(PathKind::Tour, &cells, &Chebyshev, &TourOptions::default()).unwrap();
+        let p = solve(PathKind::Tour, &cells, &Chebyshev, &TourOptions::default(), &Budget::unlimited()).unwrap().unwrap();
         assert!(is_permutation(&p.order, n) && p.closed && p.optimal);
         assert!((p.length - path_length(&costs, &p.order, true)).abs() < 1e-12);
         let want = if n <= 9 {
@@ -68,7 +69,7 @@ fn tours_of_real_plans_are_optimal() {
             held_karp(&costs).1
         };
         assert!((p.length - want).abs() < 1e-12, "n = {n}: {} vs {want}", p.length);
-        let b = solve(PathKind::Boustrophedon, &cells, &Chebyshev, &TourOptions::default()).unwrap();
+        let b = solve(PathKind::Boustrophedon, &cells, &Chebyshev, &TourOptions::default(), &Budget::unlimited()).unwrap().unwrap();
         assert!(is_permutation(&b.order, n) && !b.closed);
         // Closing the open path gives a tour, which cannot beat the optimum.
         assert!(b.length + costs.get(b.order[n - 1], b.order[0]) >= want - 1e-12);
@@ -84,11 +85,17 @@ fn request(roi: &str, path: &str) -> PlanRequest {
     api::parse_plan_request(&text).unwrap()
 }
 
+/// The JSON answer of a request with its profile inline.
+fn answer(req: &PlanRequest) -> PlanResponse {
+    let planned = api::plan::plan(req, req.profile.as_ref().unwrap(), &api::Limits::default(), &Budget::unlimited()).unwrap();
+    PlanResponse::from_planned(&planned).unwrap()
+}
+
 #[test]
 fn answers_carry_recomputable_paths() {
     let roi = r#"{"type": "polygon", "vertices_m": [[-1500, -1000], [2500, -800], [2000, 1800], [-1200, 1500]]}"#;
     for kind in ["tour", "boustrophedon"] {
-        let ans = api::plan_inline(&request(roi, kind), &PlanConfig::default()).unwrap();
+        let ans = answer(&request(roi, kind));
         let path = ans.path.as_ref().expect("a path was asked for");
         assert!(is_permutation(&path.order, ans.cells.len()));
         let angle = |i: usize| (ans.cells[i].pitch_deg, ans.cells[i].roll_deg);
@@ -103,7 +110,7 @@ fn answers_carry_recomputable_paths() {
         assert!((c + p - t).abs() < 1e-9);
         assert_eq!(path.closed, kind == "tour");
     }
-    let none = api::plan_inline(&request(roi, "none"), &PlanConfig::default()).unwrap();
+    let none = answer(&request(roi, "none"));
     assert!(none.path.is_none() && none.metrics.path_length_deg.is_none() && none.metrics.path_time_us.is_none());
 }
 
@@ -111,7 +118,7 @@ fn answers_carry_recomputable_paths() {
 fn single_cell_plans_have_trivial_paths() {
     let roi = r#"{"type": "circle", "center_m": [100, 100], "radius_m": 5}"#;
     for kind in ["tour", "boustrophedon"] {
-        let ans = api::plan_inline(&request(roi, kind), &PlanConfig::default()).unwrap();
+        let ans = answer(&request(roi, kind));
         assert_eq!(ans.cells.len(), 1);
         let path = ans.path.unwrap();
         assert_eq!(path.order, vec![0]);

@@ -32,8 +32,8 @@ fn file(path: &str) -> Response {
             }
             r
         }
-        Ok(None) => super::Problem::not_found(format!("no documentation file {path:?}")).into_response(),
-        Err(e) => super::Problem::new("internal", "Internal error", 500, e.to_string()).into_response(),
+        Ok(None) => super::ApiError::NotFound(format!("no documentation file {path:?}")).into_response(),
+        Err(e) => super::ApiError::Internal(e.to_string()).into_response(),
     }
 }
 

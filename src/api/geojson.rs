@@ -8,9 +8,8 @@
 //! counter-clockwise (RFC 7946, 3.1.6). The plan's metrics ride along as a
 //! foreign member `metrics` of the collection (RFC 7946, 6.1).
 
-use super::PlanResponse;
-use crate::coverage::Scene;
-use crate::geometry::{LocalPlane, Orientation, Roi, circumscribed};
+use super::{ApiError, PlanResponse, Planned};
+use crate::geometry::{LocalPlane, Roi, circumscribed};
 use geo::Area;
 use serde_json::{Value, json};
 
@@ -37,8 +36,17 @@ fn position(plane: &LocalPlane, p: [f64; 2]) -> Value {
     json!([g[0], g[1]])
 }
 
-/// The FeatureCollection of `plan`, planned in `scene` on `plane`.
-pub fn feature_collection(scene: &Scene, plan: &PlanResponse, plane: &LocalPlane) -> Value {
+/// The FeatureCollection of `planned`; a 422 naming
+/// `platform.position_wgs84` when it was not planned on a geodetic platform.
+pub fn feature_collection(planned: &Planned) -> Result<Value, ApiError> {
+    let Some(plane) = planned.plane.as_ref() else {
+        return Err(ApiError::invalid(
+            "platform.position_wgs84",
+            "a GeoJSON answer is in WGS84 longitude/latitude (RFC 7946 allows no other coordinates): give the platform's position as position_wgs84",
+        ));
+    };
+    let plan = PlanResponse::from_planned(planned)?;
+    let scene = &planned.scene;
     let platform = scene.platform();
     let roi_ring: Vec<[f64; 2]> = match scene.roi() {
         Roi::Polygon { vertices } => vertices.clone(),
@@ -64,17 +72,13 @@ pub fn feature_collection(scene: &Scene, plan: &PlanResponse, plane: &LocalPlane
         }
     }
     let mut centres = Vec::with_capacity(plan.cells.len());
-    for c in &plan.cells {
-        let o = Orientation { pitch: c.pitch_deg.to_radians(), roll: c.roll_deg.to_radians() };
-        // Planners never return a footprint past the horizon; a cell without
-        // one would have failed the plan before it got here.
-        let Some(fp) = c.footprint_m.or_else(|| platform.footprint(scene.camera(), o)) else { continue };
+    for (c, fp) in plan.cells.iter().zip(&planned.footprints) {
         centres.push([fp.iter().map(|p| p[0]).sum::<f64>() / 4.0, fp.iter().map(|p| p[1]).sum::<f64>() / 4.0]);
         let mut props = json!({"kind": "footprint", "index": c.index, "pitch_deg": c.pitch_deg, "roll_deg": c.roll_deg, "zone": c.zone});
         if let Some(v) = visit[c.index] {
             props["visit"] = json!(v);
         }
-        features.push(json!({"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring(plane, &fp)]}}));
+        features.push(json!({"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring(plane, fp)]}}));
     }
     if let Some(path) = &plan.path {
         let mut line: Vec<Value> = path.order.iter().filter_map(|&i| centres.get(i)).map(|&p| position(plane, p)).collect();
@@ -95,5 +99,5 @@ pub fn feature_collection(scene: &Scene, plan: &PlanResponse, plane: &LocalPlane
         "properties": {"kind": "nadir", "heading_deg": platform.heading.to_degrees(), "altitude_m": platform.altitude},
         "geometry": {"type": "Point", "coordinates": position(plane, platform.position)}
     }));
-    json!({"type": "FeatureCollection", "features": features, "metrics": plan.metrics})
+    Ok(json!({"type": "FeatureCollection", "features": features, "metrics": plan.metrics}))
 }

@@ -2,8 +2,7 @@
 //! centres numbered in visiting order, the path, the nadir point with the
 //! heading arrow, a scale bar and the metrics. World metres, north up.
 
-use super::dto::PlanResponse;
-use crate::coverage::Scene;
+use super::{ApiError, PlanResponse, Planned};
 use crate::geometry::Roi;
 use std::fmt::Write;
 
@@ -20,20 +19,12 @@ fn nice(target: f64) -> f64 {
     [5.0, 2.0, 1.0].into_iter().map(|m| m * p).find(|&v| v <= target).unwrap_or(p)
 }
 
-/// Render the answer `plan` of `scene` as an SVG document. Footprints are
-/// taken from the answer when it carries them, else computed.
-pub fn render(scene: &Scene, plan: &PlanResponse) -> String {
+/// Render `planned` as an SVG document.
+pub fn render(planned: &Planned) -> Result<String, ApiError> {
+    let plan = &PlanResponse::from_planned(planned)?;
+    let scene = &planned.scene;
     let platform = scene.platform();
-    let footprints: Vec<[[f64; 2]; 4]> = plan
-        .cells
-        .iter()
-        .filter_map(|c| {
-            c.footprint_m.or_else(|| {
-                let o = crate::geometry::Orientation { pitch: c.pitch_deg.to_radians(), roll: c.roll_deg.to_radians() };
-                platform.footprint(scene.camera(), o)
-            })
-        })
-        .collect();
+    let footprints = &planned.footprints;
     let centre = |f: &[[f64; 2]; 4]| [f.iter().map(|p| p[0]).sum::<f64>() / 4.0, f.iter().map(|p| p[1]).sum::<f64>() / 4.0];
     // Bounds over the ROI, the footprints and the nadir point.
     let mut lo = platform.position;
@@ -165,7 +156,7 @@ pub fn render(scene: &Scene, plan: &PlanResponse) -> String {
     let _ = write!(text, " · {:.0} µs", m.total_time_us);
     let _ = writeln!(s, r#"<text id="metrics" x="{:.2}" y="{by}" text-anchor="end">{}</text>"#, WIDTH - 20.0, esc(&text));
     s.push_str("</svg>\n");
-    s
+    Ok(s)
 }
 
 #[cfg(test)]

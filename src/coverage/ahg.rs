@@ -63,6 +63,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, strides: Strides) -> Resul
     let mut cells = Vec::new();
     let mut zone_index = 0;
     for &theta in &zones {
+        opts.budget.check()?;
         let (b_lo, b_hi) = model.band(theta);
         // Zonal straight caliper on this zone's slice.
         let Some((west, east)) = s.zonal_caliper(cam, b_lo, b_hi, theta) else {

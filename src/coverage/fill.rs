@@ -51,6 +51,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid) -> Result<Cove
     let mut cells = Vec::new();
     let mut zone = 0;
     for &(pitch, step) in &rows {
+        opts.budget.check()?;
         let j0 = (s.lon_min / step).floor() as i64 - 2;
         let j1 = (s.lon_max / step).ceil() as i64 + 2;
         let before = cells.len();

@@ -59,6 +59,8 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     let mut filled: std::collections::HashSet<(i64, i64)> = std::collections::HashSet::new();
     let mut stack = vec![(0i64, 0i64)];
     while let Some((i, j)) = stack.pop() {
+        // Every new cell costs a clipping: ask the budget at each run.
+        opts.budget.check()?;
         if filled.contains(&(i, j)) || !meets(i, j) {
             continue;
         }

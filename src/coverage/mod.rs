@@ -25,7 +25,10 @@ mod zones;
 pub use pso::{PSO_THRESHOLD, PsoOptions};
 pub use slice::CIRCLE_MARGIN;
 
-use crate::geometry::{Camera, FieldError, GimbalLimits, Orientation, Platform, Roi, RoiShape, resolution_radius, validate_roi};
+use crate::budget::{Budget, Cancelled};
+use crate::geometry::{
+    Camera, FieldError, GimbalLimits, MAX_COORDINATE_M, Orientation, Platform, Roi, RoiShape, resolution_radius, validate_roi,
+};
 use slice::SphereRoi;
 
 /// Extra angle (radians, about 0.5 µm at 5 km) added outward to every
@@ -90,17 +93,19 @@ pub struct Coverage {
 }
 
 /// Limits a planner respects.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub struct PlanOptions {
     /// Refuse plans with more cells than this.
     pub max_cells: usize,
     /// Tunables of [`Method::Pso`].
     pub pso: PsoOptions,
+    /// Deadline and cancel flag, polled inside every planner.
+    pub budget: Budget,
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        PlanOptions { max_cells: 5000, pso: PsoOptions::default() }
+        PlanOptions { max_cells: 5000, pso: PsoOptions::default(), budget: Budget::unlimited() }
     }
 }
 
@@ -116,6 +121,9 @@ pub enum PlanError {
         /// The cap in force.
         limit: usize,
     },
+    /// The budget ran out (deadline or cancellation) before the plan was done.
+    #[error("{0}")]
+    Cancelled(#[from] Cancelled),
 }
 
 impl PlanError {
@@ -126,6 +134,7 @@ impl PlanError {
             PlanError::TooManyCells { limit } => {
                 vec![FieldError::new("roi", format!("covering this ROI needs more than {limit} cells (the configured cap)"))]
             }
+            PlanError::Cancelled(_) => vec![],
         }
     }
 }
@@ -158,6 +167,14 @@ pub fn validate_equipment(camera: &Camera, gimbal: &GimbalLimits, resolution_thr
     let mut errs = Vec::new();
     positive("camera.focal_length_mm", camera.focal_length, &mut errs);
     positive("camera.pixel_size_um", camera.pixel_size, &mut errs);
+    // A metre of focal length or pixel pitch is no camera; beyond such sizes
+    // the VSS radius (a sum of squares) would overflow.
+    if camera.focal_length > 1.0 {
+        errs.push(FieldError::new("camera.focal_length_mm", "must be at most 1000 mm"));
+    }
+    if camera.pixel_size > 1e-2 {
+        errs.push(FieldError::new("camera.pixel_size_um", "must be at most 10000 µm"));
+    }
     if camera.pixels_x == 0 {
         errs.push(FieldError::new("camera.pixels_x", "must be at least 1"));
     }
@@ -196,11 +213,16 @@ impl Scene {
     ) -> Result<Scene, PlanError> {
         let mut errs = validate_equipment(&camera, &gimbal, resolution_threshold);
         positive("platform.altitude_m", platform.altitude, &mut errs);
+        if platform.altitude > MAX_COORDINATE_M {
+            errs.push(FieldError::new("platform.altitude_m", format!("must be at most {MAX_COORDINATE_M:e} m")));
+        }
         if !platform.heading.is_finite() {
             errs.push(FieldError::new("platform.heading_deg", "must be a finite number"));
         }
         if !(platform.position[0].is_finite() && platform.position[1].is_finite()) {
             errs.push(FieldError::new("platform.position_m", "coordinates must be finite numbers"));
+        } else if platform.position.iter().any(|v| v.abs() > MAX_COORDINATE_M) {
+            errs.push(FieldError::new("platform.position_m", format!("coordinates must lie within ±{MAX_COORDINATE_M:e} m")));
         }
         let roi = match validate_roi(roi) {
             Ok(r) => Some(r),
@@ -291,6 +313,49 @@ pub fn plan(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<Coverag
     }?;
     check_cells(scene, &cov)?;
     Ok(cov)
+}
+
+/// Estimate the cells of planning `scene` with `method` before doing it,
+/// refusing what cannot be planned: the estimate runs AHG's zone stack and
+/// calipers (microseconds, bounded by the cell cap), so an ROI whose stack
+/// stalls at the horizon, whose cells would leave the gimbal limits or
+/// reach the horizon, or whose AHG plan is over the cap is a
+/// [`PlanError`] here, in the time AHG takes. `sidewinder` tiles the ground
+/// with nadir footprints, so its estimate is also the ROI's area over one
+/// tile's.
+///
+/// The estimate is AHG's count for every method; the other methods differ
+/// from it by tens of percent on ordinary ROIs, and refuse during planning
+/// (bounded by the same cap and the budget) when they need more.
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::coverage::{estimate, Method, PlanError, PlanOptions, Scene};
+/// use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+///
+/// let scene = |radius| {
+///     let roi = RoiShape::Circle { center: [0.0, 0.0], radius };
+///     Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), None, &roi).unwrap()
+/// };
+/// let n = estimate(Method::Ahg, &scene(900.0), &PlanOptions::default()).unwrap();
+/// assert!((4..=20).contains(&n), "{n}");
+/// // A disk that reaches far past the horizon is refused at once.
+/// assert!(matches!(estimate(Method::Ahg, &scene(1e8), &PlanOptions::default()), Err(PlanError::Invalid(_))));
+/// ```
+pub fn estimate(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<usize, PlanError> {
+    let quick = PlanOptions { budget: Budget::unlimited(), ..opts.clone() };
+    let ahg = ahg::plan(scene, &quick, ahg::Strides::Adaptive)?;
+    check_cells(scene, &ahg)?;
+    let mut n = ahg.cells.len();
+    if method == Method::Sidewinder {
+        let tiles = sidewinder::tile_estimate(scene)?;
+        if tiles > opts.max_cells as f64 {
+            return Err(PlanError::TooManyCells { limit: opts.max_cells });
+        }
+        n = n.max(tiles as usize);
+    }
+    Ok(n)
 }
 
 fn check_cells(scene: &Scene, cov: &Coverage) -> Result<(), PlanError> {

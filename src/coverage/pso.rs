@@ -16,6 +16,7 @@
 //! answer so far (at worst AHG's own cells, which cover completely).
 
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene};
+use crate::budget::Budget;
 use crate::geometry::{Orientation, Roi, RoiClipper};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -84,6 +85,7 @@ struct Swarm<'a> {
     hi: [f64; 2],
     opts: PsoOptions,
     deadline: Instant,
+    budget: &'a Budget,
 }
 
 impl Swarm<'_> {
@@ -156,7 +158,7 @@ impl Swarm<'_> {
                     return Some((global.0, exact));
                 }
             }
-            if Instant::now() >= self.deadline {
+            if Instant::now() >= self.deadline || self.budget.is_spent() {
                 return None;
             }
             for (p, x) in pos.iter_mut().enumerate() {
@@ -191,11 +193,20 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     let lo = [(s.lat_min - cam.fov_pitch() / 2.0).max(g.pitch[0]), (s.lon_min - cam.fov_roll() / 2.0).max(g.roll[0])];
     let hi = [(s.lat_max + cam.fov_pitch() / 2.0).min(g.pitch[1]), (s.lon_max + cam.fov_roll() / 2.0).min(g.roll[1])];
     let samples = halton_points(scene.roi());
-    let swarm =
-        Swarm { scene, samples, clipper: RoiClipper::new(scene.roi()), lo, hi, opts: opts.pso, deadline: start + opts.pso.time_budget };
+    let swarm = Swarm {
+        scene,
+        samples,
+        clipper: RoiClipper::new(scene.roi()),
+        lo,
+        hi,
+        opts: opts.pso,
+        deadline: start + opts.pso.time_budget,
+        budget: &opts.budget,
+    };
     let mut best: Vec<Orientation> = upper.cells.iter().map(|c| c.orientation).collect();
     let (mut lo_n, mut hi_n) = (1usize, best.len());
     while lo_n < hi_n && Instant::now() < swarm.deadline {
+        opts.budget.check()?;
         let mid = (lo_n + hi_n) / 2;
         match swarm.run(mid, &upper.cells) {
             Some((x, _)) => {
@@ -205,6 +216,9 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
             None => lo_n = mid + 1,
         }
     }
+    // A swarm stopped by the budget returns no answer; the caller's request
+    // is gone, so say so rather than answer with a shorter search.
+    opts.budget.check()?;
     best.sort_by(|a, b| a.pitch.total_cmp(&b.pitch).then(a.roll.total_cmp(&b.roll)));
     let cells: Vec<Cell> = best.into_iter().map(|orientation| Cell { orientation, zone: 0 }).collect();
     Ok(Coverage { zones: usize::from(!cells.is_empty()), cells })

@@ -22,6 +22,7 @@
 
 use super::flood_fill::roi_center;
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene};
+use crate::budget::Cancelled;
 use crate::geometry::{Orientation, Platform, ring, roi_polygon};
 use geo::{Area, BooleanOps, BoundingRect, Centroid, MultiPolygon, Polygon};
 
@@ -51,6 +52,9 @@ struct Sweep<'a> {
     /// Translation from world to the clipping frame (body-aligned offsets
     /// from the ROI's centre): small numbers keep the fixed-point grid fine.
     offset: [f64; 2],
+    /// Asked once per row of every grid rebuild: a rebuild clips every
+    /// tile of the remaining area's bounding box.
+    budget: &'a crate::budget::Budget,
 }
 
 fn rect(c: [f64; 2], size: [f64; 2]) -> Polygon<f64> {
@@ -88,8 +92,8 @@ impl Sweep<'_> {
     /// order. `start` = `Some(dir)`: the origin's row is run in direction
     /// `dir` (±1 along `b`) from the origin on, tiles behind it dropped;
     /// `None`: a fresh sweep from the rearmost row, first row eastward.
-    fn tour(&self, uncovered: &MultiPolygon<f64>, origin: [f64; 2], start: Option<f64>) -> Vec<Tile> {
-        let Some(bb) = uncovered.bounding_rect() else { return Vec::new() };
+    fn tour(&self, uncovered: &MultiPolygon<f64>, origin: [f64; 2], start: Option<f64>) -> Result<Vec<Tile>, Cancelled> {
+        let Some(bb) = uncovered.bounding_rect() else { return Ok(Vec::new()) };
         let [h, w] = self.size;
         let i0 = ((bb.min().x - origin[0]) / h - 0.5).floor() as i64;
         let i1 = ((bb.max().x - origin[0]) / h + 0.5).ceil() as i64;
@@ -100,6 +104,7 @@ impl Sweep<'_> {
         type Row = (i64, Vec<(i64, [f64; 2])>);
         let mut rows: Vec<Row> = Vec::new();
         for i in i0.max(if start.is_some() { 0 } else { i64::MIN })..=i1 {
+            self.budget.check()?;
             let mut row = Vec::new();
             for j in j0..=j1 {
                 let c = [origin[0] + h * i as f64, origin[1] + w * j as f64];
@@ -127,7 +132,7 @@ impl Sweep<'_> {
             row.sort_by(|x, y| ((x.0 as f64) * dir).total_cmp(&((y.0 as f64) * dir)));
             out.extend(row.into_iter().map(|(_, center)| Tile { row: i, center, dir }));
         }
-        out
+        Ok(out)
     }
 
     /// Uncovered area a tile at `c` in a row run in direction `dir` would
@@ -188,16 +193,28 @@ fn golden_min(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64) -> f64 {
     [lo, mid].into_iter().min_by(|&x, &y| f(x).total_cmp(&f(y))).unwrap_or(mid)
 }
 
+fn nadir_footprint(scene: &Scene) -> Result<[[f64; 2]; 4], PlanError> {
+    scene.platform().footprint(scene.camera(), Orientation { pitch: 0.0, roll: 0.0 }).ok_or_else(|| {
+        PlanError::Invalid(vec![crate::geometry::FieldError::new("camera", "the nadir footprint is unbounded (field of view too wide)")])
+    })
+}
+
+/// The ROI's area over one nadir tile's: about the number of stares the
+/// sweep makes (fewer where off-nadir footprints outgrow their tiles).
+pub(crate) fn tile_estimate(scene: &Scene) -> Result<f64, PlanError> {
+    let nadir = nadir_footprint(scene)?;
+    let tile = crate::geometry::ring(nadir).unsigned_area();
+    Ok(scene.roi().area() / tile)
+}
+
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
     let platform = scene.platform();
-    let nadir = platform.footprint(scene.camera(), Orientation { pitch: 0.0, roll: 0.0 }).ok_or_else(|| {
-        PlanError::Invalid(vec![crate::geometry::FieldError::new("camera", "the nadir footprint is unbounded (field of view too wide)")])
-    })?;
+    let nadir = nadir_footprint(scene)?;
     let local: Vec<[f64; 2]> = nadir.iter().map(|&p| platform.to_local(p)).collect();
     let extent =
         |k: usize| local.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max) - local.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
     let center = platform.to_local(roi_center(scene));
-    let sweep = Sweep { scene, size: [extent(0), extent(1)], offset: center };
+    let sweep = Sweep { scene, size: [extent(0), extent(1)], offset: center, budget: &opts.budget };
     let roi = roi_polygon(scene.roi());
     let pts = &roi.exterior().0;
     let mut uncovered = MultiPolygon(vec![ring(
@@ -208,8 +225,9 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     let mut cells: Vec<Cell> = Vec::new();
     let mut zone = 0usize;
     while area(&uncovered) > done {
+        opts.budget.check()?;
         let Some(centroid) = uncovered.centroid() else { break };
-        let mut tour = sweep.tour(&uncovered, [centroid.x(), centroid.y()], None);
+        let mut tour = sweep.tour(&uncovered, [centroid.x(), centroid.y()], None)?;
         if tour.is_empty() {
             break;
         }
@@ -219,6 +237,8 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         }
         let mut last_row: Option<i64> = None;
         loop {
+            // Each stare clips the uncovered area and searches a shift.
+            opts.budget.check()?;
             let tile = &tour[0];
             if last_row.is_some_and(|r| r != tile.row) {
                 zone += 1;
@@ -242,7 +262,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
             let half = if same_row { sweep.size[1] / 2.0 } else { sweep.size[0] / 2.0 };
             let at = |s: f64| [next.center[0] + back[0] * s, next.center[1] + back[1] * s];
             let shift = golden_min(|s| s / half + TABOO_WEIGHT * sweep.left_behind(&uncovered, at(s), next.dir) / tile_area, 0.0, half);
-            tour = sweep.tour(&uncovered, at(shift), Some(next.dir));
+            tour = sweep.tour(&uncovered, at(shift), Some(next.dir))?;
             // The rebuilt grid numbers rows from the origin's: the tile just
             // committed was in its row 0 or in the row before.
             last_row = Some(if same_row { 0 } else { -1 });

@@ -4,6 +4,7 @@
 //! Pure computation apart from the wall clock: the caller generates the
 //! dataset, shows progress and writes the files.
 
+use crate::budget::Budget;
 use crate::coverage::{Method, PlanOptions, plan};
 use crate::dataset::{GROUPS, RoiKind, Sample, table1_scene};
 use crate::metrics::coverage_rate;
@@ -94,7 +95,9 @@ pub fn run_sample(sample: &Sample, opts: &PlanOptions, tour: &TourOptions) -> Sa
         let cr = coverage_rate(&scene, &cov);
         let compared = COMPARED.contains(&method);
         let path = |kind: PathKind| {
-            let (p, ms) = time_ms(REPEATS, || solve(kind, &cov.cells, &Chebyshev, tour).expect("a path was asked for"));
+            let (p, ms) = time_ms(REPEATS, || {
+                solve(kind, &cov.cells, &Chebyshev, tour, &Budget::unlimited()).ok().flatten().expect("a path was asked for")
+            });
             (p.length.to_degrees(), ms)
         };
         let boustrophedon = (compared && method != Method::Pso).then(|| path(PathKind::Boustrophedon));

@@ -3,12 +3,16 @@
 //! collision test is a clipping.
 
 use super::Roi;
+use crate::budget::{Budget, Cancelled};
 use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
 
 /// Vertices of the polygon that stands in for a circle ROI when clipping. It
 /// is circumscribed (it contains the circle), so a coverage rate measured
 /// against it never flatters the plan.
 pub const CIRCLE_SEGMENTS: usize = 1024;
+
+/// Footprints per union in [`RoiClipper::coverage_rate_within`].
+pub const RATE_CHUNK: usize = 64;
 
 /// A closed polygon (no holes) through `points`, in their order.
 pub fn ring(points: impl IntoIterator<Item = [f64; 2]>) -> Polygon<f64> {
@@ -81,5 +85,27 @@ impl RoiClipper {
         let union = geo::unary_union(&polys);
         let uncovered = self.roi.difference(&union).unsigned_area();
         (1.0 - uncovered / self.area).clamp(0.0, 1.0)
+    }
+
+    /// [`coverage_rate`](Self::coverage_rate) that asks `budget` between
+    /// chunks of [`RATE_CHUNK`] footprints: a plan of thousands of cells
+    /// is subtracted from the ROI one chunk's union at a time, so an
+    /// abandoned request stops within one chunk. Plans of at most one chunk
+    /// are measured exactly as by `coverage_rate`.
+    pub fn coverage_rate_within(&self, footprints: &[[[f64; 2]; 4]], budget: &Budget) -> Result<f64, Cancelled> {
+        budget.check()?;
+        if footprints.len() <= RATE_CHUNK {
+            return Ok(self.coverage_rate(footprints));
+        }
+        let mut uncovered = self.roi.clone();
+        for chunk in footprints.chunks(RATE_CHUNK) {
+            budget.check()?;
+            let polys: Vec<Polygon<f64>> = chunk.iter().map(|f| self.local(f)).collect();
+            uncovered = uncovered.difference(&geo::unary_union(&polys));
+            if uncovered.0.is_empty() {
+                break;
+            }
+        }
+        Ok((1.0 - uncovered.unsigned_area() / self.area).clamp(0.0, 1.0))
     }
 }

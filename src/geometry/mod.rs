@@ -14,9 +14,9 @@ mod clip;
 mod geodetic;
 mod roi;
 
-pub use clip::{CIRCLE_SEGMENTS, RoiClipper, circumscribed, ring, roi_polygon};
+pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi_polygon};
 pub use geodetic::{LocalPlane, check_lon_lat};
-pub use roi::{FieldError, Roi, RoiShape, validate_roi};
+pub use roi::{FieldError, MAX_COORDINATE_M, Roi, RoiShape, validate_roi};
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -84,6 +84,16 @@ fn signed_area(v: &[[f64; 2]]) -> f64 {
         / 2.0
 }
 
+/// Largest magnitude of any coordinate, radius or altitude, metres (a
+/// million kilometres). Far beyond any camera's reach, and small enough
+/// that squares and sums of coordinates stay finite: beyond it the
+/// planners' arithmetic would overflow rather than refuse.
+pub const MAX_COORDINATE_M: f64 = 1e9;
+
+fn bounded(v: f64) -> bool {
+    v.is_finite() && v.abs() <= MAX_COORDINATE_M
+}
+
 /// Relative tolerance for "the same point" and "zero area", scaled by the
 /// polygon's own size so that a 1 cm triangle is as valid as a 10 km one.
 const REL_TOL: f64 = 1e-10;
@@ -96,11 +106,15 @@ pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<FieldError>> {
             let mut errs = Vec::new();
             if !(center[0].is_finite() && center[1].is_finite()) {
                 errs.push(FieldError::new("roi.center_m", "coordinates must be finite numbers"));
+            } else if !(bounded(center[0]) && bounded(center[1])) {
+                errs.push(FieldError::new("roi.center_m", format!("coordinates must lie within ±{MAX_COORDINATE_M:e} m")));
             }
             if !radius.is_finite() {
                 errs.push(FieldError::new("roi.radius_m", "must be a finite number"));
             } else if *radius <= 0.0 {
                 errs.push(FieldError::new("roi.radius_m", format!("must be > 0, got {radius}")));
+            } else if *radius > MAX_COORDINATE_M {
+                errs.push(FieldError::new("roi.radius_m", format!("must be at most {MAX_COORDINATE_M:e} m, got {radius:e}")));
             }
             if errs.is_empty() { Ok(Roi::Circle { center: *center, radius: *radius }) } else { Err(errs) }
         }
@@ -112,8 +126,15 @@ fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
     let bad: Vec<FieldError> = input
         .iter()
         .enumerate()
-        .filter(|(_, p)| !(p[0].is_finite() && p[1].is_finite()))
-        .map(|(i, _)| FieldError::new(format!("roi.vertices_m[{i}]"), "coordinates must be finite numbers"))
+        .filter(|(_, p)| !(bounded(p[0]) && bounded(p[1])))
+        .map(|(i, p)| {
+            let msg = if p[0].is_finite() && p[1].is_finite() {
+                format!("coordinates must lie within ±{MAX_COORDINATE_M:e} m")
+            } else {
+                "coordinates must be finite numbers".to_string()
+            };
+            FieldError::new(format!("roi.vertices_m[{i}]"), msg)
+        })
         .collect();
     if !bad.is_empty() {
         return Err(bad);

@@ -1,6 +1,7 @@
 //! Plan metrics (paper Sec. 5.2): coverage rate by exact polygon clipping
 //! and the cell count.
 
+use crate::budget::{Budget, Cancelled};
 use crate::coverage::{Coverage, Scene};
 use crate::geometry::Roi;
 
@@ -18,6 +19,12 @@ pub fn footprints(scene: &Scene, cov: &Coverage) -> Vec<[[f64; 2]; 4]> {
 /// validated and footprints with a corner at the horizon are never formed.
 pub fn coverage_rate(scene: &Scene, cov: &Coverage) -> f64 {
     coverage_rate_of(scene.roi(), &footprints(scene, cov))
+}
+
+/// [`coverage_rate_of`] that gives up when `budget` runs out (see
+/// [`RoiClipper::coverage_rate_within`]).
+pub fn coverage_rate_within(roi: &Roi, footprints: &[[[f64; 2]; 4]], budget: &Budget) -> Result<f64, Cancelled> {
+    RoiClipper::new(roi).coverage_rate_within(footprints, budget)
 }
 
 /// [`coverage_rate`] for explicit footprints.

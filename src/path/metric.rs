@@ -1,5 +1,6 @@
 //! Path costs between orientations.
 
+use crate::budget::{Budget, Cancelled};
 use crate::coverage::Cell;
 use crate::geometry::Orientation;
 
@@ -31,16 +32,26 @@ pub struct CostMatrix {
 impl CostMatrix {
     /// Costs between every pair of `cells` under `metric`.
     pub fn new(cells: &[Cell], metric: &dyn PathMetric) -> Self {
+        match Self::within(cells, metric, &Budget::unlimited()) {
+            Ok(m) => m,
+            Err(Cancelled) => unreachable!("an unlimited budget never runs out"),
+        }
+    }
+
+    /// [`CostMatrix::new`], giving up when `budget` runs out (asked once a
+    /// row: on thousands of cells the matrix alone takes milliseconds).
+    pub fn within(cells: &[Cell], metric: &dyn PathMetric, budget: &Budget) -> Result<Self, Cancelled> {
         let n = cells.len();
         let mut c = vec![0.0; n * n];
         for i in 0..n {
+            budget.check()?;
             for j in (i + 1)..n {
                 let v = metric.cost(cells[i].orientation, cells[j].orientation);
                 c[i * n + j] = v;
                 c[j * n + i] = v;
             }
         }
-        CostMatrix { n, c }
+        Ok(CostMatrix { n, c })
     }
 
     /// A matrix from explicit values (row-major, `n × n`, symmetric).

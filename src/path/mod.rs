@@ -18,6 +18,7 @@ pub use boustrophedon::boustrophedon;
 pub use metric::{Chebyshev, CostMatrix, PathMetric};
 pub use tour::{TourOptions, held_karp, tour, tour_from};
 
+use crate::budget::{Budget, Cancelled};
 use crate::coverage::Cell;
 
 /// Which path to compute.
@@ -53,15 +54,36 @@ pub struct Path {
 }
 
 /// Compute the path of `kind` through `cells` with `metric`; `None` for
-/// [`PathKind::None`].
-pub fn solve(kind: PathKind, cells: &[Cell], metric: &dyn PathMetric, opts: &TourOptions) -> Option<Path> {
+/// [`PathKind::None`]. Gives up with [`Cancelled`] when `budget` runs out.
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::budget::Budget;
+/// use stepstare::coverage::Cell;
+/// use stepstare::geometry::Orientation;
+/// use stepstare::path::{Chebyshev, PathKind, TourOptions, solve};
+///
+/// let at = |pitch: f64, roll: f64, zone| Cell { orientation: Orientation { pitch, roll }, zone };
+/// let cells = [at(0.0, 0.0, 0), at(0.0, 0.1, 0), at(0.1, 0.1, 1), at(0.1, 0.0, 1)];
+/// let path = solve(PathKind::Tour, &cells, &Chebyshev, &TourOptions::default(), &Budget::unlimited()).unwrap().unwrap();
+/// assert!(path.closed && path.optimal);
+/// assert!((path.length - 0.4).abs() < 1e-12); // radians: the square's rim
+/// ```
+pub fn solve(
+    kind: PathKind,
+    cells: &[Cell],
+    metric: &dyn PathMetric,
+    opts: &TourOptions,
+    budget: &Budget,
+) -> Result<Option<Path>, Cancelled> {
     match kind {
-        PathKind::None => None,
-        PathKind::Boustrophedon => Some(boustrophedon(cells, &CostMatrix::new(cells, metric))),
+        PathKind::None => Ok(None),
+        PathKind::Boustrophedon => Ok(Some(boustrophedon(cells, &CostMatrix::within(cells, metric, budget)?))),
         PathKind::Tour => {
-            let costs = CostMatrix::new(cells, metric);
+            let costs = CostMatrix::within(cells, metric, budget)?;
             let seed = boustrophedon(cells, &costs).order;
-            Some(tour_from(&costs, opts, Some(&seed)))
+            tour_from(&costs, opts, Some(&seed), budget).map(Some)
         }
     }
 }

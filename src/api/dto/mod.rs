@@ -1,0 +1,11 @@
+//! Request and answer bodies, field for field as in `shared/docs/api.md`.
+//! Degrees and millimetres live here only: the library sees radians and
+//! metres.
+
+mod profile;
+mod request;
+mod response;
+
+pub use profile::{CameraDto, GimbalDto, Profile};
+pub use request::{GeoJsonPolygon, OutputFormat, PathKind, PlanRequest, PlatformDto, RoiDto, method_schema, path_kind_schema};
+pub use response::{CellDto, MetricsDto, PathDto, PlanResponse};

@@ -1,0 +1,221 @@
+//! The HTTP service: a router per resource ([`profiles`], [`plans`],
+//! [`ops`]), merged here under one middleware stack, and the server loop.
+//! Handlers stay thin: extractors, one call, `?`.
+
+mod extract;
+mod middleware;
+mod ops;
+mod plans;
+mod profiles;
+mod state;
+
+pub use extract::{AcceptGeoJson, EntityTag, IfMatch, JsonBody, quality};
+pub use ops::Status;
+pub use plans::{BatchItem, BatchRequest, BatchResponse};
+pub use profiles::StoredProfile;
+pub use state::{AppState, Lane};
+
+use crate::api::plan::Limits;
+use axum::extract::DefaultBodyLimit;
+use axum::http::{HeaderValue, Method, header};
+use std::time::Duration;
+use utoipa::Modify;
+use utoipa_axum::router::OpenApiRouter;
+
+/// Service configuration (everything `stepstare serve` takes as flags).
+#[derive(Debug, Clone)]
+pub struct ServiceConfig {
+    /// Planner limits.
+    pub limits: Limits,
+    /// Largest request body in bytes.
+    pub body_limit: usize,
+    /// Largest number of requests in one batch.
+    pub max_batch: usize,
+    /// Every request is answered within this (504 otherwise).
+    pub request_timeout: Duration,
+    /// Planning work gives up after this (504); below `request_timeout`.
+    pub plan_deadline: Duration,
+    /// Requests in flight before new ones are shed with 503 (operations
+    /// endpoints are not counted).
+    pub max_in_flight: usize,
+    /// Planner threads for cheap plans at once; more requests queue.
+    pub planner_threads: usize,
+    /// Planner threads for expensive work (baselines, big plans, batches).
+    pub expensive_threads: usize,
+    /// Origins allowed by CORS (none by default).
+    pub cors_origins: Vec<String>,
+    /// When set, profile writes need `Authorization: Bearer <token>`.
+    pub api_token: Option<String>,
+}
+
+impl Default for ServiceConfig {
+    fn default() -> Self {
+        ServiceConfig {
+            limits: Limits::default(),
+            body_limit: 2 * 1024 * 1024,
+            max_batch: 100,
+            request_timeout: Duration::from_secs(5),
+            plan_deadline: Duration::from_millis(4500),
+            max_in_flight: 256,
+            planner_threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            expensive_threads: 1,
+            cors_origins: Vec::new(),
+            api_token: None,
+        }
+    }
+}
+
+/// The transport problems every body-taking operation can answer, added to
+/// the spec once instead of per handler.
+struct TransportProblems;
+
+impl Modify for TransportProblems {
+    fn modify(&self, api: &mut utoipa::openapi::OpenApi) {
+        use utoipa::openapi::{ContentBuilder, Ref, ResponseBuilder};
+        let problem = |desc: &str| {
+            ResponseBuilder::new()
+                .description(desc)
+                .content("application/problem+json", ContentBuilder::new().schema(Some(Ref::from_schema_name("Problem"))).build())
+                .build()
+        };
+        let shared = [
+            ("400", "Malformed JSON or header"),
+            ("413", "Body too large"),
+            ("415", "Not JSON"),
+            ("503", "Overloaded or store unreachable"),
+            ("504", "Timed out"),
+        ];
+        for item in api.paths.paths.values_mut() {
+            for op in [&mut item.post, &mut item.put].into_iter().flatten() {
+                if op.request_body.is_none() {
+                    continue;
+                }
+                for (code, desc) in shared {
+                    op.responses.responses.entry(code.to_string()).or_insert_with(|| problem(desc).into());
+                }
+            }
+        }
+    }
+}
+
+/// The OpenAPI document and the routes: the limited API and the
+/// operations routes apart (they sit outside the in-flight limit).
+fn routers() -> (axum::Router<AppState>, axum::Router<AppState>, utoipa::openapi::OpenApi) {
+    let (api, mut doc) =
+        OpenApiRouter::with_openapi(super::openapi::base()).merge(profiles::router()).merge(plans::router()).split_for_parts();
+    let (ops, ops_doc) = ops::router().split_for_parts();
+    doc.merge(ops_doc);
+    TransportProblems.modify(&mut doc);
+    (api, ops, doc)
+}
+
+/// The OpenAPI document as served at `/openapi.json` and checked in as
+/// `openapi/openapi.json`.
+pub fn openapi_json() -> String {
+    spec_text(&routers().2)
+}
+
+fn spec_text(doc: &utoipa::openapi::OpenApi) -> String {
+    let mut s = doc.to_pretty_json().expect("the OpenAPI document serialises");
+    s.push('\n');
+    s
+}
+
+/// The whole application: API routes, the spec, the docs and middleware.
+pub fn app(state: AppState) -> axum::Router {
+    app_with(state, axum::Router::new())
+}
+
+/// [`app`] with `extra` routes behind the same middleware as the API (tests
+/// use it to check what the middleware does with a panicking or slow handler).
+pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router {
+    use tower::ServiceBuilder;
+    use tower_http::cors::{AllowOrigin, CorsLayer};
+    let cfg = state.cfg.clone();
+    let metrics = state.metrics.clone();
+    let (api, ops, doc) = routers();
+    let spec = spec_text(&doc);
+    let origins: Vec<HeaderValue> = cfg.cors_origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()).collect();
+    let cors = CorsLayer::new()
+        .allow_origin(AllowOrigin::list(origins))
+        .allow_methods([Method::GET, Method::POST, Method::PUT, Method::DELETE])
+        .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION, header::IF_MATCH, header::ACCEPT])
+        .expose_headers([header::ETAG, header::LOCATION]);
+    let request_id = axum::http::HeaderName::from_static("x-request-id");
+    let limited = api
+        .route(
+            "/openapi.json",
+            axum::routing::get(move || {
+                let spec = spec.clone();
+                async move { ([(header::CONTENT_TYPE, "application/json")], spec) }
+            }),
+        )
+        .merge(super::docs::router())
+        .merge(super::preview::router())
+        .merge(extra)
+        .layer(
+            ServiceBuilder::new()
+                .layer(axum::error_handling::HandleErrorLayer::new(middleware::overloaded))
+                .layer(tower::timeout::TimeoutLayer::new(cfg.request_timeout))
+                .load_shed()
+                .layer(tower::limit::GlobalConcurrencyLimitLayer::new(cfg.max_in_flight)),
+        );
+    axum::Router::new()
+        .merge(ops)
+        .merge(ops::metrics(&state))
+        .merge(limited)
+        .fallback(middleware::not_found)
+        .layer(axum::middleware::from_fn_with_state(metrics, super::telemetry::observe))
+        .layer(DefaultBodyLimit::max(cfg.body_limit))
+        .with_state(state)
+        .layer(
+            ServiceBuilder::new()
+                .layer(axum::middleware::from_fn(middleware::problem_bodies))
+                .layer(tower_http::catch_panic::CatchPanicLayer::custom(middleware::panic_problem))
+                .layer(tower_http::request_id::SetRequestIdLayer::new(request_id.clone(), tower_http::request_id::MakeRequestUuid))
+                .layer(tower_http::trace::TraceLayer::new_for_http())
+                .layer(tower_http::request_id::PropagateRequestIdLayer::new(request_id))
+                .layer(cors)
+                .layer(tower_http::compression::CompressionLayer::new()),
+        )
+}
+
+/// Serve `app` on `listener` until `shutdown` resolves, then drain open
+/// requests for at most `drain`.
+pub async fn run(
+    listener: tokio::net::TcpListener,
+    state: AppState,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+    drain: Duration,
+) -> std::io::Result<()> {
+    run_app(listener, app(state), shutdown, drain).await
+}
+
+/// [`run`] for an already built application. Returns at the latest `drain`
+/// after `shutdown`: requests still open then are dropped, which cancels
+/// their planning jobs (see [`AppState`]'s lanes).
+pub async fn run_app(
+    listener: tokio::net::TcpListener,
+    app: axum::Router,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+    drain: Duration,
+) -> std::io::Result<()> {
+    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
+    let server = axum::serve(listener, app).with_graceful_shutdown(async move {
+        shutdown.await;
+        let _ = tx.send(());
+    });
+    tokio::select! {
+        r = server => r,
+        _ = async move {
+            if rx.await.is_ok() {
+                tokio::time::sleep(drain).await;
+            } else {
+                std::future::pending::<()>().await;
+            }
+        } => {
+            tracing::warn!(drain_ms = drain.as_millis() as u64, "requests still open after the drain deadline; stopping");
+            Ok(())
+        }
+    }
+}

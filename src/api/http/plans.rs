@@ -1,0 +1,211 @@
+//! `/v1/plans`: one plan, a batch, a picture.
+
+use super::extract::{AcceptGeoJson, JsonBody};
+use super::profiles::load;
+use super::state::{AppState, Lane};
+use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse, Profile};
+use crate::api::error::{ApiError, Problem};
+use crate::api::plan::{Cost, Planned, Prepared, ProfileSource, prepare, profile_source};
+use crate::api::{Rendered, Shape, parse_value, render};
+use axum::extract::State;
+use axum::http::header;
+use axum::response::{IntoResponse, Response};
+use serde::{Deserialize, Serialize};
+use utoipa::ToSchema;
+use utoipa_axum::router::OpenApiRouter;
+use utoipa_axum::routes;
+
+/// The plan routes.
+pub fn router() -> OpenApiRouter<AppState> {
+    OpenApiRouter::new().routes(routes!(create_plan)).routes(routes!(create_batch)).routes(routes!(create_plan_svg))
+}
+
+/// The profile a request names, inline or stored.
+async fn resolve(state: &AppState, req: &PlanRequest) -> Result<Profile, ApiError> {
+    match profile_source(req)? {
+        ProfileSource::Inline(p) => Ok(p.clone()),
+        ProfileSource::Stored(id) => Ok(load(state, id, "profile_id").await?.profile()),
+    }
+}
+
+impl AppState {
+    fn record(&self, p: &Planned) {
+        self.metrics.plan(p.method.name(), p.coverage.cells.len(), (p.coverage_time_us + p.path_time_us) * 1e-6);
+    }
+
+    /// Plan one request in the lane its cost calls for: validation and the
+    /// estimate run in the interactive lane; a cheap plan finishes there,
+    /// an expensive one moves to the expensive lane.
+    async fn planned(&self, req: PlanRequest, profile: Profile) -> Result<Planned, ApiError> {
+        let limits = self.cfg.limits;
+        let step = self
+            .plan(Lane::Interactive, move |budget| {
+                let prepared = prepare(&req, &profile, &limits)?;
+                match prepared.cost() {
+                    Cost::Cheap => prepared.run(budget).map(|p| Step::Done(Box::new(p))),
+                    Cost::Expensive => Ok(Step::Expensive(Box::new(prepared))),
+                }
+            })
+            .await??;
+        let planned = match step {
+            Step::Done(p) => *p,
+            Step::Expensive(prepared) => self.plan(Lane::Expensive, move |budget| prepared.run(budget)).await??,
+        };
+        self.record(&planned);
+        Ok(planned)
+    }
+}
+
+enum Step {
+    Done(Box<Planned>),
+    Expensive(Box<Prepared>),
+}
+
+fn answer(r: Rendered) -> Response {
+    ([(header::CONTENT_TYPE, r.content_type)], r.body).into_response()
+}
+
+/// Plan the coverage (and path) of one ROI.
+#[utoipa::path(
+    post, path = "/v1/plans", tag = "plans",
+    request_body = PlanRequest,
+    responses(
+        (status = 200, description = "The plan; with `format: geojson`, or `Accept` preferring `application/geo+json` (q-values honoured), an RFC 7946 FeatureCollection", content(
+            (PlanResponse = "application/json"),
+            (Object = "application/geo+json"),
+        )),
+        (status = 404, description = "Unknown profile_id", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid values, an ROI that cannot be planned, or too many cells", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+async fn create_plan(
+    State(state): State<AppState>,
+    accept: AcceptGeoJson,
+    JsonBody(req): JsonBody<PlanRequest>,
+) -> Result<Response, ApiError> {
+    let profile = resolve(&state, &req).await?;
+    let geojson = req.format.map_or(accept.0, |f| f == OutputFormat::Geojson);
+    let planned = state.planned(req, profile).await?;
+    Ok(answer(render(&planned, geojson)?))
+}
+
+/// The plan of one ROI as an SVG picture: ROI, footprints, centres in
+/// visiting order, path, nadir and heading, scale bar, metrics.
+#[utoipa::path(
+    post, path = "/v1/plans/svg", tag = "plans",
+    request_body = PlanRequest,
+    responses(
+        (status = 200, description = "The plan as a picture", body = String, content_type = "image/svg+xml"),
+        (status = 404, description = "Unknown profile_id", body = Problem, content_type = "application/problem+json"),
+        (status = 422, description = "Invalid values, an ROI that cannot be planned, or too many cells", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+async fn create_plan_svg(State(state): State<AppState>, JsonBody(req): JsonBody<PlanRequest>) -> Result<Response, ApiError> {
+    let profile = resolve(&state, &req).await?;
+    let planned = state.planned(req, profile).await?;
+    Ok(([(header::CONTENT_TYPE, "image/svg+xml")], crate::api::svg::render(&planned)?).into_response())
+}
+
+/// A batch of plan requests.
+#[derive(Debug, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BatchRequest {
+    /// The plan requests (each a `PlanRequest`), answered in order. Items are
+    /// checked one by one: an invalid item gets its own problem in `results`
+    /// and fails only itself.
+    #[schema(value_type = Vec<Object>, min_items = 1, max_items = 100)]
+    pub requests: Vec<serde_json::Value>,
+}
+
+impl Shape for BatchRequest {
+    const OBJECTS: &'static [&'static str] = &[""];
+}
+
+/// Answers of a batch, in request order: each a plan or a problem.
+#[derive(Debug, Serialize, ToSchema)]
+pub struct BatchResponse {
+    /// One entry per request.
+    #[schema(value_type = Vec<BatchItem>)]
+    pub results: Vec<Box<serde_json::value::RawValue>>,
+}
+
+/// One batch answer: a plan, or the problem of that request alone.
+#[derive(Serialize, ToSchema)]
+#[serde(untagged)]
+#[allow(dead_code)]
+pub enum BatchItem {
+    /// A plan.
+    Plan(PlanResponse),
+    /// The problem with this request.
+    Problem(Problem),
+}
+
+/// Plan several ROIs; one bad item fails only itself. The whole batch is
+/// one job of the expensive lane.
+#[utoipa::path(
+    post, path = "/v1/plans/batch", tag = "plans",
+    request_body = BatchRequest,
+    responses(
+        (status = 200, description = "One result per request, in order", body = BatchResponse),
+        (status = 422, description = "Not a batch, empty, or over the batch cap", body = Problem, content_type = "application/problem+json"),
+    )
+)]
+async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<BatchRequest>) -> Result<Response, ApiError> {
+    let max = state.cfg.max_batch;
+    if batch.requests.is_empty() || batch.requests.len() > max {
+        return Err(ApiError::invalid("requests", format!("a batch holds 1 to {max} requests, got {}", batch.requests.len())));
+    }
+    if let Some(i) = batch.requests.iter().position(|v| !v.is_object()) {
+        return Err(ApiError::invalid(format!("requests[{i}]"), "each request must be a JSON object"));
+    }
+    // Resolve every item's profile first (store access is async), then plan
+    // all of them in one blocking job.
+    let mut items: Vec<Result<(PlanRequest, Profile), ApiError>> = Vec::with_capacity(batch.requests.len());
+    for v in batch.requests {
+        let item = match parse_value::<PlanRequest>(v) {
+            Ok(req) => resolve(&state, &req).await.map(|p| (req, p)),
+            Err(e) => Err(e),
+        };
+        items.push(item);
+    }
+    let limits = state.cfg.limits;
+    // The items share the planner's budget: once it has run out, the
+    // remaining items are answered as timed out instead of being planned for
+    // an answer nobody reads. 90 % of it, so that the batch still answers
+    // item by item before the whole job's deadline turns it into one 504.
+    let share = state.cfg.plan_deadline.mul_f64(0.9);
+    let results = state
+        .plan(Lane::Expensive, move |budget| {
+            let budget = budget.at_most(std::time::Instant::now() + share);
+            items
+                .into_iter()
+                .enumerate()
+                .map(|(i, item)| {
+                    let result = if budget.is_spent() {
+                        Err(ApiError::Timeout("the batch's planning deadline passed before this item".into()))
+                    } else {
+                        item.and_then(|(req, profile)| {
+                            let geojson = req.format == Some(OutputFormat::Geojson);
+                            let planned = prepare(&req, &profile, &limits)?.run(&budget)?;
+                            Ok((render(&planned, geojson)?, planned))
+                        })
+                    };
+                    result.map_err(|e| e.problem().in_batch(i))
+                })
+                .collect::<Vec<_>>()
+        })
+        .await?;
+    let mut out = Vec::with_capacity(results.len());
+    for r in results {
+        let text = match r {
+            Ok((rendered, planned)) => {
+                state.record(&planned);
+                rendered.body
+            }
+            Err(p) => p.to_json(),
+        };
+        out.push(serde_json::value::RawValue::from_string(text).map_err(|e| ApiError::Internal(e.to_string()))?);
+    }
+    let body = serde_json::to_string(&BatchResponse { results: out }).map_err(|e| ApiError::Internal(e.to_string()))?;
+    Ok(answer(Rendered { content_type: "application/json", body }))
+}

@@ -1,0 +1,88 @@
+//! Shared state of the handlers: configuration, the profile store, the
+//! metrics and the two planner lanes.
+
+use super::ServiceConfig;
+use crate::api::error::ApiError;
+use crate::api::telemetry::Metrics;
+use crate::budget::Budget;
+use crate::store::{ProfileStore, StoreError};
+use std::sync::Arc;
+use tokio::sync::Semaphore;
+
+/// Which planner lane a job queues in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Lane {
+    /// Cheap plans (grid methods on ordinary ROIs): `planner_threads` slots.
+    Interactive,
+    /// Baselines, big plans and batches: `expensive_threads` slots, so that
+    /// they never hold the slots a ground-control UI's cheap plans need.
+    Expensive,
+}
+
+/// Shared state of the handlers.
+#[derive(Clone)]
+pub struct AppState {
+    pub(super) store: Arc<dyn ProfileStore>,
+    pub(super) cfg: Arc<ServiceConfig>,
+    interactive: Arc<Semaphore>,
+    expensive: Arc<Semaphore>,
+    pub(super) metrics: Arc<Metrics>,
+}
+
+impl AppState {
+    /// State over `store` with `cfg`.
+    pub fn new(store: Arc<dyn ProfileStore>, cfg: ServiceConfig) -> Self {
+        let interactive = Arc::new(Semaphore::new(cfg.planner_threads.max(1)));
+        let expensive = Arc::new(Semaphore::new(cfg.expensive_threads.max(1)));
+        AppState { store, cfg: Arc::new(cfg), interactive, expensive, metrics: Arc::new(Metrics::default()) }
+    }
+
+    /// Run blocking store work off the reactor, counting unreachable-store errors.
+    pub(super) async fn store<T: Send + 'static>(
+        &self,
+        f: impl FnOnce(&dyn ProfileStore) -> Result<T, StoreError> + Send + 'static,
+    ) -> Result<T, ApiError> {
+        let store = self.store.clone();
+        let r = tokio::task::spawn_blocking(move || f(store.as_ref()))
+            .await
+            .map_err(|e| ApiError::Internal(format!("a store worker failed: {e}")))?;
+        r.map_err(|e| {
+            if matches!(e, StoreError::Unavailable(_)) {
+                self.metrics.store_error();
+            }
+            ApiError::from(e)
+        })
+    }
+
+    /// Run planner work `f` on a blocking thread in `lane`, within the plan
+    /// deadline (504 after it).
+    ///
+    /// The lane's permit moves into the blocking job and is released when
+    /// the job ends, not when this future is dropped, so no more than the
+    /// lane's slots ever run at once. The job's [`Budget`] ends at the
+    /// deadline and is cancelled when this future is dropped (a timed-out or
+    /// disconnected request), so abandoned work stops at its next check.
+    pub(super) async fn plan<T: Send + 'static>(&self, lane: Lane, f: impl FnOnce(&Budget) -> T + Send + 'static) -> Result<T, ApiError> {
+        let deadline = tokio::time::Instant::now() + self.cfg.plan_deadline;
+        let (budget, _cancel_on_drop) = Budget::until(deadline.into_std()).guarded();
+        let timeout = || ApiError::Timeout(format!("planning did not finish within {} ms", self.cfg.plan_deadline.as_millis()));
+        let lane = match lane {
+            Lane::Interactive => &self.interactive,
+            Lane::Expensive => &self.expensive,
+        };
+        let permit = match tokio::time::timeout_at(deadline, lane.clone().acquire_owned()).await {
+            Ok(Ok(p)) => p,
+            Ok(Err(_)) => return Err(ApiError::Internal("the planner pool is closed".into())),
+            Err(_) => return Err(timeout()),
+        };
+        let job = tokio::task::spawn_blocking(move || {
+            let _permit = permit;
+            f(&budget)
+        });
+        match tokio::time::timeout_at(deadline, job).await {
+            Ok(Ok(v)) => Ok(v),
+            Ok(Err(e)) => Err(ApiError::Internal(format!("a planner failed: {e}"))),
+            Err(_) => Err(timeout()),
+        }
+    }
+}

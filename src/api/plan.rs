@@ -1,0 +1,269 @@
+//! The one planning entry point: a request and its profile in, a
+//! [`Planned`] out (scene, cells, path, footprints, coverage rate, timings).
+//! The JSON, GeoJSON and SVG renderers only format a `Planned`; the HTTP
+//! service and the CLI call nothing else.
+//!
+//! Planning runs in two steps so that the service can choose a lane before
+//! the expensive part: [`prepare`] validates everything and estimates the
+//! work (microseconds, bounded by the cell cap), refusing what cannot be
+//! planned; [`Prepared::run`] plans, solves the path and measures the
+//! coverage under a [`Budget`].
+
+use super::dto::{OutputFormat, PlanRequest, Profile};
+use super::error::ApiError;
+use crate::budget::Budget;
+use crate::coverage::{self, Coverage, Method, PlanOptions, PsoOptions, Scene};
+use crate::geometry::{FieldError, LocalPlane};
+use crate::path::{self, Chebyshev, Path, PathKind, TourOptions};
+use std::time::Instant;
+
+/// Limits of planning that are configuration, not request.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// Refuse plans with more cells than this (estimated before planning).
+    pub max_cells: usize,
+    /// Tunables of `pso` (its seed comes from the request).
+    pub pso: PsoOptions,
+    /// Limits of the tour solver.
+    pub tour: TourOptions,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        let p = PlanOptions::default();
+        Limits { max_cells: p.max_cells, pso: p.pso, tour: TourOptions::default() }
+    }
+}
+
+/// How much work a prepared plan is, for choosing its lane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cost {
+    /// A grid method on at most [`CHEAP_CELLS`] estimated cells: tens to
+    /// hundreds of microseconds.
+    Cheap,
+    /// Anything else: a baseline that searches or clips per cell, or a big plan.
+    Expensive,
+}
+
+/// Largest estimated cell count of a [`Cost::Cheap`] plan.
+pub const CHEAP_CELLS: usize = 200;
+
+/// Where a request's profile comes from.
+#[derive(Debug, Clone, Copy)]
+pub enum ProfileSource<'a> {
+    /// Carried inline as `profile`.
+    Inline(&'a Profile),
+    /// A stored profile's id (`profile_id`).
+    Stored(&'a str),
+}
+
+/// Which profile `req` names; refuses both or neither (HTTP and CLI alike).
+pub fn profile_source(req: &PlanRequest) -> Result<ProfileSource<'_>, ApiError> {
+    match (&req.profile, &req.profile_id) {
+        (Some(p), None) => {
+            if p.name.as_ref().is_some_and(|n| n.trim().is_empty() || n.chars().count() > 200) {
+                return Err(ApiError::invalid("profile.name", "when given, 1 to 200 characters"));
+            }
+            Ok(ProfileSource::Inline(p))
+        }
+        (Some(_), Some(_)) => Err(ApiError::invalid("profile_id", "give either \"profile_id\" or an inline \"profile\", not both")),
+        (None, Some(id)) => Ok(ProfileSource::Stored(id)),
+        (None, None) => Err(ApiError::invalid("profile", "give either \"profile_id\" or an inline \"profile\"")),
+    }
+}
+
+/// A validated request with its scene, ready to plan.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    method: Method,
+    path: PathKind,
+    include_footprints: bool,
+    format: OutputFormat,
+    scene: Scene,
+    plane: Option<LocalPlane>,
+    opts: PlanOptions,
+    tour: TourOptions,
+    estimate: usize,
+    start: Instant,
+}
+
+/// A plan and everything it was planned in: what the renderers format.
+#[derive(Debug, Clone)]
+pub struct Planned {
+    /// The coverage method used.
+    pub method: Method,
+    /// Whether JSON answers carry footprints.
+    pub include_footprints: bool,
+    /// The answer format asked for in the body.
+    pub format: OutputFormat,
+    /// The validated scene.
+    pub scene: Scene,
+    /// The platform's tangent plane, for geodetic requests.
+    pub plane: Option<LocalPlane>,
+    /// The cells.
+    pub coverage: Coverage,
+    /// The rotation path, unless `none` was asked for.
+    pub path: Option<Path>,
+    /// The ground footprint of every cell, in cell order (world metres).
+    pub footprints: Vec<[[f64; 2]; 4]>,
+    /// Covered fraction of the ROI by exact clipping.
+    pub coverage_rate: f64,
+    /// Validation + coverage planning, microseconds.
+    pub coverage_time_us: f64,
+    /// Path planning, microseconds.
+    pub path_time_us: f64,
+}
+
+fn profile_fields(errs: Vec<FieldError>) -> Vec<FieldError> {
+    errs.into_iter()
+        .map(|e| {
+            if e.field.starts_with("camera") || e.field.starts_with("gimbal") || e.field.starts_with("resolution") {
+                FieldError { field: format!("profile.{}", e.field), message: e.message }
+            } else {
+                e
+            }
+        })
+        .collect()
+}
+
+/// Errors of a GeoJSON ROI are named by its coordinates, not by the
+/// `vertices_m` they were converted to.
+fn geojson_fields(errs: Vec<FieldError>, req: &PlanRequest) -> Vec<FieldError> {
+    if !matches!(req.roi, super::dto::RoiDto::Geojson { .. }) {
+        return errs;
+    }
+    errs.into_iter()
+        .map(|e| match e.field.strip_prefix("roi.vertices_m") {
+            Some(rest) => FieldError { field: format!("roi.geometry.coordinates[0]{rest}"), message: e.message },
+            None => e,
+        })
+        .collect()
+}
+
+fn rename(e: coverage::PlanError, req: &PlanRequest) -> ApiError {
+    match e {
+        coverage::PlanError::Invalid(errs) => ApiError::Invalid(geojson_fields(profile_fields(errs), req)),
+        other => other.into(),
+    }
+}
+
+/// Validate `req` with `profile` and estimate its work, refusing with a
+/// 422 naming the field whatever cannot be planned: bad values, an ROI
+/// beyond the horizon, the gimbal limits or the resolution disk, a plan
+/// over the cell cap.
+pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<Prepared, ApiError> {
+    // Coverage time counts validation too: it includes the meridional caliper.
+    let start = Instant::now();
+    let format = req.format.unwrap_or(OutputFormat::Json);
+    if format == OutputFormat::Geojson && req.platform.position_wgs84.is_none() {
+        return Err(ApiError::invalid(
+            "platform.position_wgs84",
+            "a GeoJSON answer is in WGS84 longitude/latitude (RFC 7946 allows no other coordinates): give the platform's position as position_wgs84",
+        ));
+    }
+    if req.seed.is_some_and(|s| s > i64::MAX as u64) {
+        return Err(ApiError::invalid("seed", format!("an integer from 0 to {} (int64)", i64::MAX)));
+    }
+    let plane = req.platform.plane().map_err(ApiError::Invalid)?;
+    let roi = req.roi.to_domain(plane.as_ref()).map_err(ApiError::Invalid)?;
+    let scene =
+        Scene::new(profile.camera.to_domain(), req.platform.to_domain(), profile.gimbal_limits(), profile.resolution_threshold_m, &roi)
+            .map_err(|e| rename(e, req))?;
+    if req.method == Method::Pso && req.path == PathKind::Boustrophedon {
+        return Err(ApiError::invalid(
+            "path",
+            "pso places its cells freely, not in rows, so it has no boustrophedon path: use \"tour\" or \"none\"",
+        ));
+    }
+    let mut opts = PlanOptions { max_cells: limits.max_cells, pso: limits.pso, budget: Budget::unlimited() };
+    if let Some(seed) = req.seed {
+        opts.pso.seed = seed;
+    }
+    let estimate = coverage::estimate(req.method, &scene, &opts).map_err(|e| rename(e, req))?;
+    Ok(Prepared {
+        method: req.method,
+        path: req.path,
+        include_footprints: req.include_footprints,
+        format,
+        scene,
+        plane,
+        opts,
+        tour: limits.tour,
+        estimate,
+        start,
+    })
+}
+
+impl Prepared {
+    /// How expensive planning this will be.
+    pub fn cost(&self) -> Cost {
+        let grid = matches!(self.method, Method::Ahg | Method::GridDco | Method::ShgFill | Method::GridFill);
+        if grid && self.estimate <= CHEAP_CELLS { Cost::Cheap } else { Cost::Expensive }
+    }
+
+    /// The estimated cell count (AHG's, or the nadir-tile count for `sidewinder`).
+    pub fn estimate(&self) -> usize {
+        self.estimate
+    }
+
+    /// Plan, solve the path and measure the coverage, giving up with a 504
+    /// when `budget` runs out.
+    pub fn run(self, budget: &Budget) -> Result<Planned, ApiError> {
+        let mut opts = self.opts;
+        opts.budget = budget.clone();
+        // PSO answers with its best plan when its own budget ends: keep that
+        // inside the request's deadline.
+        if let Some(left) = budget.remaining() {
+            opts.pso.time_budget = opts.pso.time_budget.min(left);
+        }
+        let start = self.start;
+        let cov = coverage::plan(self.method, &self.scene, &opts)?;
+        let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
+        let start = Instant::now();
+        let path = path::solve(self.path, &cov.cells, &Chebyshev, &self.tour, budget)?;
+        let path_time_us = start.elapsed().as_secs_f64() * 1e6;
+        let footprints = crate::metrics::footprints(&self.scene, &cov);
+        if footprints.len() != cov.cells.len() {
+            return Err(ApiError::Internal("a planned cell has no bounded footprint; please report this input".into()));
+        }
+        let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?;
+        Ok(Planned {
+            method: self.method,
+            include_footprints: self.include_footprints,
+            format: self.format,
+            scene: self.scene,
+            plane: self.plane,
+            coverage: cov,
+            path,
+            footprints,
+            coverage_rate,
+            coverage_time_us,
+            path_time_us,
+        })
+    }
+}
+
+/// Plan `req` with `profile` under `limits` and `budget`: [`prepare`] then
+/// [`Prepared::run`].
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::api::{parse_plan_request, plan::{Limits, plan}};
+/// use stepstare::budget::Budget;
+///
+/// let req = parse_plan_request(r#"{
+///     "profile": {"camera": {"focal_length_mm": 50, "pixel_size_um": 12, "pixels_x": 640, "pixels_y": 480}},
+///     "platform": {"altitude_m": 5000, "heading_deg": 20},
+///     "roi": {"type": "circle", "center_m": [1200, -300], "radius_m": 900},
+///     "path": "tour"
+/// }"#).unwrap();
+/// let profile = req.profile.clone().unwrap();
+/// let planned = plan(&req, &profile, &Limits::default(), &Budget::unlimited()).unwrap();
+/// assert!(planned.coverage_rate >= 1.0 - 1e-9);
+/// assert_eq!(planned.footprints.len(), planned.coverage.cells.len());
+/// assert!(planned.path.unwrap().optimal);
+/// ```
+pub fn plan(req: &PlanRequest, profile: &Profile, limits: &Limits, budget: &Budget) -> Result<Planned, ApiError> {
+    prepare(req, profile, limits)?.run(budget)
+}

@@ -1,0 +1,6 @@
+//! The commands of the `stepstare` binary, one per file.
+
+pub mod healthcheck;
+pub mod plan;
+pub mod reproduce;
+pub mod serve;

@@ -1,0 +1,52 @@
+//! `stepstare reproduce`: the paper's experiments on a drawn dataset.
+
+use stepstare::coverage::PlanOptions;
+
+/// Draw the dataset, run every method, write `report.md` and `dataset.json` into `out`.
+pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(), String> {
+    use stepstare::experiment::{RunInfo, report, run_sample};
+    let start = std::time::Instant::now();
+    eprintln!("drawing the dataset (seed {seed}, {per_group} per group and type)...");
+    let data = stepstare::dataset::generate(seed, per_group).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    // Field order as in api.md's "Dataset file".
+    #[derive(serde::Serialize)]
+    struct Entry {
+        id: usize,
+        group: usize,
+        ahg_cells: usize,
+        roi: stepstare::api::dto::RoiDto,
+    }
+    let dataset: Vec<Entry> = data
+        .iter()
+        .map(|s| Entry { id: s.id, group: s.group, ahg_cells: s.ahg_cells, roi: stepstare::api::dto::RoiDto::from_domain(&s.roi) })
+        .collect();
+    let path = out.join("dataset.json");
+    let text = serde_json::to_string_pretty(&dataset).map_err(|e| e.to_string())?;
+    std::fs::write(&path, text + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let mut opts = PlanOptions::default();
+    opts.pso.seed = seed;
+    // The budget is a safety net only: a run that hit it would not be
+    // reproducible, and no Table 1 sample comes near it.
+    opts.pso.time_budget = std::time::Duration::from_secs(60);
+    let tour = stepstare::path::TourOptions::default();
+    let bar = indicatif::ProgressBar::new(data.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} samples  {elapsed_precise} (eta {eta})  {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut results = Vec::with_capacity(data.len());
+    for s in &data {
+        bar.set_message(format!("{} group {}", s.kind.name(), s.group));
+        results.push(run_sample(s, &opts, &tour));
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let command = format!("stepstare reproduce --seed {seed} --per-group {per_group} --out {}", out.display());
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let info = RunInfo { command, seed, per_group, cpus, seconds: start.elapsed().as_secs_f64() };
+    let path = out.join("report.md");
+    std::fs::write(&path, report(&results, &info)).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    eprintln!("wrote {} and {} ({} samples, {:.1} s)", path.display(), out.join("dataset.json").display(), data.len(), info.seconds);
+    Ok(())
+}

@@ -1,0 +1,161 @@
+//! `stepstare serve`: the HTTP planning service.
+
+use std::process::ExitCode;
+use stepstare::api::http::{AppState, ServiceConfig};
+use stepstare::api::plan::Limits;
+use stepstare::coverage::PlanOptions;
+
+/// Log line format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LogFormat {
+    /// Human-readable lines.
+    Text,
+    /// One JSON object per line.
+    Json,
+}
+
+/// Flags of `stepstare serve`.
+#[derive(clap::Args)]
+pub struct ServeArgs {
+    /// Address to listen on.
+    #[arg(long, env = "STEPSTARE_LISTEN", default_value = "127.0.0.1:8080")]
+    pub listen: String,
+    /// Profile store: sqlite://PATH, postgres://user:pass@host:port/db or memory://.
+    #[arg(long, env = "STEPSTARE_DATABASE", default_value = "sqlite://data/stepstare.db")]
+    pub database: String,
+    /// Refuse plans with more cells than this (422).
+    #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
+    pub max_cells: usize,
+    /// Largest request body, bytes (413 beyond).
+    #[arg(long, env = "STEPSTARE_BODY_LIMIT", default_value_t = 2 * 1024 * 1024)]
+    pub body_limit: usize,
+    /// Largest batch (422 beyond).
+    #[arg(long, env = "STEPSTARE_MAX_BATCH", default_value_t = 100)]
+    pub max_batch: usize,
+    /// Answer every request within this many milliseconds (504 otherwise).
+    #[arg(long, env = "STEPSTARE_REQUEST_TIMEOUT_MS", default_value_t = 5000)]
+    pub request_timeout_ms: u64,
+    /// Requests in flight before new ones are shed with 503.
+    #[arg(long, env = "STEPSTARE_MAX_IN_FLIGHT", default_value_t = 256)]
+    pub max_in_flight: usize,
+    /// Planner threads for cheap plans at once (default: the number of
+    /// cores); more requests queue.
+    #[arg(long, env = "STEPSTARE_PLANNER_THREADS")]
+    pub planner_threads: Option<usize>,
+    /// Planner threads for expensive work (pso, sidewinder, flood_fill,
+    /// plans over 200 cells, batches), apart from the cheap ones.
+    #[arg(long, env = "STEPSTARE_EXPENSIVE_THREADS", default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+    pub expensive_threads: u16,
+    /// Comma-separated origins allowed by CORS (none by default).
+    #[arg(long, env = "STEPSTARE_CORS_ORIGINS", value_delimiter = ',')]
+    pub cors_origins: Vec<String>,
+    /// When set, profile writes need `Authorization: Bearer <token>`.
+    #[arg(long, env = "STEPSTARE_API_TOKEN", hide_env_values = true)]
+    pub api_token: Option<String>,
+    /// After SIGTERM or Ctrl-C, wait at most this long for open requests.
+    #[arg(long, env = "STEPSTARE_DRAIN_TIMEOUT_MS", default_value_t = 10_000)]
+    pub drain_timeout_ms: u64,
+    /// Log format.
+    #[arg(long, env = "STEPSTARE_LOG_FORMAT", value_enum, default_value_t = LogFormat::Text)]
+    pub log_format: LogFormat,
+}
+
+fn init_logs(format: LogFormat) {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info".into());
+    let builder = tracing_subscriber::fmt().with_env_filter(filter).with_writer(std::io::stderr);
+    if format == LogFormat::Json {
+        builder.json().init();
+        // The default panic hook prints plain text; in JSON mode every line
+        // on stderr must be an object, so panics go through tracing too.
+        std::panic::set_hook(Box::new(|info| {
+            let location = info.location().map(|l| format!("{}:{}", l.file(), l.line())).unwrap_or_default();
+            let payload = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            tracing::error!(panic = %payload, %location, "panic");
+        }));
+    } else {
+        builder.init();
+    }
+}
+
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(_) => std::future::pending::<()>().await,
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! { _ = ctrl_c => {}, _ = term => {} }
+    tracing::info!("shutdown signal received; draining");
+}
+
+/// Run `stepstare serve`.
+pub fn run(args: ServeArgs) -> ExitCode {
+    init_logs(args.log_format);
+    let defaults = ServiceConfig::default();
+    let timeout = std::time::Duration::from_millis(args.request_timeout_ms.max(1));
+    let mut limits = Limits { max_cells: args.max_cells, ..Limits::default() };
+    // PSO stops searching in time to answer with its best plan so far
+    // rather than the deadline's 504.
+    limits.pso.time_budget = limits.pso.time_budget.min(timeout.mul_f64(0.5));
+    let cfg = ServiceConfig {
+        limits,
+        body_limit: args.body_limit,
+        max_batch: args.max_batch,
+        request_timeout: timeout,
+        // Planner work gives up a little before the request does, so the
+        // answer is the planner's own 504 problem.
+        plan_deadline: timeout.mul_f64(0.9),
+        max_in_flight: args.max_in_flight.max(1),
+        planner_threads: args.planner_threads.unwrap_or(defaults.planner_threads).max(1),
+        expensive_threads: usize::from(args.expensive_threads),
+        cors_origins: args.cors_origins.into_iter().map(|o| o.trim().to_string()).filter(|o| !o.is_empty()).collect(),
+        api_token: args.api_token.filter(|t| !t.is_empty()),
+    };
+    let store = match stepstare::store::open(&args.database) {
+        Ok(s) => s,
+        Err(e) => {
+            tracing::error!(error = %e, database = %args.database, "cannot open the profile store");
+            return ExitCode::FAILURE;
+        }
+    };
+    let rt = match tokio::runtime::Runtime::new() {
+        Ok(rt) => rt,
+        Err(e) => {
+            tracing::error!(error = %e, "cannot start the runtime");
+            return ExitCode::FAILURE;
+        }
+    };
+    let drain = std::time::Duration::from_millis(args.drain_timeout_ms);
+    let result = rt.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(&args.listen).await?;
+        let addr = listener.local_addr()?;
+        tracing::info!(%addr, database = %args.database, "listening on http://{addr}");
+        stepstare::api::http::run(listener, AppState::new(store, cfg), shutdown_signal(), drain).await
+    });
+    // Planning jobs still running after the drain deadline were cancelled
+    // with their requests; do not wait for them (a runtime's drop would).
+    rt.shutdown_timeout(std::time::Duration::from_millis(200));
+    match result {
+        Ok(()) => {
+            tracing::info!("stopped");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            tracing::error!(error = %e, "the server failed");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,165 @@
+//! Exact tours by depth-first branch and bound (the exact range).
+
+use super::{Budget, Cancelled, CostMatrix, one_tree};
+
+struct Bnb<'a> {
+    c: &'a CostMatrix,
+    full: u32,
+    best: f64,
+    tol: f64,
+    best_order: Vec<usize>,
+    path: Vec<usize>,
+    nodes: usize,
+    limit: usize,
+    budget: &'a Budget,
+    cancelled: bool,
+    mst: Vec<f64>,
+    known: Vec<u64>,
+    neighbours: Vec<Vec<usize>>,
+}
+
+impl Bnb<'_> {
+    /// Minimum spanning tree weight of the cells in `set` (Prim), memoised.
+    fn mst(&mut self, set: u32) -> f64 {
+        let key = set as usize;
+        if self.known[key / 64] & (1 << (key % 64)) != 0 {
+            return self.mst[key];
+        }
+        let n = self.c.len();
+        let mut members = [0usize; 32];
+        let mut k = 0;
+        for i in 0..n {
+            if set & (1 << i) != 0 {
+                members[k] = i;
+                k += 1;
+            }
+        }
+        let mut dist = [f64::INFINITY; 32];
+        let mut left = k;
+        let mut total = 0.0;
+        // members[..left] are outside the tree; start from members[0].
+        let mut u = members[0];
+        left -= 1;
+        members.swap(0, left);
+        while left > 0 {
+            let row = self.c.row(u);
+            let mut best_k = 0;
+            for i in 0..left {
+                let w = row[members[i]];
+                if w < dist[i] {
+                    dist[i] = w;
+                }
+                if dist[i] < dist[best_k] {
+                    best_k = i;
+                }
+            }
+            total += dist[best_k];
+            u = members[best_k];
+            left -= 1;
+            members.swap(best_k, left);
+            dist.swap(best_k, left);
+        }
+        self.mst[key] = total;
+        self.known[key / 64] |= 1 << (key % 64);
+        total
+    }
+
+    /// Lower bound on closing the tour from `v` through every cell of `set` back to 0.
+    fn rest_bound(&mut self, v: usize, set: u32) -> f64 {
+        let (mut out_v, mut back) = (f64::INFINITY, f64::INFINITY);
+        let mut bits = set;
+        while bits != 0 {
+            let u = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            out_v = out_v.min(self.c.get(v, u));
+            back = back.min(self.c.get(u, 0));
+        }
+        out_v + self.mst(set) + back
+    }
+
+    /// Returns false when the node budget ran out.
+    fn dfs(&mut self, v: usize, visited: u32, cost: f64) -> bool {
+        if visited == self.full {
+            let total = cost + self.c.get(v, 0);
+            if total < self.best - self.tol {
+                self.best = total;
+                self.best_order.clone_from(&self.path);
+            }
+            return true;
+        }
+        self.nodes += 1;
+        if self.nodes > self.limit {
+            return false;
+        }
+        if self.nodes.is_multiple_of(1024) && self.budget.is_spent() {
+            self.cancelled = true;
+            return false;
+        }
+        let unvisited = self.full & !visited;
+        if cost + self.rest_bound(v, unvisited) >= self.best - self.tol {
+            return true;
+        }
+        for k in 0..self.neighbours[v].len() {
+            let u = self.neighbours[v][k];
+            if unvisited & (1 << u) == 0 {
+                continue;
+            }
+            self.path.push(u);
+            let ok = self.dfs(u, visited | (1 << u), cost + self.c.get(v, u));
+            self.path.pop();
+            if !ok {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// Exact tour by branch and bound from the incumbent `order` of length
+/// `len`; `None` when more than `limit` nodes would be needed.
+///
+/// The search runs on the costs `c_ij + π_i + π_j` with the Held–Karp
+/// penalties `π` of the root: every tour's length shifts by the same
+/// `2 Σ π`, so the optimum is the same tour, but the spanning-tree bounds
+/// become much tighter.
+pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, budget: &Budget) -> Result<Option<Vec<usize>>, Cancelled> {
+    let n = c.len();
+    let (_, pi) = one_tree::penalties(c, len, 30, None, budget)?;
+    let mut v = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            if i != j {
+                v[i * n + j] = c.get(i, j) + pi[i] + pi[j];
+            }
+        }
+    }
+    let ct = CostMatrix::from_values(n, v);
+    let shifted = len + 2.0 * pi.iter().sum::<f64>();
+    let neighbours = (0..n)
+        .map(|v| {
+            let mut nb: Vec<usize> = (1..n).filter(|&u| u != v).collect();
+            nb.sort_by(|&a, &b| ct.get(v, a).total_cmp(&ct.get(v, b)).then(a.cmp(&b)));
+            nb
+        })
+        .collect();
+    let mut b = Bnb {
+        c: &ct,
+        full: ((1u64 << n) - 1) as u32,
+        best: shifted,
+        tol: 1e-12 * len.abs().max(f64::MIN_POSITIVE),
+        best_order: order.to_vec(),
+        path: vec![0],
+        nodes: 0,
+        limit,
+        budget,
+        cancelled: false,
+        mst: vec![0.0; 1 << n],
+        known: vec![0; (1usize << n).div_ceil(64)],
+        neighbours,
+    };
+    let finished = b.dfs(0, 1, 0.0);
+    if b.cancelled {
+        return Err(Cancelled);
+    }
+    Ok(finished.then_some(b.best_order))
+}

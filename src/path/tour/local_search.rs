@@ -1,0 +1,279 @@
+//! The tour heuristic: nearest neighbour, 2-opt and Or-opt over candidate
+//! neighbour lists, then local double-bridge kicks (used beyond the exact
+//! range, and as the incumbent of branch and bound).
+
+use super::{Budget, Cancelled, CostMatrix, Instant, TourOptions, path_length};
+
+fn is_permutation(order: &[usize], n: usize) -> bool {
+    let mut seen = vec![false; n];
+    order.len() == n && order.iter().all(|&v| v < n && !std::mem::replace(&mut seen[v], true))
+}
+
+/// Candidate neighbours per cell for the local search.
+const NEIGHBOURS: usize = 10;
+
+/// A tour as an order and the position of each cell in it.
+struct Tour {
+    order: Vec<usize>,
+    pos: Vec<usize>,
+}
+
+impl Tour {
+    fn new(order: Vec<usize>) -> Self {
+        let mut pos = vec![0; order.len()];
+        for (i, &v) in order.iter().enumerate() {
+            pos[v] = i;
+        }
+        Tour { order, pos }
+    }
+    fn n(&self) -> usize {
+        self.order.len()
+    }
+    fn succ(&self, v: usize) -> usize {
+        self.order[(self.pos[v] + 1) % self.n()]
+    }
+    fn pred(&self, v: usize) -> usize {
+        self.order[(self.pos[v] + self.n() - 1) % self.n()]
+    }
+    /// Reverse the cyclic stretch of positions `i..=j`, or its complement
+    /// when that is shorter (the same cyclic tour either way).
+    fn reverse(&mut self, i: usize, j: usize) {
+        let n = self.n();
+        let len = (j + n - i) % n + 1;
+        let (mut a, mut b, len) = if 2 * len > n { ((j + 1) % n, (i + n - 1) % n, n - len) } else { (i, j, len) };
+        for _ in 0..len / 2 {
+            self.order.swap(a, b);
+            self.pos[self.order[a]] = a;
+            self.pos[self.order[b]] = b;
+            a = (a + 1) % n;
+            b = (b + n - 1) % n;
+        }
+    }
+    fn rebuild(&mut self, order: Vec<usize>) {
+        *self = Tour::new(order);
+    }
+}
+
+/// Nearest neighbour from cell 0, then 2-opt and Or-opt over candidate
+/// neighbour lists to a local optimum; with `perturb`, double-bridge kicks
+/// from a fixed-seed generator, each followed by local search, keeping
+/// improvements.
+pub(super) fn tour(
+    c: &CostMatrix,
+    opts: &TourOptions,
+    perturb: bool,
+    seed: Option<&[usize]>,
+    deadline: Instant,
+    budget: &Budget,
+) -> Result<(Vec<usize>, f64), Cancelled> {
+    let n = c.len();
+    let k = NEIGHBOURS.min(n - 1);
+    // O(n²) on thousands of cells: ask the budget once per row.
+    let nbrs: Vec<Vec<usize>> = (0..n)
+        .map(|v| {
+            budget.check()?;
+            let mut nb: Vec<usize> = (0..n).filter(|&u| u != v).collect();
+            let by_cost = |a: &usize, b: &usize| c.get(v, *a).total_cmp(&c.get(v, *b)).then(a.cmp(b));
+            if nb.len() > k {
+                nb.select_nth_unstable_by(k, by_cost);
+                nb.truncate(k);
+            }
+            nb.sort_by(by_cost);
+            Ok(nb)
+        })
+        .collect::<Result<_, Cancelled>>()?;
+    let mut order = Vec::with_capacity(n);
+    let mut used = vec![false; n];
+    let mut cur = 0;
+    used[0] = true;
+    order.push(0);
+    for _ in 1..n {
+        budget.check()?;
+        let row = c.row(cur);
+        let next = (0..n).filter(|&j| !used[j]).min_by(|&a, &b| row[a].total_cmp(&row[b]).then(a.cmp(&b))).expect("unvisited cell");
+        used[next] = true;
+        order.push(next);
+        cur = next;
+    }
+    let mut t = Tour::new(order);
+    improve(c, &nbrs, &mut t, budget)?;
+    let mut best_len = path_length(c, &t.order, true);
+    if let Some(seed) = seed.filter(|s| is_permutation(s, n)) {
+        let mut st = Tour::new(seed.to_vec());
+        improve(c, &nbrs, &mut st, budget)?;
+        let len = path_length(c, &st.order, true);
+        if len < best_len {
+            best_len = len;
+            t = st;
+        }
+    }
+    if perturb && n >= 8 {
+        let mut rng = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut rand = |m: usize| {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng % m as u64) as usize
+        };
+        for _ in 0..opts.kicks {
+            budget.check()?;
+            if Instant::now() > deadline {
+                break;
+            }
+            // A local double bridge: three cuts within a short window, so the
+            // kick perturbs one neighbourhood that local search can repair.
+            let w = (n / 3).clamp(2, 25);
+            let c0 = 1 + rand(n - 2 * w);
+            let c1 = c0 + 1 + rand(w);
+            let c2 = c1 + 1 + rand(w);
+            let cut = [c0, c1, c2.min(n - 1)];
+            if cut[1] >= cut[2] {
+                continue;
+            }
+            let o = &t.order;
+            let mut cand = Vec::with_capacity(n);
+            cand.extend_from_slice(&o[..cut[0]]);
+            cand.extend_from_slice(&o[cut[1]..cut[2]]);
+            cand.extend_from_slice(&o[cut[0]..cut[1]]);
+            cand.extend_from_slice(&o[cut[2]..]);
+            let touched = [o[cut[0] - 1], o[cut[0]], o[cut[1] - 1], o[cut[1]], o[cut[2] - 1], o[cut[2] % n]];
+            let mut ct = Tour::new(cand);
+            improve_from(c, &nbrs, &mut ct, &touched, budget)?;
+            let len = path_length(c, &ct.order, true);
+            if len < best_len - 1e-12 * best_len {
+                best_len = len;
+                t = ct;
+            }
+        }
+    }
+    let mut order = t.order;
+    let p0 = order.iter().position(|&v| v == 0).unwrap_or(0);
+    order.rotate_left(p0);
+    Ok((order, best_len))
+}
+
+/// 2-opt and Or-opt (segments of 1–3 cells, either orientation) over the
+/// candidate lists `nbrs` until neither finds an improvement. Cells whose
+/// neighbourhood has not changed are not looked at again ("don't-look
+/// bits"), so after a kick only the few cells it touched are re-examined.
+fn improve(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, budget: &Budget) -> Result<(), Cancelled> {
+    let all: Vec<usize> = t.order.clone();
+    improve_from(c, nbrs, t, &all, budget)
+}
+
+fn improve_from(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, start: &[usize], budget: &Budget) -> Result<(), Cancelled> {
+    let n = t.n();
+    if n < 5 {
+        return Ok(());
+    }
+    let mut queue: std::collections::VecDeque<usize> = start.iter().copied().collect();
+    let mut queued = vec![false; n];
+    for &v in start {
+        queued[v] = true;
+    }
+    let mut touched = Vec::with_capacity(8);
+    let mut moves = 0u32;
+    while let Some(a) = queue.pop_front() {
+        moves = moves.wrapping_add(1);
+        if moves.is_multiple_of(256) {
+            budget.check()?;
+        }
+        queued[a] = false;
+        touched.clear();
+        if two_opt_at(c, nbrs, t, a, &mut touched) || or_opt_at(c, nbrs, t, a, &mut touched) {
+            touched.push(a);
+            for &v in &touched {
+                if !queued[v] {
+                    queued[v] = true;
+                    queue.push_back(v);
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// One improving 2-opt move with a new edge `(a, x)`, `x` among `a`'s
+/// neighbours: on the successor side the other new edge is
+/// `(succ a, succ x)`, on the predecessor side `(pred a, pred x)`.
+fn two_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
+    let eps = 1e-12;
+    for forward in [true, false] {
+        let b = if forward { t.succ(a) } else { t.pred(a) };
+        for &x in &nbrs[a] {
+            let gain_edge = c.get(a, b) - c.get(a, x);
+            if gain_edge <= eps {
+                break;
+            }
+            let d = if forward { t.succ(x) } else { t.pred(x) };
+            if x != b && d != a && gain_edge + c.get(x, d) - c.get(b, d) > eps {
+                let (i, j) = if forward { (t.pos[b], t.pos[x]) } else { (t.pos[x], t.pos[b]) };
+                t.reverse(i, j);
+                touched.extend([b, x, d]);
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// One improving Or-opt move of a segment of 1–3 cells starting at `a`,
+/// reinserted next to a neighbour of one of its ends, either way round.
+fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
+    let n = t.n();
+    let eps = 1e-12;
+    let i = t.pos[a];
+    for len in 1..=3usize {
+        if n < len + 3 {
+            break;
+        }
+        let seg: [usize; 3] = std::array::from_fn(|k| t.order[(i + k.min(len - 1)) % n]);
+        let (s0, s1) = (seg[0], seg[len - 1]);
+        let p = t.order[(i + n - 1) % n];
+        let q = t.order[(i + len) % n];
+        let removed = c.get(p, s0) + c.get(s1, q) - c.get(p, q);
+        if removed <= eps {
+            continue;
+        }
+        let in_seg = |v: usize| (t.pos[v] + n - i) % n < len;
+        let mut best: Option<(f64, usize, bool, usize)> = None;
+        for &end in &[s0, s1] {
+            let other = if end == s0 { s1 } else { s0 };
+            for &x in &nbrs[end] {
+                if in_seg(x) {
+                    continue;
+                }
+                for y in [t.succ(x), t.pred(x)] {
+                    if in_seg(y) {
+                        continue;
+                    }
+                    // Insert between x and y with `end` next to x.
+                    let add = c.get(x, end) + c.get(other, y) - c.get(x, y);
+                    if add - removed < -eps && best.is_none_or(|(b, ..)| add < b) {
+                        // Write the insertion point as the ordered edge (left, succ left).
+                        let (left, first) = if y == t.succ(x) { (x, end) } else { (y, other) };
+                        best = Some((add, left, first == s1 && len > 1, if y == t.succ(x) { y } else { x }));
+                    }
+                }
+            }
+        }
+        if let Some((_, left, reversed, right)) = best {
+            let mut segv: Vec<usize> = seg[..len].to_vec();
+            if reversed {
+                segv.reverse();
+            }
+            let mut order = Vec::with_capacity(n);
+            for k in 0..n - len {
+                let v = t.order[(i + len + k) % n];
+                order.push(v);
+                if v == left {
+                    order.extend_from_slice(&segv);
+                }
+            }
+            t.rebuild(order);
+            touched.extend([p, q, s0, s1, left, right]);
+            return true;
+        }
+    }
+    false
+}

@@ -1,0 +1,214 @@
+//! Closed tours of minimum cost (paper Sec. 4.3, the symmetric TSP of Eq. 37).
+//!
+//! Up to [`TourOptions::exact_max`] cells the tour is exact: depth-first
+//! branch and bound from a local-search incumbent, pruned by a bound on the
+//! rest of the tour (cheapest edge out of the current cell + a minimum
+//! spanning tree of the unvisited cells + cheapest edge back to the start),
+//! with Held–Karp dynamic programming if the node budget runs out. Beyond
+//! that, the local-search tour is returned with a Held–Karp (1-tree with
+//! subgradient ascent) lower bound, so the gap is known.
+
+mod branch_bound;
+mod held_karp;
+mod local_search;
+mod one_tree;
+
+pub use held_karp::held_karp;
+
+use super::{CostMatrix, Path, PathKind, path_length};
+use crate::budget::{Budget, Cancelled};
+use std::time::{Duration, Instant};
+
+/// Limits of the tour solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TourOptions {
+    /// Largest cell count solved exactly (at most 20).
+    pub exact_max: usize,
+    /// Branch-and-bound nodes before switching to Held–Karp.
+    pub node_limit: usize,
+    /// Perturbation rounds of the heuristic beyond `exact_max`.
+    pub kicks: usize,
+    /// Subgradient iterations of the lower bound.
+    pub bound_iterations: usize,
+    /// Wall-clock cap on the heuristic's perturbation rounds. Only a
+    /// safety net: within it the answer depends on the input alone.
+    pub time_budget: Duration,
+}
+
+impl Default for TourOptions {
+    fn default() -> Self {
+        TourOptions { exact_max: 16, node_limit: 200_000, kicks: 100, bound_iterations: 40, time_budget: Duration::from_millis(200) }
+    }
+}
+
+/// Closed tour through all cells of `costs` (see the module docs). The
+/// order starts at cell 0.
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::budget::Budget;
+/// use stepstare::path::{CostMatrix, TourOptions, tour};
+///
+/// // Four orientations on a unit square (Chebyshev costs): the best closed
+/// // tour walks its rim, length 4.
+/// let c = CostMatrix::from_values(4, vec![0., 1., 1., 1., 1., 0., 1., 1., 1., 1., 0., 1., 1., 1., 1., 0.]);
+/// let p = tour(&c, &TourOptions::default(), &Budget::unlimited()).unwrap();
+/// assert!(p.optimal && p.closed);
+/// assert_eq!(p.length, 4.0);
+/// ```
+pub fn tour(costs: &CostMatrix, opts: &TourOptions, budget: &Budget) -> Result<Path, Cancelled> {
+    tour_from(costs, opts, None, budget)
+}
+
+/// [`tour`] with an optional starting order for the heuristic (for example
+/// the boustrophedon order, already a good tour on a grid); the better of it
+/// and nearest neighbour after local search is kept.
+///
+/// `opts.time_budget` only ends the heuristic's improvement early (the
+/// answer is still a tour); `budget` running out abandons the search with
+/// [`Cancelled`].
+pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>, budget: &Budget) -> Result<Path, Cancelled> {
+    let n = costs.len();
+    let done = |order: Vec<usize>| {
+        let length = path_length(costs, &order, true);
+        Path { kind: PathKind::Tour, order, closed: true, length, optimal: true, lower_bound: Some(length) }
+    };
+    if n <= 3 {
+        return Ok(done((0..n).collect()));
+    }
+    // One wall-clock budget for the heuristic's kicks and the bound's
+    // iterations: on thousands of cells each bound iteration is O(n²).
+    let deadline = Instant::now() + opts.time_budget;
+    let (order, len) = local_search::tour(costs, opts, n > opts.exact_max.min(20), seed, deadline, budget)?;
+    if n <= opts.exact_max.min(20) {
+        let order = match branch_bound::solve(costs, &order, len, opts.node_limit, budget)? {
+            Some(o) => o,
+            None => held_karp::solve(costs, budget)?.0,
+        };
+        return Ok(done(order));
+    }
+    let lb = one_tree::bound(costs, len, opts.bound_iterations, Some(deadline), budget)?;
+    let optimal = lb >= len * (1.0 - 1e-12);
+    let lower_bound = Some(if optimal { len } else { lb });
+    Ok(Path { kind: PathKind::Tour, order, closed: true, length: len, optimal, lower_bound })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use one_tree::bound as one_tree_bound;
+
+    fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {
+        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<(f64, f64)> =
+            (0..n).map(|i| if grid { ((i / 4) as f64 * 0.1, (i % 4) as f64 * 0.08 + next() * 0.01) } else { (next(), next()) }).collect();
+        let mut v = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                v[i * n + j] = (pts[i].0 - pts[j].0).abs().max((pts[i].1 - pts[j].1).abs());
+            }
+        }
+        CostMatrix::from_values(n, v)
+    }
+
+    fn brute_force(c: &CostMatrix) -> f64 {
+        fn go(c: &CostMatrix, path: &mut Vec<usize>, used: &mut [bool], cost: f64, best: &mut f64) {
+            let n = c.len();
+            if path.len() == n {
+                *best = best.min(cost + c.get(*path.last().unwrap(), 0));
+                return;
+            }
+            for u in 1..n {
+                if !used[u] {
+                    used[u] = true;
+                    let last = *path.last().unwrap();
+                    path.push(u);
+                    go(c, path, used, cost + c.get(last, u), best);
+                    path.pop();
+                    used[u] = false;
+                }
+            }
+        }
+        let mut best = f64::INFINITY;
+        let mut used = vec![false; c.len()];
+        used[0] = true;
+        go(c, &mut vec![0], &mut used, 0.0, &mut best);
+        best
+    }
+
+    fn is_permutation(order: &[usize], n: usize) -> bool {
+        let mut o = order.to_vec();
+        o.sort_unstable();
+        o == (0..n).collect::<Vec<_>>()
+    }
+
+    #[test]
+    fn exact_tour_equals_brute_force() {
+        for n in 0..=9 {
+            for seed in 0..12 {
+                let c = random_matrix(seed * 31 + n as u64, n, seed % 2 == 0);
+                let p = tour(&c, &TourOptions::default(), &Budget::unlimited()).unwrap();
+                assert!(is_permutation(&p.order, n));
+                assert!(p.optimal && p.closed);
+                let want = if n <= 1 { 0.0 } else { brute_force(&c) };
+                assert!((p.length - want).abs() < 1e-12, "n {n} seed {seed}: {} vs {want}", p.length);
+                assert!((p.length - path_length(&c, &p.order, true)).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn exact_tour_equals_held_karp_up_to_13() {
+        for n in 10..=13 {
+            for seed in 0..6 {
+                let c = random_matrix(seed * 7 + n as u64, n, seed % 2 == 1);
+                let p = tour(&c, &TourOptions::default(), &Budget::unlimited()).unwrap();
+                let (hk_order, hk) = held_karp(&c);
+                assert!(is_permutation(&hk_order, n));
+                assert!((path_length(&c, &hk_order, true) - hk).abs() < 1e-12);
+                assert!((p.length - hk).abs() < 1e-12, "n {n} seed {seed}: {} vs {hk}", p.length);
+                // With no node budget at all, Held–Karp answers.
+                let fallback = tour(&c, &TourOptions { node_limit: 0, ..TourOptions::default() }, &Budget::unlimited()).unwrap();
+                assert!((fallback.length - hk).abs() < 1e-12 && fallback.optimal);
+            }
+        }
+    }
+
+    #[test]
+    fn heuristic_is_a_tour_with_a_valid_bound_and_deterministic() {
+        for (n, seed) in [(40, 1u64), (60, 2), (25, 3)] {
+            let c = random_matrix(seed, n, seed == 2);
+            let p = tour(&c, &TourOptions::default(), &Budget::unlimited()).unwrap();
+            assert!(is_permutation(&p.order, n) && p.order[0] == 0);
+            assert!(!p.optimal || p.lower_bound == Some(p.length));
+            let lb = p.lower_bound.unwrap();
+            assert!(lb <= p.length + 1e-12 && lb > 0.5 * p.length, "bound {lb} vs {}", p.length);
+            assert_eq!(tour(&c, &TourOptions::default(), &Budget::unlimited()).unwrap(), p);
+        }
+        // The bound never exceeds the optimum (checked where it is known).
+        for seed in 0..10 {
+            let c = random_matrix(seed + 100, 11, seed % 2 == 0);
+            let lb = one_tree_bound(&c, held_karp(&c).1 * 1.05, 60, None, &Budget::unlimited()).unwrap();
+            assert!(lb <= held_karp(&c).1 + 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_spent_budget_abandons_every_stage() {
+        let spent = Budget::until(Instant::now());
+        for n in [8, 14, 40] {
+            let c = random_matrix(5, n, false);
+            assert_eq!(tour(&c, &TourOptions::default(), &spent), Err(Cancelled), "n {n}");
+        }
+        let c = random_matrix(5, 12, false);
+        assert!(held_karp::solve(&c, &spent).is_err());
+        assert!(one_tree_bound(&c, 1.0, 10, None, &spent).is_err());
+    }
+}
