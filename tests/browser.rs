@@ -7,9 +7,10 @@
 //! pasted GeoJSON polygon. A screenshot lands in
 //! `target/browser/preview.png`.
 //!
-//! Without chromedriver on the PATH (or `STEPSTARE_CHROMEDRIVER`) the test
-//! says so and passes, unless `STEPSTARE_TEST_BROWSER=1` (as in CI), where a
-//! missing browser is a failure.
+//! It needs chromedriver on the PATH (or `STEPSTARE_CHROMEDRIVER`), so it is
+//! `#[ignore]`d: a plain `cargo test` lists it as ignored, and CI, which
+//! installs the browser, runs it with `--include-ignored`, where a missing
+//! browser is a failure.
 
 mod common;
 
@@ -59,12 +60,9 @@ async fn connect(port: u16) -> Client {
 }
 
 #[tokio::test(flavor = "multi_thread")]
+#[ignore = "needs chromedriver and chromium (apt-get install chromium chromium-driver, or STEPSTARE_CHROMEDRIVER)"]
 async fn the_preview_page_plans_what_is_drawn_or_pasted() {
-    let Some(driver) = chromedriver() else {
-        assert!(std::env::var_os("STEPSTARE_TEST_BROWSER").is_none(), "STEPSTARE_TEST_BROWSER is set but chromedriver is missing");
-        eprintln!("skipped: no chromedriver (apt-get install chromium chromium-driver, or set STEPSTARE_CHROMEDRIVER)");
-        return;
-    };
+    let driver = chromedriver().expect("no chromedriver: apt-get install chromium chromium-driver, or set STEPSTARE_CHROMEDRIVER");
     let db = std::env::temp_dir().join(format!("stepstare-browser-{}.db", std::process::id()));
     let (server, base) = common::start_binary(&format!("sqlite://{}", db.display()));
     let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();

@@ -5,84 +5,12 @@
 
 mod common;
 
-use reqwest::{Client, Response, StatusCode};
+use common::{camera, circle, plan_inline, problem, profile, spawn_app, spawn_with};
+use reqwest::{Client, StatusCode};
 use serde_json::{Value, json};
-use std::sync::Arc;
 use std::time::Duration;
 use stepstare::api::Limits;
-use stepstare::api::http::{AppState, ServiceConfig, app_with, openapi_json, run_app};
-use stepstare::store::{MemoryStore, ProfileStore};
-
-struct TestApp {
-    base: String,
-    client: Client,
-    _shutdown: tokio::sync::oneshot::Sender<()>,
-}
-
-async fn spawn_with(cfg: ServiceConfig) -> TestApp {
-    let store: Arc<dyn ProfileStore> = Arc::new(MemoryStore::default());
-    let extra = axum::Router::new().route("/test/panic", axum::routing::get(|| async { panic!("deliberate") as &'static str })).route(
-        "/test/slow",
-        axum::routing::get(|| async {
-            tokio::time::sleep(Duration::from_secs(3)).await;
-            "late"
-        }),
-    );
-    let app = app_with(AppState::new(store, cfg), extra);
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let base = format!("http://{}", listener.local_addr().unwrap());
-    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-    tokio::spawn(run_app(
-        listener,
-        app,
-        async move {
-            let _ = rx.await;
-        },
-        Duration::from_secs(1),
-    ));
-    TestApp { base, client: Client::new(), _shutdown: tx }
-}
-
-async fn spawn_app() -> TestApp {
-    spawn_with(ServiceConfig::default()).await
-}
-
-fn camera() -> Value {
-    json!({"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480})
-}
-
-fn profile(name: &str) -> Value {
-    json!({"name": name, "camera": camera(), "gimbal": {"pitch_limits_deg": [-80.0, 80.0], "roll_limits_deg": [-80.0, 80.0]}, "resolution_threshold_m": 2.0})
-}
-
-fn plan_inline(roi: Value) -> Value {
-    json!({"profile": {"camera": camera()}, "platform": {"altitude_m": 5000.0, "heading_deg": 20.0}, "roi": roi, "path": "tour"})
-}
-
-fn circle() -> Value {
-    json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0})
-}
-
-async fn problem(r: Response, status: u16) -> Value {
-    assert_eq!(r.status().as_u16(), status, "status");
-    let ct = r.headers().get("content-type").map(|v| v.to_str().unwrap().to_string()).unwrap_or_default();
-    assert_eq!(ct, "application/problem+json");
-    let v: Value = r.json().await.unwrap();
-    assert_eq!(v["status"], status);
-    for k in ["type", "title", "detail"] {
-        assert!(v[k].is_string(), "problem lacks {k}: {v}");
-    }
-    v
-}
-
-impl TestApp {
-    fn url(&self, p: &str) -> String {
-        format!("{}{p}", self.base)
-    }
-    async fn post(&self, p: &str, body: &Value) -> Response {
-        self.client.post(self.url(p)).json(body).send().await.unwrap()
-    }
-}
+use stepstare::api::http::{ServiceConfig, openapi_json};
 
 #[tokio::test]
 async fn profiles_crud_with_versions() {

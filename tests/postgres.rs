@@ -32,12 +32,10 @@ fn pg_ctl(args: &[&str]) {
 }
 
 #[tokio::test]
+#[ignore = "needs PostgreSQL: STEPSTARE_TEST_POSTGRES from .ci/postgres.sh (pg_up)"]
 async fn two_replicas_share_one_registry() {
-    let Some(db) = stepstare::store::test_database("replicas") else {
-        assert!(std::env::var("CI").is_err(), "CI must provide STEPSTARE_TEST_POSTGRES (see .ci/postgres.sh)");
-        eprintln!("STEPSTARE_TEST_POSTGRES unset: two-replica test not run");
-        return;
-    };
+    let db =
+        stepstare::store::test_database("replicas").expect("STEPSTARE_TEST_POSTGRES is unset: run `source .ci/postgres.sh; pg_up` first");
     let (mut a_proc, a) = common::start_binary(&db);
     let (mut b_proc, b) = common::start_binary(&db);
     let c = Client::new();

@@ -212,9 +212,10 @@ impl Prepared {
         let mut opts = self.opts;
         opts.budget = budget.clone();
         // PSO answers with its best plan when its own budget ends: keep that
-        // inside the request's deadline.
+        // well inside the request's deadline, leaving time for the tour and
+        // the coverage rate.
         if let Some(left) = budget.remaining() {
-            opts.pso.time_budget = opts.pso.time_budget.min(left);
+            opts.pso.time_budget = opts.pso.time_budget.min(left.mul_f64(0.8));
         }
         let start = self.start;
         let cov = coverage::plan(self.method, &self.scene, &opts)?;

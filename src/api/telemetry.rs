@@ -42,6 +42,7 @@ pub struct Metrics {
     planner_seconds: HistogramFamily<MethodLabel>,
     cells: Histogram,
     store_errors: Counter,
+    abandoned: Counter,
 }
 
 impl Default for Metrics {
@@ -61,7 +62,13 @@ impl Default for Metrics {
         registry.register("plan_cells", "Cells per answered plan", cells.clone());
         let store_errors = Counter::default();
         registry.register("store_errors", "Profile store calls that failed to reach the database", store_errors.clone());
-        Metrics { registry, requests, latency, in_flight, plans, planner_seconds, cells, store_errors }
+        let abandoned = Counter::default();
+        registry.register(
+            "http_requests_abandoned",
+            "Requests dropped before their answer (client gone or outer timeout)",
+            abandoned.clone(),
+        );
+        Metrics { registry, requests, latency, in_flight, plans, planner_seconds, cells, store_errors, abandoned }
     }
 }
 
@@ -94,19 +101,49 @@ pub async fn metrics_handler(State(m): State<Arc<Metrics>>) -> Response {
 
 /// Count, time and log every request: one log line at INFO with the request
 /// id, method, route template, status and latency.
+///
+/// The bookkeeping lives in a drop guard: when an outer layer (the request
+/// timeout, a closed connection) drops this future before the answer, the
+/// in-flight gauge still goes down and the request is still logged, as
+/// abandoned.
 pub async fn observe(State(m): State<Arc<Metrics>>, req: Request, next: Next) -> Response {
-    let start = Instant::now();
     let route = req.extensions().get::<MatchedPath>().map_or_else(|| "unmatched".to_string(), |p| p.as_str().to_string());
-    let method = req.method().clone();
     let id = req.headers().get("x-request-id").and_then(|v| v.to_str().ok()).unwrap_or("").to_string();
+    let mut guard = InFlight { m: m.clone(), start: Instant::now(), route, method: req.method().to_string(), id, status: None };
     m.in_flight.inc();
     let resp = next.run(req).await;
-    m.in_flight.dec();
-    let status = resp.status().as_u16();
-    let secs = start.elapsed().as_secs_f64();
-    let labels = RouteStatus { route: route.clone(), status };
-    m.requests.get_or_create(&labels).inc();
-    m.latency.get_or_create(&labels).observe(secs);
-    tracing::info!(request_id = %id, method = %method, route = %route, status, latency_ms = secs * 1e3, "request");
+    guard.status = Some(resp.status().as_u16());
     resp
+}
+
+/// One request in flight; counts and logs it when dropped.
+struct InFlight {
+    m: Arc<Metrics>,
+    start: Instant,
+    route: String,
+    method: String,
+    id: String,
+    /// `None` until the answer is ready: dropped before that, the request
+    /// was abandoned.
+    status: Option<u16>,
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        self.m.in_flight.dec();
+        let secs = self.start.elapsed().as_secs_f64();
+        let (id, method, route) = (&self.id, &self.method, &self.route);
+        match self.status {
+            Some(status) => {
+                let labels = RouteStatus { route: route.clone(), status };
+                self.m.requests.get_or_create(&labels).inc();
+                self.m.latency.get_or_create(&labels).observe(secs);
+                tracing::info!(request_id = %id, method = %method, route = %route, status, latency_ms = secs * 1e3, "request");
+            }
+            None => {
+                self.m.abandoned.inc();
+                tracing::info!(request_id = %id, method = %method, route = %route, latency_ms = secs * 1e3, "request abandoned before its answer");
+            }
+        }
+    }
 }

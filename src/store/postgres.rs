@@ -224,12 +224,9 @@ mod tests {
     use super::*;
 
     #[test]
+    #[ignore = "needs PostgreSQL: STEPSTARE_TEST_POSTGRES from .ci/postgres.sh (pg_up)"]
     fn behaves_like_a_store() {
-        let Some(url) = test_database("suite") else {
-            assert!(std::env::var("CI").is_err(), "CI must provide STEPSTARE_TEST_POSTGRES (see .ci/postgres.sh)");
-            eprintln!("STEPSTARE_TEST_POSTGRES unset: PostgreSQL store suite not run");
-            return;
-        };
+        let url = test_database("suite").expect("STEPSTARE_TEST_POSTGRES is unset: run `source .ci/postgres.sh; pg_up` first");
         let store = PostgresStore::connect(&url).unwrap();
         super::super::suite::run(&store);
         // Migrations are idempotent: a second replica starting on the same database.
