@@ -6,7 +6,9 @@
 //! is read (no sleep-based pacing), for a fixed time after a warm-up.
 //! Plan requests are paper-sized ROIs (6..=15 AHG cells, circles and
 //! polygons alternately, Sec. 5.1) with `ahg` + `tour`. Latencies go into HDR
-//! histograms. Exits non-zero when an assertion fails.
+//! histograms. A last scenario keeps six connections busy with expensive
+//! work (PSO, sidewinder, flood-fill batches) while one connection plans
+//! AHG + tour and one polls `/healthz`. Exits non-zero when an assertion fails.
 
 use bytes::Bytes;
 use clap::Parser;
@@ -45,6 +47,9 @@ struct Args {
     /// Largest p99 of plans at 4 connections, ms (default 5, quick 50).
     #[arg(long)]
     p99_ms: Option<f64>,
+    /// Largest p99 of the interactive AHG plans under expensive load, ms.
+    #[arg(long, default_value_t = 25.0)]
+    interactive_p99_ms: f64,
     /// The server binary (default: the workspace's target/release/stepstare,
     /// built first when missing).
     #[arg(long)]
@@ -215,6 +220,128 @@ async fn run_scenario(addr: &str, target: &Target, c: usize, warmup: Duration, d
     Ok(Outcome { hist, count, errors, seconds })
 }
 
+/// Closed loops on `c` connections that nobody measures, until `stop`.
+async fn background(
+    addr: &str,
+    target: &Target,
+    c: usize,
+    stop: Arc<AtomicBool>,
+) -> Result<Vec<tokio::task::JoinHandle<(u64, u64)>>, String> {
+    let mut tasks = Vec::with_capacity(c);
+    for w in 0..c {
+        let mut sender = connect(addr).await?;
+        let (addr, target, stop) = (addr.to_string(), target.clone(), stop.clone());
+        tasks.push(tokio::spawn(async move {
+            let (mut done, mut failed) = (0u64, 0u64);
+            let mut k = w * 104_729;
+            while !stop.load(Ordering::Relaxed) {
+                let r = send(&mut sender, build(&addr, &target, k)).await;
+                k += 1;
+                match r {
+                    Ok((s, _)) if (200..300).contains(&s) => done += 1,
+                    Ok(_) => failed += 1,
+                    Err(_) => {
+                        failed += 1;
+                        match connect(&addr).await {
+                            Ok(s) => sender = s,
+                            Err(_) => tokio::time::sleep(Duration::from_millis(10)).await,
+                        }
+                    }
+                }
+            }
+            (done, failed)
+        }));
+    }
+    Ok(tasks)
+}
+
+/// Expensive work nonstop (two connections each of PSO, sidewinder and
+/// 20-item flood-fill batches) while one connection plans AHG + tour and
+/// one polls `/healthz`. Returns whether the interactive p99 held.
+async fn expensive_scenario(
+    addr: &str,
+    profile_id: &str,
+    cheap: Arc<Vec<Bytes>>,
+    warmup: Duration,
+    duration: Duration,
+    p99_max: f64,
+) -> Result<bool, String> {
+    let with_method = |method: &str| -> Vec<Bytes> {
+        cheap
+            .iter()
+            .map(|b| {
+                let mut v: serde_json::Value = serde_json::from_slice(b).expect("our own bodies");
+                v["method"] = serde_json::json!(method);
+                v["profile_id"] = serde_json::json!(profile_id);
+                Bytes::from(v.to_string())
+            })
+            .collect()
+    };
+    let batches: Vec<Bytes> = cheap
+        .chunks(20)
+        .map(|chunk| {
+            let items: Vec<serde_json::Value> = chunk
+                .iter()
+                .map(|b| {
+                    let mut v: serde_json::Value = serde_json::from_slice(b).expect("our own bodies");
+                    v["method"] = serde_json::json!("flood_fill");
+                    v
+                })
+                .collect();
+            Bytes::from(serde_json::json!({"requests": items}).to_string())
+        })
+        .collect();
+    let stop = Arc::new(AtomicBool::new(false));
+    let mut bg = Vec::new();
+    for target in [
+        Target::Post("/v1/plans", Arc::new(with_method("pso"))),
+        Target::Post("/v1/plans", Arc::new(with_method("sidewinder"))),
+        Target::Post("/v1/plans/batch", Arc::new(batches)),
+    ] {
+        bg.extend(background(addr, &target, 2, stop.clone()).await?);
+    }
+    let plans = Target::Post("/v1/plans", cheap.clone());
+    let health = Target::Get("/healthz");
+    let (p, h) = tokio::join!(run_scenario(addr, &plans, 1, warmup, duration), run_scenario(addr, &health, 1, warmup, duration));
+    stop.store(true, Ordering::Relaxed);
+    let (p, h) = (p?, h?);
+    let (mut done, mut failed) = (0, 0);
+    for t in bg {
+        let (d, f) = t.await.map_err(|e| e.to_string())?;
+        done += d;
+        failed += f;
+    }
+    let p99 = ms(p.hist.value_at_quantile(0.99));
+    println!(
+        "expensive load (6 conns: pso, sidewinder, 20-item flood_fill batches): {done} answered, {failed} not 2xx (queued past the deadline)"
+    );
+    for (name, o) in [("ahg+tour", &p), ("healthz", &h)] {
+        println!(
+            "  {:<9} 1 conn {:>8.0} req/s  p50 {:>7.3} ms  p99 {:>7.3} ms  max {:>7.3} ms  errors {}",
+            name,
+            o.count as f64 / o.seconds,
+            ms(o.hist.value_at_quantile(0.5)),
+            ms(o.hist.value_at_quantile(0.99)),
+            ms(o.hist.max()),
+            o.errors
+        );
+    }
+    let mut ok = true;
+    if p.errors > 0 || p.count == 0 {
+        eprintln!("FAIL: interactive plans under expensive load: {} errors, {} answered", p.errors, p.count);
+        ok = false;
+    }
+    if h.errors > 0 || h.count == 0 {
+        eprintln!("FAIL: /healthz under expensive load: {} errors, {} answered", h.errors, h.count);
+        ok = false;
+    }
+    if p99 > p99_max {
+        eprintln!("FAIL: interactive p99 under expensive load {p99:.3} ms > {p99_max} ms");
+        ok = false;
+    }
+    Ok(ok)
+}
+
 fn ms(us: u64) -> f64 {
     us as f64 / 1000.0
 }
@@ -323,6 +450,7 @@ async fn run(args: Args) -> Result<bool, String> {
             }
         }
     }
+    ok &= expensive_scenario(&addr, &id, bodies.clone(), warmup, duration, args.interactive_p99_ms).await?;
     let top = args.connections.iter().copied().max().unwrap_or(1);
     if let (Some(p), Some(h)) = (rps.get(&("plans", top)), rps.get(&("healthz", top))) {
         println!("plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);

@@ -56,6 +56,10 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid) -> Result<Cove
         let j1 = (s.lon_max / step).ceil() as i64 + 2;
         let before = cells.len();
         for j in j0..=j1 {
+            // A narrow field of view makes rows of millions of lattice points.
+            if (j - j0) % 1024 == 1023 {
+                opts.budget.check()?;
+            }
             let o = Orientation { pitch, roll: step * j as f64 };
             let r = o.rotation();
             let mut quad = [[0.0; 2]; 4];

@@ -65,12 +65,22 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
             continue;
         }
         // Scanline: take the whole run of the row through (i, j) at once.
+        // The run counts against the cap as it grows: with a narrow field of
+        // view one row can hold millions of cells before the horizon.
+        let room = opts.max_cells.saturating_sub(kept.len()) as i64;
+        let too_many = || PlanError::TooManyCells { limit: opts.max_cells };
         let (mut l, mut r) = (j, j);
         while !filled.contains(&(i, l - 1)) && meets(i, l - 1) {
             l -= 1;
+            if r - l >= room {
+                return Err(too_many());
+            }
         }
         while !filled.contains(&(i, r + 1)) && meets(i, r + 1) {
             r += 1;
+            if r - l >= room {
+                return Err(too_many());
+            }
         }
         for k in l..=r {
             filled.insert((i, k));
