@@ -66,7 +66,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid) -> Result<Cove
             let mut bounded = true;
             for (q, c) in quad.iter_mut().zip(&corners) {
                 let d = r * c;
-                if d.z <= 0.0 {
+                if !crate::geometry::meets_ground(&d) {
                     bounded = false;
                     break;
                 }

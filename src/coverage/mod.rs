@@ -298,6 +298,19 @@ impl Scene {
 
 /// Plan the coverage of `scene` with `method`.
 ///
+/// # Examples
+///
+/// ```
+/// use stepstare::coverage::{plan, Method, PlanOptions, Scene};
+/// use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+///
+/// let roi = RoiShape::Circle { center: [1200.0, -300.0], radius: 900.0 };
+/// let scene = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &roi).unwrap();
+/// let cov = plan(Method::Ahg, &scene, &PlanOptions::default()).unwrap();
+/// assert!(!cov.cells.is_empty() && cov.zones >= 1);
+/// assert!(stepstare::metrics::coverage_rate(&scene, &cov) >= 1.0 - 1e-9);
+/// ```
+///
 /// Every returned cell is within the gimbal limits and has a bounded
 /// footprint; otherwise the ROI cannot be covered and the answer is a
 /// [`PlanError::Invalid`] naming `roi`.
@@ -373,7 +386,7 @@ fn check_cells(scene: &Scene, cov: &Coverage) -> Result<(), PlanError> {
             )]));
         }
         let r = o.rotation();
-        if corners.iter().any(|c| (r * c).z <= 1e-9 * c.norm()) {
+        if corners.iter().any(|c| !crate::geometry::meets_ground(&(r * c))) {
             return Err(PlanError::Invalid(vec![FieldError::new(
                 "roi",
                 format!(

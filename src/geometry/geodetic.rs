@@ -16,6 +16,20 @@
 use map_3d::{Ellipsoid, enu2geodetic, geodetic2enu};
 
 /// The east-north-up tangent plane at a WGS84 origin.
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::geometry::LocalPlane;
+///
+/// let plane = LocalPlane::new([7.75, 46.0]).unwrap();
+/// // 0.01° of latitude north of the origin is about 1.11 km north.
+/// let p = plane.to_local([7.75, 46.01]);
+/// assert!(p[0].abs() < 1e-6 && (p[1] - 1111.5).abs() < 1.0, "{p:?}");
+/// let back = plane.to_wgs84(p);
+/// assert!((back[0] - 7.75).abs() < 1e-12 && (back[1] - 46.01).abs() < 1e-12);
+/// assert!(LocalPlane::new([200.0, 0.0]).is_err());
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LocalPlane {
     lon0: f64,

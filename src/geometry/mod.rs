@@ -86,8 +86,23 @@ impl Camera {
     /// `lat`: `g(θ) = arccos(1 − l_x² / (2 (r cos θ)²))` (Eq. 9c).
     ///
     /// It is the roll step between adjacent cameras of a zone whose corners
-    /// meet on that parallel. Computed as `2 asin(l_x / (2 r cos θ))`, which is
-    /// the same angle without the cancellation of `1 − small` near the equator.
+    /// meet on that parallel.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use stepstare::geometry::Camera;
+    ///
+    /// let cam = Camera::table1();
+    /// // On the equator the step is the chord angle of the sensor's width.
+    /// let g0 = cam.zonal_step(0.0);
+    /// assert!((g0 - 2.0 * (cam.width() / (2.0 * cam.vss_radius())).asin()).abs() < 1e-15);
+    /// // Towards the poles the parallels shrink and the step grows (Eq. 9c).
+    /// assert!(cam.zonal_step(0.8) > g0);
+    /// ```
+    ///
+    /// Computed as `2 asin(l_x / (2 r cos θ))`, which is the same angle
+    /// without the cancellation of `1 − small` near the equator.
     pub fn zonal_step(&self, lat: f64) -> f64 {
         let s = self.width() / (2.0 * self.vss_radius() * lat.cos());
         2.0 * s.min(1.0).asin()
@@ -144,6 +159,20 @@ impl Orientation {
     pub fn line_of_sight(&self) -> Vector3<f64> {
         self.rotation() * Vector3::new(0.0, 0.0, 1.0)
     }
+}
+
+/// How far below the horizon a sensor corner's ray must point, as the
+/// fraction `d_z / |d|` of the ray (about the sine of its depression), for
+/// the footprint to count as bounded: the one horizon test of the planners,
+/// the footprints and the checks of every plan. Closer to the horizon a
+/// footprint would reach out a billion altitudes.
+pub const HORIZON_TOLERANCE: f64 = 1e-9;
+
+/// Whether the ray `d` (body frame, `z` down) meets the ground by
+/// [`HORIZON_TOLERANCE`].
+#[inline]
+pub fn meets_ground(d: &Vector3<f64>) -> bool {
+    d.z > HORIZON_TOLERANCE * d.norm()
 }
 
 /// Allowed gimbal ranges in radians, inclusive.
@@ -222,13 +251,28 @@ impl Platform {
     }
 
     /// Ground footprint of `o` in world coordinates, counter-clockwise, or
-    /// `None` when a corner ray is at or above the horizon.
+    /// `None` when a corner ray does not [meet the ground](meets_ground).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use stepstare::geometry::{Camera, Orientation, Platform};
+    ///
+    /// // The paper's camera at 5 km, looking straight down: 768 m across
+    /// // track by 576 m along it (geometry.md).
+    /// let pf = Platform { position: [0.0, 0.0], altitude: 5000.0, heading: 0.0 };
+    /// let fp = pf.footprint(&Camera::table1(), Orientation { pitch: 0.0, roll: 0.0 }).unwrap();
+    /// assert!((fp[0][0] - fp[1][0] - 768.0).abs() < 1e-9); // east-west side
+    /// assert!((fp[0][1] - fp[3][1] - 576.0).abs() < 1e-9); // north-south side
+    /// // Rolled 89°, the view reaches past the horizon: no footprint.
+    /// assert!(pf.footprint(&Camera::table1(), Orientation { pitch: 0.0, roll: 89f64.to_radians() }).is_none());
+    /// ```
     pub fn footprint(&self, camera: &Camera, o: Orientation) -> Option<[[f64; 2]; 4]> {
         let r = o.rotation();
         let mut out = [[0.0; 2]; 4];
         for (slot, c) in out.iter_mut().zip(camera.sensor_corners()) {
             let d = r * c;
-            if d.z <= 0.0 {
+            if !meets_ground(&d) {
                 return None;
             }
             let t = self.altitude / d.z;

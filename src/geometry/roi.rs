@@ -100,6 +100,19 @@ const REL_TOL: f64 = 1e-10;
 
 /// Validate an ROI. Errors name fields as `roi.center_m`, `roi.radius_m`,
 /// `roi.vertices_m[i]` (indices into the input list).
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::geometry::{Roi, RoiShape, validate_roi};
+///
+/// // Clockwise and closed in, counter-clockwise without the repeat out.
+/// let square = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]] };
+/// let Roi::Polygon { vertices } = validate_roi(&square).unwrap() else { unreachable!() };
+/// assert_eq!(vertices.len(), 4);
+/// let bad = RoiShape::Circle { center: [0.0, 0.0], radius: -5.0 };
+/// assert_eq!(validate_roi(&bad).unwrap_err()[0].field, "roi.radius_m");
+/// ```
 pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<FieldError>> {
     match shape {
         RoiShape::Circle { center, radius } => {
