@@ -18,8 +18,8 @@
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene};
 use crate::budget::Budget;
 use crate::geometry::{Orientation, Roi, RoiClipper};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
 use std::time::{Duration, Instant};
 
 /// Largest accepted uncovered fraction (the paper's 2 % threshold).

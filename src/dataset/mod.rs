@@ -16,11 +16,11 @@
 use crate::coverage::{Method, PlanOptions, Scene, plan};
 use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape, resolution_radius};
 use geo::{ConvexHull, MultiPoint, Point};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use rand::rngs::ChaCha8Rng;
+use rand::{RngExt, SeedableRng};
 
 /// Seeded generator of Sec. 5.1 ROIs around a platform's nadir point.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct RoiSampler {
     rng: ChaCha8Rng,
     center: [f64; 2],
