@@ -27,5 +27,6 @@ pub mod dataset;
 pub mod experiment;
 pub mod geometry;
 pub mod metrics;
+pub mod numerics;
 pub mod path;
 pub mod store;

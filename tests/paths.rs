@@ -7,39 +7,12 @@ use stepstare::budget::Budget;
 use stepstare::coverage::{Cell, Method, PlanOptions, Scene, plan};
 use stepstare::dataset::RoiSampler;
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+use stepstare::path::oracle::{brute_force_tour as brute_force, is_permutation};
 use stepstare::path::{Chebyshev, CostMatrix, PathKind, TourOptions, held_karp, path_length, solve};
 
 fn cells_of(roi: &RoiShape, method: Method) -> Vec<Cell> {
     let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi).unwrap();
     plan(method, &sc, &PlanOptions::default()).unwrap().cells
-}
-
-fn brute_force(c: &CostMatrix) -> f64 {
-    let n = c.len();
-    let mut rest: Vec<usize> = (1..n).collect();
-    let mut best = f64::INFINITY;
-    // Heap's algorithm over the cells after the fixed start 0.
-    fn heap(k: usize, a: &mut Vec<usize>, c: &CostMatrix, best: &mut f64) {
-        if k <= 1 {
-            let mut order = vec![0];
-            order.extend_from_slice(a);
-            *best = best.min(path_length(c, &order, true));
-            return;
-        }
-        for i in 0..k {
-            heap(k - 1, a, c, best);
-            if k.is_multiple_of(2) { a.swap(i, k - 1) } else { a.swap(0, k - 1) }
-        }
-    }
-    let k = rest.len();
-    heap(k, &mut rest, c, &mut best);
-    best
-}
-
-fn is_permutation(order: &[usize], n: usize) -> bool {
-    let mut o = order.to_vec();
-    o.sort_unstable();
-    o == (0..n).collect::<Vec<_>>()
 }
 
 #[test]

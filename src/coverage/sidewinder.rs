@@ -164,35 +164,6 @@ impl Sweep<'_> {
     }
 }
 
-/// Minimise `f` on `[lo, hi]` by golden-section search; `f` is assumed
-/// unimodal there.
-fn golden_min(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64) -> f64 {
-    let r = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = (lo, hi);
-    let mut x1 = b - r * (b - a);
-    let mut x2 = a + r * (b - a);
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..GOLDEN_ITERATIONS {
-        if f1 <= f2 {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - r * (b - a);
-            f1 = f(x1);
-        } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + r * (b - a);
-            f2 = f(x2);
-        }
-    }
-    // Compare with the interval's ends: with nothing behind at zero shift
-    // (the usual case) the minimum is the end itself.
-    let mid = (a + b) / 2.0;
-    [lo, mid].into_iter().min_by(|&x, &y| f(x).total_cmp(&f(y))).unwrap_or(mid)
-}
-
 fn nadir_footprint(scene: &Scene) -> Result<[[f64; 2]; 4], PlanError> {
     scene.platform().footprint(scene.camera(), Orientation { pitch: 0.0, roll: 0.0 }).ok_or_else(|| {
         PlanError::Invalid(vec![crate::geometry::FieldError::new("camera", "the nadir footprint is unbounded (field of view too wide)")])
@@ -261,7 +232,12 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
             let back = if same_row { [0.0, -next.dir] } else { [-1.0, 0.0] };
             let half = if same_row { sweep.size[1] / 2.0 } else { sweep.size[0] / 2.0 };
             let at = |s: f64| [next.center[0] + back[0] * s, next.center[1] + back[1] * s];
-            let shift = golden_min(|s| s / half + TABOO_WEIGHT * sweep.left_behind(&uncovered, at(s), next.dir) / tile_area, 0.0, half);
+            let shift = crate::numerics::golden_section(
+                |s| s / half + TABOO_WEIGHT * sweep.left_behind(&uncovered, at(s), next.dir) / tile_area,
+                0.0,
+                half,
+                GOLDEN_ITERATIONS,
+            );
             tour = sweep.tour(&uncovered, at(shift), Some(next.dir))?;
             // The rebuilt grid numbers rows from the origin's: the tile just
             // committed was in its row 0 or in the row before.

@@ -118,34 +118,11 @@ impl Trig2 {
         }
     }
 
-    /// Safeguarded Newton on a bracket with a sign change and one root.
-    fn refine(&self, mut lo: f64, vlo: f64, mut hi: f64, vhi: f64) -> f64 {
-        let neg_lo = vlo < 0.0;
-        // Start at the chord's zero: the interval is short and p monotone on it.
-        let mut t = lo - vlo * (hi - lo) / (vhi - vlo);
-        for _ in 0..40 {
-            let (v, d) = self.eval(t);
-            if v == 0.0 {
-                return t;
-            }
-            if (v < 0.0) == neg_lo {
-                lo = t;
-            } else {
-                hi = t;
-            }
-            let step = v / d;
-            // 1e-13 rad of the circle's parameter is far below a micrometre on
-            // the ground; asking for the last ulp only makes Newton dither.
-            if step.abs() < 1e-13 || hi - lo < 1e-13 {
-                return (t - step).clamp(lo, hi);
-            }
-            let mut next = t - step;
-            if !(next > lo && next < hi) {
-                next = 0.5 * (lo + hi);
-            }
-            t = next;
-        }
-        t
+    /// Safeguarded Newton on a bracket with a sign change and one root,
+    /// from the chord's zero: the interval is short and `p` monotone on it.
+    fn refine(&self, lo: f64, vlo: f64, hi: f64, vhi: f64) -> f64 {
+        let start = lo - vlo * (hi - lo) / (vhi - vlo);
+        crate::numerics::newton_bracketed(|t| self.eval(t), lo, hi, vlo < 0.0, start, 40)
     }
 }
 

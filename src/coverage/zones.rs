@@ -114,39 +114,12 @@ pub(crate) fn refine_stack(model: &ZoneModel, first: f64, last: f64, n: usize) -
     if n < 2 || f0 <= 0.0 {
         return zones;
     }
-    let (mut a, mut fa) = (0.0, f0);
-    let mut b = f0;
-    let mut fb = run(b, &mut zones);
+    let fb = run(f0, &mut zones);
     if fb >= 0.0 {
-        run(b, &mut zones);
+        run(f0, &mut zones);
         return zones;
     }
-    let mut side = 0;
-    for _ in 0..100 {
-        if (b - a).abs() <= 1e-15 {
-            break;
-        }
-        let x = (a * fb - b * fa) / (fb - fa);
-        let fx = run(x, &mut zones);
-        if fx >= 0.0 {
-            a = x;
-            fa = fx;
-            if fx <= 1e-14 {
-                break;
-            }
-            if side == 1 {
-                fb *= 0.5;
-            }
-            side = 1;
-        } else {
-            b = x;
-            fb = fx;
-            if side == -1 {
-                fa *= 0.5;
-            }
-            side = -1;
-        }
-    }
+    let a = crate::numerics::illinois(|x| run(x, &mut zones), (0.0, f0), (f0, fb), 100, Some(1e-15), |fx, _| (0.0..=1e-14).contains(&fx));
     run(a, &mut zones);
     zones
 }

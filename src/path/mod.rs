@@ -12,6 +12,7 @@
 
 mod boustrophedon;
 mod metric;
+pub mod oracle;
 mod tour;
 
 pub use boustrophedon::boustrophedon;

@@ -75,26 +75,14 @@ pub(super) fn crossings(ctr: [f64; 2], r: f64, h: f64, crit: &[(f64, f64)], c: f
             (a / rho - sc, d, b)
         };
         let rising = l1 > l0;
-        let (mut lo, mut hi) = (t0, t1);
-        let mut t = 0.5 * (lo + hi);
-        let mut b_at = 0.0;
-        for _ in 0..60 {
-            let (v, d, b) = f(t);
-            b_at = b;
-            if (v < 0.0) == rising {
-                lo = t;
-            } else {
-                hi = t;
-            }
-            let step = v / d;
-            if step.abs() < 1e-13 || hi - lo < 1e-13 {
-                b_at = f((t - step).clamp(lo, hi)).2;
-                break;
-            }
-            let next = t - step;
-            t = if next > lo && next < hi { next } else { 0.5 * (lo + hi) };
-        }
-        found(b_at);
+        // Bracketed Newton from the arc's middle; latitude rises along it
+        // exactly when `f` is negative at its start.
+        let value = |t: f64| {
+            let (v, d, _) = f(t);
+            (v, d)
+        };
+        let t = crate::numerics::newton_bracketed(value, t0, t1, rising, 0.5 * (t0 + t1), 60);
+        found(f(t).2);
     }
 }
 
@@ -145,30 +133,7 @@ pub(super) fn sideline_tangency(ctr: [f64; 2], r: f64, h: f64, f: f64, w: f64, p
     // be close: the extreme is flat there, and its value is re-evaluated
     // with the conservative formula by the caller.
     let tol = 1e-9 * (r + h);
-    let mut side = 0;
-    for _ in 0..60 {
-        let x = (lo * d_hi - hi * d_lo) / (d_hi - d_lo);
-        let dx = dist(x);
-        if dx.abs() <= tol || (hi - lo).abs() < 1e-14 {
-            lo = x;
-            break;
-        }
-        if dx > 0.0 {
-            lo = x;
-            d_lo = dx;
-            if side == 1 {
-                d_hi *= 0.5;
-            }
-            side = 1;
-        } else {
-            hi = x;
-            d_hi = dx;
-            if side == -1 {
-                d_lo *= 0.5;
-            }
-            side = -1;
-        }
-    }
+    let lo = crate::numerics::illinois(dist, (lo, d_lo), (hi, d_hi), 60, None, |dx, width| dx.abs() <= tol || width < 1e-14);
     let n = normal(lo);
     let norm = n[0].hypot(n[1]);
     let p = [ctr[0] + r * n[0] / norm, ctr[1] + r * n[1] / norm];

@@ -3,11 +3,7 @@
 //! range, and as the incumbent of branch and bound).
 
 use super::{Budget, Cancelled, CostMatrix, Instant, TourOptions, path_length};
-
-fn is_permutation(order: &[usize], n: usize) -> bool {
-    let mut seen = vec![false; n];
-    order.len() == n && order.iter().all(|&v| v < n && !std::mem::replace(&mut seen[v], true))
-}
+use crate::path::oracle::is_permutation;
 
 /// Candidate neighbours per cell for the local search.
 const NEIGHBOURS: usize = 10;

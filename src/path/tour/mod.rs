@@ -97,6 +97,7 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>,
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::path::oracle::{brute_force_tour as brute_force, is_permutation};
     use one_tree::bound as one_tree_bound;
 
     fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {
@@ -118,37 +119,6 @@ mod tests {
         CostMatrix::from_values(n, v)
     }
 
-    fn brute_force(c: &CostMatrix) -> f64 {
-        fn go(c: &CostMatrix, path: &mut Vec<usize>, used: &mut [bool], cost: f64, best: &mut f64) {
-            let n = c.len();
-            if path.len() == n {
-                *best = best.min(cost + c.get(*path.last().unwrap(), 0));
-                return;
-            }
-            for u in 1..n {
-                if !used[u] {
-                    used[u] = true;
-                    let last = *path.last().unwrap();
-                    path.push(u);
-                    go(c, path, used, cost + c.get(last, u), best);
-                    path.pop();
-                    used[u] = false;
-                }
-            }
-        }
-        let mut best = f64::INFINITY;
-        let mut used = vec![false; c.len()];
-        used[0] = true;
-        go(c, &mut vec![0], &mut used, 0.0, &mut best);
-        best
-    }
-
-    fn is_permutation(order: &[usize], n: usize) -> bool {
-        let mut o = order.to_vec();
-        o.sort_unstable();
-        o == (0..n).collect::<Vec<_>>()
-    }
-
     #[test]
     fn exact_tour_equals_brute_force() {
         for n in 0..=9 {
@@ -157,7 +127,7 @@ mod tests {
                 let p = tour(&c, &TourOptions::default(), &Budget::unlimited()).unwrap();
                 assert!(is_permutation(&p.order, n));
                 assert!(p.optimal && p.closed);
-                let want = if n <= 1 { 0.0 } else { brute_force(&c) };
+                let want = brute_force(&c);
                 assert!((p.length - want).abs() < 1e-12, "n {n} seed {seed}: {} vs {want}", p.length);
                 assert!((p.length - path_length(&c, &p.order, true)).abs() < 1e-12);
             }
