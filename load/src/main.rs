@@ -47,9 +47,10 @@ struct Args {
     /// Largest p99 of plans at 4 connections, ms (default 5, quick 50).
     #[arg(long)]
     p99_ms: Option<f64>,
-    /// Largest p99 of the interactive AHG plans under expensive load, ms.
-    #[arg(long, default_value_t = 25.0)]
-    interactive_p99_ms: f64,
+    /// Largest p99 of the interactive AHG plans under expensive load, ms
+    /// (default 25, quick 50).
+    #[arg(long)]
+    interactive_p99_ms: Option<f64>,
     /// The server binary (default: the workspace's target/release/stepstare,
     /// built first when missing).
     #[arg(long)]
@@ -450,7 +451,8 @@ async fn run(args: Args) -> Result<bool, String> {
             }
         }
     }
-    ok &= expensive_scenario(&addr, &id, bodies.clone(), warmup, duration, args.interactive_p99_ms).await?;
+    let interactive_p99 = args.interactive_p99_ms.unwrap_or(if args.quick { 50.0 } else { 25.0 });
+    ok &= expensive_scenario(&addr, &id, bodies.clone(), warmup, duration, interactive_p99).await?;
     let top = args.connections.iter().copied().max().unwrap_or(1);
     if let (Some(p), Some(h)) = (rps.get(&("plans", top)), rps.get(&("healthz", top))) {
         println!("plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
