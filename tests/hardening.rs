@@ -249,3 +249,23 @@ fn sigterm_exits_within_the_drain_deadline_with_work_in_flight() {
     assert!(code.success(), "{code:?}");
     assert!(start.elapsed() < Duration::from_secs(2), "{:?}", start.elapsed());
 }
+
+/// A URL without a port means port 80 (the old probe could not resolve
+/// `127.0.0.1` without one). Binding port 80 needs root, which CI and
+/// these machines are.
+#[test]
+fn healthcheck_defaults_to_port_80() {
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let listener =
+        rt.block_on(tokio::net::TcpListener::bind("127.0.0.1:80")).expect("port 80 must be free and bindable (root) for this test");
+    let store: std::sync::Arc<dyn stepstare::store::ProfileStore> = std::sync::Arc::new(stepstare::store::MemoryStore::default());
+    let app = stepstare::api::http::app(stepstare::api::http::AppState::new(store, ServiceConfig::default()));
+    rt.spawn(async move { axum::serve(listener, app).await });
+    let probe =
+        |url: &str| std::process::Command::new(env!("CARGO_BIN_EXE_stepstare")).args(["healthcheck", "--url", url]).output().unwrap();
+    let ok = probe("http://127.0.0.1/healthz");
+    assert!(ok.status.success(), "{}", String::from_utf8_lossy(&ok.stderr));
+    let missing = probe("http://127.0.0.1/nope");
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("404"), "{}", String::from_utf8_lossy(&missing.stderr));
+}
