@@ -269,3 +269,20 @@ fn healthcheck_defaults_to_port_80() {
     assert!(!missing.status.success());
     assert!(String::from_utf8_lossy(&missing.stderr).contains("404"), "{}", String::from_utf8_lossy(&missing.stderr));
 }
+
+/// A client that disconnects cancels its planning job: the one expensive
+/// slot is free again at once, with the request deadline still far off.
+#[tokio::test]
+async fn a_disconnected_client_cancels_its_job() {
+    let app = spawn_with(ServiceConfig { expensive_threads: 1, ..ServiceConfig::default() }).await;
+    let big = paper_platform(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 25000.0}), "sidewinder");
+    let impatient = reqwest::Client::builder().timeout(Duration::from_millis(300)).build().unwrap();
+    assert!(impatient.post(app.url("/v1/plans")).json(&big).send().await.is_err(), "the client gave up");
+    // Without the cancel, this would queue behind minutes of sidewinder work
+    // and answer 504 after the 4.5 s plan deadline.
+    let start = Instant::now();
+    let small = paper_platform(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}), "sidewinder");
+    let r = app.post("/v1/plans", &small).await;
+    assert_eq!(r.status(), StatusCode::OK);
+    assert!(start.elapsed() < Duration::from_secs(2), "{:?}", start.elapsed());
+}
