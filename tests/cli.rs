@@ -87,6 +87,25 @@ fn a_bad_request_is_a_problem_on_stdout_and_a_failure_code() {
     assert!(!err.is_empty(), "the failure is also reported on stderr");
 }
 
+/// The command line resolves the profile as the service does: an inline
+/// profile and a `profile_id` together are refused, and a `profile_id`
+/// alone is a 404 (there is no store here).
+#[test]
+fn profile_and_profile_id_resolve_as_over_http() {
+    let mut both = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    both["profile_id"] = json!("abc");
+    let (code, out, _) = run(&["plan"], &both.to_string());
+    assert_eq!(code, 2);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!((v["status"].as_u64(), v["errors"][0]["field"].as_str()), (Some(422), Some("profile_id")));
+    let mut by_id = both.clone();
+    by_id.as_object_mut().unwrap().remove("profile");
+    let (code, out, _) = run(&["plan"], &by_id.to_string());
+    assert_eq!(code, 2);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["status"], 404);
+}
+
 #[test]
 fn jsonl_answers_every_line_in_order() {
     let good = request(json!({"type": "polygon", "vertices_m": [[-500.0, -400.0], [900.0, -300.0], [700.0, 800.0], [-600.0, 500.0]]}));
