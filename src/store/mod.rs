@@ -1,5 +1,6 @@
 //! Profile persistence behind one trait, with an SQLite implementation (the
-//! default, durable) and an in-memory one (tests, throwaway servers).
+//! default, durable), a PostgreSQL one (replicas sharing one registry) and
+//! an in-memory one (tests, throwaway servers).
 //!
 //! The store keeps each profile's JSON body as text; it knows nothing of
 //! cameras. Every write bumps the record's `version`, which the HTTP layer
