@@ -78,6 +78,9 @@ pub fn feature_collection(planned: &Planned) -> Result<Value, ApiError> {
         if let Some(v) = visit[c.index] {
             props["visit"] = json!(v);
         }
+        if let Some(t) = c.time_s {
+            props["time_s"] = json!(t);
+        }
         features.push(json!({"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring(plane, fp)]}}));
     }
     if let Some(path) = &plan.path {

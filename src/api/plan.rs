@@ -9,12 +9,12 @@
 //! planned; [`Prepared::run`] plans, solves the path and measures the
 //! coverage under a [`Budget`].
 
-use super::dto::{OutputFormat, PlanRequest, Profile};
+use super::dto::{OutputFormat, PathCost, PlanRequest, Profile};
 use super::error::ApiError;
 use crate::budget::Budget;
 use crate::coverage::{self, Coverage, Method, PlanOptions, PsoOptions, Scene};
 use crate::geometry::{FieldError, LocalPlane};
-use crate::path::{self, Chebyshev, Path, PathKind, TourOptions};
+use crate::path::{self, Chebyshev, Path, PathKind, PathMetric, Schedule, Timing, TourOptions};
 use std::time::Instant;
 
 /// Limits of planning that are configuration, not request.
@@ -79,6 +79,8 @@ pub struct Prepared {
     path: PathKind,
     include_footprints: bool,
     format: OutputFormat,
+    path_cost: PathCost,
+    timing: Option<Timing>,
     scene: Scene,
     plane: Option<LocalPlane>,
     opts: PlanOptions,
@@ -102,8 +104,16 @@ pub struct Planned {
     pub plane: Option<LocalPlane>,
     /// The cells.
     pub coverage: Coverage,
-    /// The rotation path, unless `none` was asked for.
+    /// The rotation path, unless `none` was asked for; its `length` is in
+    /// the unit of `path_cost` (radians or seconds).
     pub path: Option<Path>,
+    /// What the path minimises.
+    pub path_cost: PathCost,
+    /// The profile's timing model, if it has one.
+    pub timing: Option<Timing>,
+    /// When each cell is stared at (with a timing model), in the path's
+    /// order, or in cell order without a path.
+    pub schedule: Option<Schedule>,
     /// The ground footprint of every cell, in cell order (world metres).
     pub footprints: Vec<[[f64; 2]; 4]>,
     /// Covered fraction of the ROI by exact clipping.
@@ -164,6 +174,11 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
     if req.seed.is_some_and(|s| s > i64::MAX as u64) {
         return Err(ApiError::invalid("seed", format!("an integer from 0 to {} (int64)", i64::MAX)));
     }
+    let timing = profile.timing().map_err(|e| ApiError::Invalid(profile_fields(e)))?;
+    let path_cost = req.path_cost.unwrap_or_default();
+    if path_cost == PathCost::Time && timing.is_none() {
+        return Err(ApiError::invalid("path_cost", "\"time\" needs the gimbal's rates: give profile.gimbal.max_rate_deg_s"));
+    }
     let plane = req.platform.plane().map_err(ApiError::Invalid)?;
     let roi = req.roi.to_domain(plane.as_ref()).map_err(ApiError::Invalid)?;
     let scene =
@@ -185,6 +200,8 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
         path: req.path,
         include_footprints: req.include_footprints,
         format,
+        path_cost,
+        timing,
         scene,
         plane,
         opts,
@@ -221,7 +238,16 @@ impl Prepared {
         let cov = coverage::plan(self.method, &self.scene, &opts)?;
         let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
         let start = Instant::now();
-        let path = path::solve(self.path, &cov.cells, &Chebyshev, &self.tour, budget)?;
+        let metric: &dyn PathMetric = match (self.path_cost, &self.timing) {
+            (PathCost::Time, Some(t)) => t,
+            _ => &Chebyshev,
+        };
+        let path = path::solve(self.path, &cov.cells, metric, &self.tour, budget)?;
+        let schedule = self.timing.map(|t| {
+            let orientations: Vec<_> = cov.cells.iter().map(|c| c.orientation).collect();
+            let order: Vec<usize> = path.as_ref().map_or_else(|| (0..orientations.len()).collect(), |p| p.order.clone());
+            path::schedule(&orientations, &order, &t, path.as_ref().is_some_and(|p| p.closed))
+        });
         let path_time_us = start.elapsed().as_secs_f64() * 1e6;
         let footprints = crate::metrics::footprints(&self.scene, &cov);
         if footprints.len() != cov.cells.len() {
@@ -236,6 +262,9 @@ impl Prepared {
             plane: self.plane,
             coverage: cov,
             path,
+            path_cost: self.path_cost,
+            timing: self.timing,
+            schedule,
             footprints,
             coverage_rate,
             coverage_time_us,

@@ -13,10 +13,12 @@
 mod boustrophedon;
 mod metric;
 pub mod oracle;
+mod timing;
 mod tour;
 
 pub use boustrophedon::boustrophedon;
 pub use metric::{Chebyshev, CostMatrix, PathMetric};
+pub use timing::{Schedule, Timing, schedule};
 pub use tour::{TourOptions, held_karp, tour, tour_from};
 
 use crate::budget::{Budget, Cancelled};

@@ -261,6 +261,22 @@ pub struct PlanRequest {
     /// `POST /v1/plans` asks for GeoJSON too.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub format: Option<OutputFormat>,
+    /// What the path minimises: `angle` (default; Chebyshev degrees, the
+    /// paper's Eq. 38) or `time` (seconds of gimbal steps; needs
+    /// `gimbal.max_rate_deg_s` in the profile).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path_cost: Option<PathCost>,
+}
+
+/// What a path minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum PathCost {
+    /// Chebyshev degrees (Eq. 38).
+    #[default]
+    Angle,
+    /// Seconds of the gimbal's steps (rest-to-rest moves, both axes at once).
+    Time,
 }
 
 /// Answer formats of a plan request.

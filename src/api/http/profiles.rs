@@ -84,6 +84,9 @@ fn with_etag(status: StatusCode, r: &ProfileRecord) -> Result<Response, ApiError
 
 fn validate(p: &Profile) -> Result<(String, String), ApiError> {
     let mut errs = crate::coverage::validate_equipment(&p.camera.to_domain(), &p.gimbal_limits(), p.resolution_threshold_m);
+    if let Err(e) = p.timing() {
+        errs.extend(e);
+    }
     let name = p.name.clone().unwrap_or_default();
     if name.trim().is_empty() {
         errs.insert(0, crate::geometry::FieldError::new("name", "a stored profile needs a non-empty name"));
