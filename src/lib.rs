@@ -27,6 +27,7 @@ pub mod dataset;
 pub mod experiment;
 pub mod geometry;
 pub mod metrics;
+pub mod motion;
 pub mod numerics;
 pub mod path;
 pub mod store;

@@ -81,6 +81,7 @@ pub struct Prepared {
     format: OutputFormat,
     path_cost: PathCost,
     timing: Option<Timing>,
+    velocity: Option<[f64; 2]>,
     scene: Scene,
     plane: Option<LocalPlane>,
     opts: PlanOptions,
@@ -114,6 +115,9 @@ pub struct Planned {
     /// When each cell is stared at (with a timing model), in the path's
     /// order, or in cell order without a path.
     pub schedule: Option<Schedule>,
+    /// Where the platform's nadir is at each cell's stare, for a moving
+    /// platform; `footprints` are seen from there.
+    pub positions: Option<Vec<[f64; 2]>>,
     /// The ground footprint of every cell, in cell order (world metres).
     pub footprints: Vec<[[f64; 2]; 4]>,
     /// Covered fraction of the ROI by exact clipping.
@@ -150,6 +154,13 @@ fn geojson_fields(errs: Vec<FieldError>, req: &PlanRequest) -> Vec<FieldError> {
         .collect()
 }
 
+fn rename_moving(e: coverage::PlanError) -> ApiError {
+    match e {
+        coverage::PlanError::Invalid(errs) => ApiError::Invalid(profile_fields(errs)),
+        other => other.into(),
+    }
+}
+
 fn rename(e: coverage::PlanError, req: &PlanRequest) -> ApiError {
     match e {
         coverage::PlanError::Invalid(errs) => ApiError::Invalid(geojson_fields(profile_fields(errs), req)),
@@ -179,6 +190,22 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
     if path_cost == PathCost::Time && timing.is_none() {
         return Err(ApiError::invalid("path_cost", "\"time\" needs the gimbal's rates: give profile.gimbal.max_rate_deg_s"));
     }
+    let velocity = req.platform.velocity_m_s.filter(|v| *v != [0.0, 0.0]);
+    if let Some(v) = velocity {
+        let field = "platform.velocity_m_s";
+        if !v.iter().all(|x| x.is_finite() && x.abs() <= 1000.0) {
+            return Err(ApiError::invalid(field, "components must be finite numbers within ±1000 m/s"));
+        }
+        if timing.is_none() {
+            return Err(ApiError::invalid(
+                field,
+                "a moving platform needs the gimbal's rates (profile.gimbal.max_rate_deg_s) to know when each stare happens",
+            ));
+        }
+        if req.method != Method::Ahg {
+            return Err(ApiError::invalid(field, format!("{} plans for a platform that holds still; use \"ahg\"", req.method.name())));
+        }
+    }
     let plane = req.platform.plane().map_err(ApiError::Invalid)?;
     let roi = req.roi.to_domain(plane.as_ref()).map_err(ApiError::Invalid)?;
     let scene =
@@ -202,6 +229,7 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
         format,
         path_cost,
         timing,
+        velocity,
         scene,
         plane,
         opts,
@@ -215,7 +243,7 @@ impl Prepared {
     /// How expensive planning this will be.
     pub fn cost(&self) -> Cost {
         let grid = matches!(self.method, Method::Ahg | Method::GridDco | Method::ShgFill | Method::GridFill);
-        if grid && self.estimate <= CHEAP_CELLS { Cost::Cheap } else { Cost::Expensive }
+        if grid && self.estimate <= CHEAP_CELLS && self.velocity.is_none() { Cost::Cheap } else { Cost::Expensive }
     }
 
     /// The estimated cell count (AHG's, or the nadir-tile count for `sidewinder`).
@@ -235,6 +263,30 @@ impl Prepared {
             opts.pso.time_budget = opts.pso.time_budget.min(left.mul_f64(0.8));
         }
         let start = self.start;
+        if let (Some(velocity), Some(timing)) = (self.velocity, self.timing) {
+            let motion = crate::motion::Motion { velocity, timing, path: self.path, by_time: self.path_cost == PathCost::Time };
+            let moving = crate::motion::plan(&self.scene, &motion, &opts, &self.tour, budget).map_err(rename_moving)?;
+            let total_us = start.elapsed().as_secs_f64() * 1e6;
+            let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &moving.footprints, budget)?;
+            return Ok(Planned {
+                method: self.method,
+                include_footprints: self.include_footprints,
+                format: self.format,
+                scene: self.scene,
+                plane: self.plane,
+                coverage: moving.coverage,
+                path: moving.path,
+                path_cost: self.path_cost,
+                timing: self.timing,
+                schedule: Some(moving.schedule),
+                positions: Some(moving.positions),
+                footprints: moving.footprints,
+                coverage_rate,
+                // Planning, ordering and aiming are one loop here.
+                coverage_time_us: total_us,
+                path_time_us: 0.0,
+            });
+        }
         let cov = coverage::plan(self.method, &self.scene, &opts)?;
         let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
         let start = Instant::now();
@@ -265,6 +317,7 @@ impl Prepared {
             path_cost: self.path_cost,
             timing: self.timing,
             schedule,
+            positions: None,
             footprints,
             coverage_rate,
             coverage_time_us,

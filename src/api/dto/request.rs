@@ -29,6 +29,13 @@ pub struct PlatformDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2, example = json!([7.75, 46.017]))]
     pub position_wgs84: Option<[f64; 2]>,
+    /// Ground velocity `[v_east, v_north]`, metres per second; default
+    /// `[0, 0]`. The position above is where the platform is at time 0;
+    /// altitude and heading stay constant. A moving platform needs gimbal
+    /// rates (the timing model) and the `ahg` method.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 2, max_items = 2, example = json!([60.0, 0.0]))]
+    pub velocity_m_s: Option<[f64; 2]>,
 }
 
 impl PlatformDto {

@@ -117,7 +117,7 @@ impl PlanResponse {
     /// Render `p` in degrees, refusing to emit a non-finite number.
     pub fn from_planned(p: &Planned) -> Result<Self, ApiError> {
         let mut cells = Vec::with_capacity(p.coverage.cells.len());
-        let position = p.scene.platform().position;
+        let start = p.scene.platform().position;
         for (index, (c, fp)) in p.coverage.cells.iter().zip(&p.footprints).enumerate() {
             let time_s = p.schedule.as_ref().map(|s| finite("time", s.time[index])).transpose()?;
             cells.push(CellDto {
@@ -127,7 +127,7 @@ impl PlanResponse {
                 zone: c.zone,
                 footprint_m: p.include_footprints.then_some(*fp),
                 time_s,
-                platform_m: time_s.map(|_| position),
+                platform_m: time_s.map(|_| p.positions.as_ref().map_or(start, |ps| ps[index])),
             });
         }
         let orientation = |i: usize| p.coverage.cells[i].orientation;

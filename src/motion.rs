@@ -1,0 +1,184 @@
+//! Planning from a moving platform (geometry.md, "Time"): AHG plans on a
+//! virtual sensor shrunk by a factor `s`, at the platform's mid-scan
+//! position; the cells are ordered, scheduled, and each is re-aimed at its
+//! ground target from where the platform is at its stare (a fixed point:
+//! the times depend on the angles); the plan is accepted when the real
+//! sensor's footprints, seen from those positions, cover the ROI by exact
+//! clipping. `s` goes down from 1 in steps of 0.01 until a plan verifies.
+
+use crate::budget::Budget;
+use crate::coverage::{self, Cell, Coverage, Method, PlanError, PlanOptions, Scene};
+use crate::geometry::{FieldError, Orientation, Platform};
+use crate::path::{self, Chebyshev, Path, PathKind, PathMetric, Schedule, Timing, TourOptions};
+
+/// Smallest shrink factor tried before giving up.
+const MIN_SHRINK: f64 = 0.6;
+/// Fixed-point iterations of the schedule and the aiming.
+const AIM_ITERATIONS: usize = 50;
+
+/// A plan flown while the platform moves.
+#[derive(Debug, Clone)]
+pub struct MovingPlan {
+    /// The re-aimed cells, in the planner's zone order.
+    pub coverage: Coverage,
+    /// The path through them (`optimal` is not claimed: the order was
+    /// optimised for the reference angles).
+    pub path: Option<Path>,
+    /// When each cell is stared at.
+    pub schedule: Schedule,
+    /// Where the platform's nadir is at each cell's time, world metres.
+    pub positions: Vec<[f64; 2]>,
+    /// The real sensor's footprint of each cell from its position.
+    pub footprints: Vec<[[f64; 2]; 4]>,
+    /// The shrink factor that verified.
+    pub shrink: f64,
+}
+
+/// What a moving plan needs besides the scene.
+#[derive(Debug, Clone)]
+pub struct Motion {
+    /// Ground velocity `[v_east, v_north]`, m/s.
+    pub velocity: [f64; 2],
+    /// The gimbal's timing model.
+    pub timing: Timing,
+    /// The path to fly.
+    pub path: PathKind,
+    /// Whether the path minimises seconds (else Chebyshev angle).
+    pub by_time: bool,
+}
+
+fn at(platform: &Platform, velocity: [f64; 2], t: f64) -> Platform {
+    Platform { position: [platform.position[0] + velocity[0] * t, platform.position[1] + velocity[1] * t], ..*platform }
+}
+
+/// Plan `scene` (AHG) for a platform moving as `motion` says, within `opts`
+/// and `budget`; see the module docs.
+pub fn plan(scene: &Scene, motion: &Motion, opts: &PlanOptions, tour: &TourOptions, budget: &Budget) -> Result<MovingPlan, PlanError> {
+    let start = *scene.platform();
+    let camera = *scene.camera();
+    let clipper = crate::geometry::RoiClipper::new(scene.roi());
+    let mut last_reason = String::from("no shrink factor verified");
+    let mut k = 0;
+    loop {
+        let shrink = 1.0 - 0.01 * f64::from(k);
+        if shrink < MIN_SHRINK - 1e-12 {
+            break;
+        }
+        k += 1;
+        budget.check()?;
+        let virt = crate::geometry::Camera { pixel_size: camera.pixel_size * shrink, ..camera };
+        let mut scan = 0.0;
+        let mut result = None;
+        // The reference position: mid-scan, from the previous round's scan time.
+        for _ in 0..3 {
+            let reference = at(&start, motion.velocity, scan / 2.0);
+            // No resolution threshold here: the request's was checked at the start.
+            let virt_scene = Scene::new(virt, reference, *scene.gimbal(), None, &shape_of(scene))?;
+            let cov = match coverage::plan(Method::Ahg, &virt_scene, opts) {
+                Ok(c) => c,
+                Err(PlanError::Invalid(e)) => {
+                    last_reason = e.first().map_or_else(String::new, |f| f.message.clone());
+                    break;
+                }
+                Err(e) => return Err(e),
+            };
+            let metric: &dyn PathMetric = if motion.by_time { &motion.timing } else { &Chebyshev };
+            let path = path::solve(motion.path, &cov.cells, metric, tour, budget)?;
+            let order: Vec<usize> = path.as_ref().map_or_else(|| (0..cov.cells.len()).collect(), |p| p.order.clone());
+            let closed = path.as_ref().is_some_and(|p| p.closed);
+            // Ground targets: where each cell's line of sight meets the ground
+            // from the reference position.
+            let targets: Vec<[f64; 2]> = cov
+                .cells
+                .iter()
+                .map(|c| {
+                    reference
+                        .sphere_to_local(c.orientation.pitch, c.orientation.roll)
+                        .map(|l| reference.to_world(l))
+                        .ok_or_else(|| PlanError::Invalid(vec![FieldError::new("roi", "a cell's line of sight misses the ground")]))
+                })
+                .collect::<Result<_, _>>()?;
+            let Some((cells, schedule, positions)) = aim(&start, motion, &cov.cells, &targets, &order, closed) else {
+                last_reason = "the schedule and the aiming do not settle".into();
+                break;
+            };
+            scan = schedule.scan_time;
+            result = Some((cells, schedule, positions, path, order, closed, cov.zones));
+        }
+        let Some((cells, schedule, positions, path, order, closed, zones)) = result else { continue };
+        // Every cell within the gimbal limits and below the horizon, as seen
+        // with the real sensor from where the platform is at its stare.
+        let mut footprints = Vec::with_capacity(cells.len());
+        let mut ok = true;
+        for (c, p) in cells.iter().zip(&positions) {
+            let pf = Platform { position: *p, ..start };
+            match pf.footprint(&camera, c.orientation).filter(|_| scene.gimbal().contains(c.orientation)) {
+                Some(fp) => footprints.push(fp),
+                None => {
+                    ok = false;
+                    last_reason = format!(
+                        "during the scan the ROI leaves the gimbal's reach (a stare needs pitch {:.3}°, roll {:.3}°)",
+                        c.orientation.pitch.to_degrees(),
+                        c.orientation.roll.to_degrees()
+                    );
+                    break;
+                }
+            }
+        }
+        if !ok {
+            continue;
+        }
+        let cr = clipper.coverage_rate_within(&footprints, budget)?;
+        if cr < 1.0 - 1e-9 {
+            continue;
+        }
+        let path = path.map(|p| {
+            let metric: &dyn PathMetric = if motion.by_time { &motion.timing } else { &Chebyshev };
+            let costs = path::CostMatrix::new(&cells, metric);
+            Path { length: path::path_length(&costs, &order, closed), optimal: false, lower_bound: None, ..p }
+        });
+        return Ok(MovingPlan { coverage: Coverage { cells, zones }, path, schedule, positions, footprints, shrink });
+    }
+    Err(PlanError::Invalid(vec![FieldError::new(
+        "platform.velocity_m_s",
+        format!("no complete plan for this motion down to a sensor shrink of {MIN_SHRINK}: {last_reason}"),
+    )]))
+}
+
+/// The scene's ROI as an unvalidated shape, to rebuild a scene elsewhere.
+fn shape_of(scene: &Scene) -> crate::geometry::RoiShape {
+    match scene.roi() {
+        crate::geometry::Roi::Circle { center, radius } => crate::geometry::RoiShape::Circle { center: *center, radius: *radius },
+        crate::geometry::Roi::Polygon { vertices } => crate::geometry::RoiShape::Polygon { vertices: vertices.clone() },
+    }
+}
+
+/// Re-aim every cell at its target from the platform's position at its
+/// stare, rescheduling until the times settle (to 1e-12 s).
+fn aim(
+    start: &Platform,
+    motion: &Motion,
+    cells: &[Cell],
+    targets: &[[f64; 2]],
+    order: &[usize],
+    closed: bool,
+) -> Option<(Vec<Cell>, Schedule, Vec<[f64; 2]>)> {
+    let mut orientations: Vec<Orientation> = cells.iter().map(|c| c.orientation).collect();
+    let mut schedule = path::schedule(&orientations, order, &motion.timing, closed);
+    for _ in 0..AIM_ITERATIONS {
+        for (i, o) in orientations.iter_mut().enumerate() {
+            let pf = at(start, motion.velocity, schedule.time[i]);
+            let (pitch, roll) = pf.local_to_sphere(pf.to_local(targets[i]));
+            *o = Orientation { pitch, roll };
+        }
+        let next = path::schedule(&orientations, order, &motion.timing, closed);
+        let moved = next.time.iter().zip(&schedule.time).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        schedule = next;
+        if moved <= 1e-12 {
+            let positions = schedule.time.iter().map(|&t| at(start, motion.velocity, t).position).collect();
+            let cells = cells.iter().zip(&orientations).map(|(c, &orientation)| Cell { orientation, zone: c.zone }).collect();
+            return Some((cells, schedule, positions));
+        }
+    }
+    None
+}
