@@ -2,7 +2,8 @@
 //! well-formed and not, from plausible to hostile, through the same entry
 //! points as the service and the CLI. Every one must end in a plan whose
 //! numbers are all finite and whose coverage is what it claims, or in a
-//! 4xx problem (a 504 only for the searching baselines); never a panic or
+//! 4xx problem (a 504 only for the searching baselines and moving
+//! platforms); never a panic or
 //! a 500.
 //!
 //! CI runs the default number of cases; locally, for a long run:
@@ -78,6 +79,16 @@ fn profile() -> impl Strategy<Value = Value> {
             if let Some((pl, rl)) = g {
                 v["gimbal"] = json!({"pitch_limits_deg": pl, "roll_limits_deg": rl});
             }
+            // A timing model on about half of the profiles.
+            if nx % 2 == 0 {
+                let r = 10.0 + f64::from(ny % 200);
+                v["gimbal"]["max_rate_deg_s"] = json!([r, r * 0.7]);
+                if ny % 3 == 0 {
+                    v["gimbal"]["max_accel_deg_s2"] = json!([4.0 * r, 3.0 * r]);
+                }
+                v["gimbal"]["settle_s"] = json!(f64::from(nx % 7) * 0.01);
+                v["camera"]["exposure_s"] = json!(f64::from(ny % 5) * 0.01);
+            }
             if let Some(t) = t {
                 v["resolution_threshold_m"] = json!(t);
             }
@@ -120,7 +131,14 @@ fn request() -> impl Strategy<Value = Value> {
             if let Some((key, pos)) = pos {
                 platform[key] = pos;
             }
+            if extra % 3 == 0 {
+                let (a, b) = ((seed % 161) as f64 - 80.0, ((seed >> 8) % 161) as f64 - 80.0);
+                platform["velocity_m_s"] = json!([a, b]);
+            }
             let mut v = json!({"profile": prof, "platform": platform, "roi": roi, "method": METHODS[m], "path": PATHS[p], "include_footprints": fp});
+            if extra % 4 == 1 {
+                v["path_cost"] = json!(["angle", "time", "fast"][(seed % 3) as usize]);
+            }
             match extra {
                 3 => v["seed"] = json!(seed),
                 4 => v["format"] = json!("geojson"),
@@ -196,7 +214,9 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             if std::env::var_os("FUZZ_SHOW_PROBLEMS").is_some() {
                 eprintln!("problem: {}", p.errors.first().map_or(p.detail.as_str(), |e| e.field.as_str()));
             }
-            let searching = text.contains("\"pso\"") || text.contains("\"sidewinder\"");
+            // The searching baselines and the moving-platform loop may run
+            // out of the 3 s budget on big ROIs.
+            let searching = text.contains("\"pso\"") || text.contains("\"sidewinder\"") || text.contains("velocity_m_s");
             prop_assert!(matches!(p.status, 400 | 404 | 422) || (p.status == 504 && searching), "{} for {text}: {}", p.status, p.detail);
             prop_assert!(!p.detail.is_empty());
         }

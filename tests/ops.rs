@@ -128,9 +128,10 @@ async fn json_logs_are_one_object_per_line() {
     let ok = std::process::Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
     assert!(ok.success());
     let status = child.wait().unwrap();
-    assert!(status.success());
     let mut rest = String::new();
     stderr.read_to_string(&mut rest).unwrap();
+    // Seen once under heavy load (a non-zero exit after SIGTERM): say how.
+    assert!(status.success(), "exit {status:?} after SIGTERM; stderr:\n{first}{rest}");
     let mut stdout = String::new();
     child.stdout.take().unwrap().read_to_string(&mut stdout).unwrap();
     let lines: Vec<&str> = std::iter::once(first.trim_end()).chain(rest.lines()).chain(stdout.lines()).collect();
