@@ -46,7 +46,9 @@ pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let info = RunInfo { command, seed, per_group, cpus, seconds: start.elapsed().as_secs_f64() };
     let path = out.join("report.md");
-    std::fs::write(&path, report(&results, &info)).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    eprintln!("planning the moving-platform table...");
+    let text = report(&results, &info) + "\n" + &stepstare::experiment::motion::speed_table(&data, &opts, &tour);
+    std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     eprintln!("wrote {} and {} ({} samples, {:.1} s)", path.display(), out.join("dataset.json").display(), data.len(), info.seconds);
     Ok(())
 }

@@ -4,6 +4,8 @@
 //! Pure computation apart from the wall clock: the caller generates the
 //! dataset, shows progress and writes the files.
 
+pub mod motion;
+
 use crate::budget::Budget;
 use crate::coverage::{Method, PlanOptions, plan};
 use crate::dataset::{GROUPS, RoiKind, Sample, table1_scene};
