@@ -118,3 +118,16 @@ fn the_static_plan_flown_at_speed_leaves_gaps() {
     }
     assert!(gaps * 2 > rois.len(), "only {gaps} of {} static plans left gaps at 60 m/s", rois.len());
 }
+
+/// The picture of a moving plan draws the platform's track; a static one none.
+#[test]
+fn pictures_show_the_track_of_a_moving_platform() {
+    let roi = RoiShape::Circle { center: [1200.0, -300.0], radius: 900.0 };
+    let gimbal = json!({"max_rate_deg_s": [60.0, 60.0]});
+    for (v, track) in [([20.0, 55.0], true), ([0.0, 0.0], false)] {
+        let req: stepstare::api::PlanRequest = parse_value(request(&roi, v, gimbal.clone(), 0.01)).unwrap();
+        let planned = plan(&req, req.profile.as_ref().unwrap(), &Limits::default(), &Budget::unlimited()).unwrap();
+        let svg = stepstare::api::svg::render(&planned).unwrap();
+        assert_eq!(svg.contains("id=\"track\""), track, "{v:?}");
+    }
+}
