@@ -142,6 +142,22 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     assert_eq!(req["roi"]["type"], "circle");
     assert!((req["roi"]["radius_m"].as_f64().unwrap() - 900.0).abs() < 3.0 * m_per_px, "{}", req["roi"]);
 
+    // Gimbal rates and a velocity: the page asks for the schedule of a moving
+    // platform and shows its scan time and the platform's track.
+    for (id, value) in
+        [("rate-pitch", "60"), ("rate-roll", "60"), ("settle", "0.02"), ("exposure", "0.01"), ("vel-east", "30"), ("vel-north", "40")]
+    {
+        client.find(Locator::Id(id)).await.map_err(e)?.send_keys(value).await.map_err(e)?;
+    }
+    let req = plan_and_compare(client, base).await?;
+    let pair = |v: &Value| v.as_array().map(|a| a.iter().filter_map(Value::as_f64).collect::<Vec<_>>());
+    assert_eq!(pair(&req["profile"]["gimbal"]["max_rate_deg_s"]), Some(vec![60.0, 60.0]));
+    assert_eq!(pair(&req["platform"]["velocity_m_s"]), Some(vec![30.0, 40.0]));
+    let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
+    let scan = client.find(Locator::Id("scan-time")).await.map_err(e)?.text().await.map_err(e)?;
+    assert_eq!(scan, format!("{:.3} s", answer["metrics"]["scan_time_s"].as_f64().unwrap()));
+    assert_eq!(client.find_all(Locator::Css("#picture #track")).await.map_err(e)?.len(), 1);
+
     client.find(Locator::Id("lon")).await.map_err(e)?.send_keys("7.75").await.map_err(e)?;
     client.find(Locator::Id("lat")).await.map_err(e)?.send_keys("46.017").await.map_err(e)?;
     let ring = r#"{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [[[7.735, 46.008], [7.768, 46.010], [7.762, 46.030], [7.735, 46.008]]]}}"#;
