@@ -32,6 +32,19 @@ fn bench(c: &mut Criterion) {
             });
         }
     }
+    // The circle flown at 60 m/s along the heading with a 60 deg/s gimbal:
+    // coverage, schedule, tour and aiming (geometry.md, "Time").
+    let moving = r#"{"profile": {"camera": {"focal_length_mm": 50, "pixel_size_um": 12, "pixels_x": 640, "pixels_y": 480, "exposure_s": 0.01},
+                     "gimbal": {"max_rate_deg_s": [60, 60], "max_accel_deg_s2": [200, 200], "settle_s": 0.02}, "resolution_threshold_m": 2},
+                     "platform": {"altitude_m": 5000, "heading_deg": 20, "velocity_m_s": [20.52, 56.38]},
+                     "roi": {"type": "circle", "center_m": [1200, -300], "radius_m": 900}, "path": "tour"}"#;
+    g.bench_function(BenchmarkId::new("circle", "tour moving 60 m/s"), |b| {
+        b.iter(|| {
+            let req = api::parse_plan_request(black_box(moving)).unwrap();
+            let planned = api::plan::plan(&req, req.profile.as_ref().unwrap(), &limits, &Budget::unlimited()).unwrap();
+            black_box(api::render(&planned, false).unwrap().body)
+        })
+    });
     g.finish();
 }
 

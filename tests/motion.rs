@@ -48,6 +48,7 @@ fn moving_plans_cover_completely_at_every_speed_and_direction() {
         (json!({"max_rate_deg_s": [60.0, 60.0], "max_accel_deg_s2": [200.0, 200.0], "settle_s": 0.02}), 0.01),
         (json!({"max_rate_deg_s": [20.0, 30.0], "max_accel_deg_s2": [80.0, 100.0], "settle_s": 0.1}), 0.05),
         (json!({"max_rate_deg_s": [120.0, 120.0], "settle_s": 0.0}), 0.002),
+        (json!({"max_rate_deg_s": [100.0, 80.0], "max_accel_deg_s2": [600.0, 500.0], "settle_s": 0.05}), 0.03),
     ];
     let rois = rois(8);
     let (mut plans, mut cells_moving, mut cells_static, mut worst) = (0, 0usize, 0usize, 0.0f64);

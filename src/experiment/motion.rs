@@ -25,6 +25,7 @@ struct Row {
     refused: usize,
     cells: f64,
     static_cells: f64,
+    worst_ratio: f64,
     scan: f64,
     revisit: f64,
     min_cr: f64,
@@ -79,6 +80,7 @@ pub fn speed_table(data: &[Sample], opts: &PlanOptions, tour: &TourOptions) -> S
             row.plans += 1;
             row.cells += cells as f64;
             row.static_cells += still.cells.len() as f64;
+            row.worst_ratio = row.worst_ratio.max(cells as f64 / still.cells.len() as f64);
             row.scan += scan;
             row.revisit += revisit;
             row.min_cr = row.min_cr.min(cr);
@@ -97,18 +99,19 @@ pub fn speed_table(data: &[Sample], opts: &PlanOptions, tour: &TourOptions) -> S
     );
     let _ = writeln!(
         out,
-        "| speed | plans | refused | mean cells | × static | mean scan | mean revisit | min CR | static flown: mean CR | min CR | with gaps |"
+        "| speed | plans | refused | mean cells | × static | worst × | mean scan | mean revisit | min CR | static flown: mean CR | min CR | with gaps |"
     );
-    let _ = writeln!(out, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let _ = writeln!(out, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for (row, speed) in rows.iter().zip(SPEEDS) {
         let n = row.plans.max(1) as f64;
         let _ = writeln!(
             out,
-            "| {speed:.0} m/s | {} | {} | {:.2} | {:.3} | {:.3} s | {:.3} s | {:.10} | {:.4} % | {:.4} % | {} |",
+            "| {speed:.0} m/s | {} | {} | {:.2} | {:.3} | {:.2} | {:.3} s | {:.3} s | {:.10} | {:.4} % | {:.4} % | {} |",
             row.plans,
             row.refused,
             row.cells / n,
             row.cells / row.static_cells.max(1.0),
+            row.worst_ratio,
             row.scan / n,
             row.revisit / n,
             row.min_cr,
