@@ -27,7 +27,7 @@ fn bench(c: &mut Criterion) {
                     let req = api::parse_plan_request(black_box(body)).unwrap();
                     let profile = req.profile.as_ref().unwrap();
                     let planned = api::plan::plan(&req, profile, &limits, &Budget::unlimited()).unwrap();
-                    black_box(api::render(&planned, false).unwrap().body)
+                    black_box(api::render(&planned, api::dto::OutputFormat::Json).unwrap().body)
                 })
             });
         }
@@ -42,7 +42,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let req = api::parse_plan_request(black_box(moving)).unwrap();
             let planned = api::plan::plan(&req, req.profile.as_ref().unwrap(), &limits, &Budget::unlimited()).unwrap();
-            black_box(api::render(&planned, false).unwrap().body)
+            black_box(api::render(&planned, api::dto::OutputFormat::Json).unwrap().body)
         })
     });
     g.finish();

@@ -142,6 +142,11 @@ fn request() -> impl Strategy<Value = Value> {
             match extra {
                 3 => v["seed"] = json!(seed),
                 4 => v["format"] = json!("geojson"),
+                13 => v["format"] = json!("qgc_plan"),
+                14 => {
+                    v["format"] = json!("qgc_plan");
+                    v["mission"] = json!({"pointing": "mount_control"});
+                }
                 5 => v["profile_id"] = json!("x"),
                 6 => v["roi"] = json!([1, 2, 3]),
                 7 => v["platform"]["altitude_m"] = json!("high"),
@@ -151,12 +156,14 @@ fn request() -> impl Strategy<Value = Value> {
         })
 }
 
-fn all_finite(v: &Value) -> bool {
+/// Every number finite, and no `null` (which is how serde writes a NaN),
+/// except where a mission's unused params are `null` by the format.
+fn all_finite(v: &Value, null_ok: bool) -> bool {
     match v {
-        Value::Null => false,
+        Value::Null => null_ok,
         Value::Number(n) => n.as_f64().is_some_and(f64::is_finite),
-        Value::Array(a) => a.iter().all(all_finite),
-        Value::Object(o) => o.values().all(all_finite),
+        Value::Array(a) => a.iter().all(|x| all_finite(x, null_ok)),
+        Value::Object(o) => o.values().all(|x| all_finite(x, null_ok)),
         _ => true,
     }
 }
@@ -196,10 +203,10 @@ fn check(text: &str) -> Result<(), TestCaseError> {
     match outcome {
         Ok((req, planned)) => {
             tally(true);
-            let geo = req.format == Some(stepstare::api::dto::OutputFormat::Geojson);
-            let body = render(&planned, geo).map_err(|e| TestCaseError::fail(format!("render failed: {e:?}")))?;
+            let format = req.format.unwrap_or(stepstare::api::dto::OutputFormat::Json);
+            let body = render(&planned, format).map_err(|e| TestCaseError::fail(format!("render failed: {e:?}")))?;
             let v: Value = serde_json::from_str(&body.body).map_err(|e| TestCaseError::fail(e.to_string()))?;
-            prop_assert!(all_finite(&v), "a non-finite number in {body:?}");
+            prop_assert!(all_finite(&v, format == stepstare::api::dto::OutputFormat::QgcPlan), "a non-finite number in {body:?}");
             prop_assert!((0.0..=1.0).contains(&planned.coverage_rate));
             prop_assert_eq!(planned.footprints.len(), planned.coverage.cells.len());
             if let Some(p) = &planned.path {

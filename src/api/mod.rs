@@ -18,6 +18,7 @@ mod openapi;
 pub mod parse;
 pub mod plan;
 mod preview;
+pub mod qgc;
 pub mod svg;
 mod telemetry;
 
@@ -35,14 +36,19 @@ pub struct Rendered {
     pub body: String,
 }
 
-/// Render `p` in the format asked for (JSON, or GeoJSON when `geojson`).
-pub fn render(p: &Planned, geojson: bool) -> Result<Rendered, ApiError> {
-    if geojson {
-        let fc = self::geojson::feature_collection(p)?;
-        Ok(Rendered { content_type: "application/geo+json", body: fc.to_string() })
-    } else {
-        let answer = PlanResponse::from_planned(p)?;
-        let body = serde_json::to_string(&answer).map_err(|e| ApiError::Internal(format!("the answer did not serialise: {e}")))?;
-        Ok(Rendered { content_type: "application/json", body })
+/// Render `p` in `format`: a plan answer, an RFC 7946 FeatureCollection or
+/// a QGroundControl mission.
+pub fn render(p: &Planned, format: dto::OutputFormat) -> Result<Rendered, ApiError> {
+    match format {
+        dto::OutputFormat::Geojson => {
+            let fc = self::geojson::feature_collection(p)?;
+            Ok(Rendered { content_type: "application/geo+json", body: fc.to_string() })
+        }
+        dto::OutputFormat::QgcPlan => Ok(Rendered { content_type: "application/json", body: qgc::plan_file(p, p.pointing)?.to_string() }),
+        dto::OutputFormat::Json => {
+            let answer = PlanResponse::from_planned(p)?;
+            let body = serde_json::to_string(&answer).map_err(|e| ApiError::Internal(format!("the answer did not serialise: {e}")))?;
+            Ok(Rendered { content_type: "application/json", body })
+        }
     }
 }

@@ -9,7 +9,7 @@
 //! planned; [`Prepared::run`] plans, solves the path and measures the
 //! coverage under a [`Budget`].
 
-use super::dto::{OutputFormat, PathCost, PlanRequest, Profile};
+use super::dto::{OutputFormat, PathCost, PlanRequest, Pointing, Profile};
 use super::error::ApiError;
 use crate::budget::Budget;
 use crate::coverage::{self, Coverage, Method, PlanOptions, PsoOptions, Scene};
@@ -82,6 +82,7 @@ pub struct Prepared {
     path_cost: PathCost,
     timing: Option<Timing>,
     velocity: Option<[f64; 2]>,
+    pointing: Pointing,
     scene: Scene,
     plane: Option<LocalPlane>,
     opts: PlanOptions,
@@ -118,6 +119,10 @@ pub struct Planned {
     /// Where the platform's nadir is at each cell's stare, for a moving
     /// platform; `footprints` are seen from there.
     pub positions: Option<Vec<[f64; 2]>>,
+    /// The platform's ground velocity, m/s, when it moves.
+    pub velocity: Option<[f64; 2]>,
+    /// How a mission export points the gimbal.
+    pub pointing: Pointing,
     /// The ground footprint of every cell, in cell order (world metres).
     pub footprints: Vec<[[f64; 2]; 4]>,
     /// Covered fraction of the ROI by exact clipping.
@@ -182,6 +187,12 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
             "a GeoJSON answer is in WGS84 longitude/latitude (RFC 7946 allows no other coordinates): give the platform's position as position_wgs84",
         ));
     }
+    if format == OutputFormat::QgcPlan && req.platform.position_wgs84.is_none() {
+        return Err(ApiError::invalid(
+            "platform.position_wgs84",
+            "a QGroundControl mission is in latitude and longitude: give the platform's position as position_wgs84",
+        ));
+    }
     if req.seed.is_some_and(|s| s > i64::MAX as u64) {
         return Err(ApiError::invalid("seed", format!("an integer from 0 to {} (int64)", i64::MAX)));
     }
@@ -230,6 +241,7 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
         path_cost,
         timing,
         velocity,
+        pointing: req.mission.as_ref().and_then(|m| m.pointing).unwrap_or_default(),
         scene,
         plane,
         opts,
@@ -280,6 +292,8 @@ impl Prepared {
                 timing: self.timing,
                 schedule: Some(moving.schedule),
                 positions: Some(moving.positions),
+                velocity: Some(velocity),
+                pointing: self.pointing,
                 footprints: moving.footprints,
                 coverage_rate,
                 // Planning, ordering and aiming are one loop here.
@@ -318,6 +332,8 @@ impl Prepared {
             timing: self.timing,
             schedule,
             positions: None,
+            velocity: None,
+            pointing: self.pointing,
             footprints,
             coverage_rate,
             coverage_time_us,

@@ -3,7 +3,6 @@
 
 use std::io::{BufRead, Read, Write};
 use std::process::ExitCode;
-use stepstare::api::dto::OutputFormat;
 use stepstare::api::plan::{Limits, ProfileSource, plan, profile_source};
 use stepstare::api::{ApiError, Planned, parse_plan_request, render};
 use stepstare::budget::Budget;
@@ -25,7 +24,7 @@ fn planned(text: &str, limits: &Limits) -> Result<Planned, ApiError> {
 /// One answer line and whether it is a plan.
 fn answer(text: &str, limits: &Limits, svg: Option<&std::path::Path>) -> std::io::Result<(String, bool)> {
     let rendered = planned(text, limits).and_then(|p| {
-        let body = render(&p, p.format == OutputFormat::Geojson)?.body;
+        let body = render(&p, p.format)?.body;
         let picture = svg.map(|_| stepstare::api::svg::render(&p)).transpose()?;
         Ok((body, picture))
     });

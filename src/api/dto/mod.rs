@@ -7,5 +7,8 @@ mod request;
 mod response;
 
 pub use profile::{CameraDto, GimbalDto, Profile};
-pub use request::{GeoJsonPolygon, OutputFormat, PathCost, PathKind, PlanRequest, PlatformDto, RoiDto, method_schema, path_kind_schema};
+pub use request::{
+    GeoJsonPolygon, MissionOptions, OutputFormat, PathCost, PathKind, PlanRequest, PlatformDto, Pointing, RoiDto, method_schema,
+    path_kind_schema,
+};
 pub use response::{CellDto, MetricsDto, PathDto, PlanResponse};

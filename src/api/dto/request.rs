@@ -273,6 +273,9 @@ pub struct PlanRequest {
     /// `gimbal.max_rate_deg_s` in the profile).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path_cost: Option<PathCost>,
+    /// Options of a mission export (`format: qgc_plan`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mission: Option<MissionOptions>,
 }
 
 /// What a path minimises.
@@ -294,4 +297,27 @@ pub enum OutputFormat {
     Json,
     /// An RFC 7946 FeatureCollection.
     Geojson,
+    /// A QGroundControl `.plan` mission that flies the scan (needs
+    /// `platform.position_wgs84`).
+    QgcPlan,
+}
+
+/// How a mission points the gimbal at each stare.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Pointing {
+    /// `DO_SET_ROI_LOCATION` at the ground point on the cell's line of sight.
+    #[default]
+    RoiLocation,
+    /// `DO_MOUNT_CONTROL` with the cell's orientation as MAVLink mount angles.
+    MountControl,
+}
+
+/// Options of a mission export.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct MissionOptions {
+    /// `roi_location` (default) or `mount_control`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pointing: Option<Pointing>,
 }

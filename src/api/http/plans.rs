@@ -84,9 +84,9 @@ async fn create_plan(
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let profile = resolve(&state, &req).await?;
-    let geojson = req.format.map_or(accept.0, |f| f == OutputFormat::Geojson);
+    let format = req.format.unwrap_or(if accept.0 { OutputFormat::Geojson } else { OutputFormat::Json });
     let planned = state.planned(req, profile).await?;
-    Ok(answer(render(&planned, geojson)?))
+    Ok(answer(render(&planned, format)?))
 }
 
 /// The plan of one ROI as an SVG picture: ROI, footprints, centres in
@@ -185,9 +185,9 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
                         Err(ApiError::Timeout("the batch's planning deadline passed before this item".into()))
                     } else {
                         item.and_then(|(req, profile)| {
-                            let geojson = req.format == Some(OutputFormat::Geojson);
+                            let format = req.format.unwrap_or(OutputFormat::Json);
                             let planned = prepare(&req, &profile, &limits)?.run(&budget)?;
-                            Ok((render(&planned, geojson)?, planned))
+                            Ok((render(&planned, format)?, planned))
                         })
                     };
                     result.map_err(|e| e.problem().in_batch(i))
