@@ -165,6 +165,13 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     let req = plan_and_compare(client, base).await?;
     assert_eq!(req["roi"]["type"], "geojson");
     assert_eq!(req["platform"]["position_wgs84"], json!([7.75, 46.017]));
+    // With a geodetic platform the page offers the scan as a mission file.
+    client.find(Locator::Id("download-plan")).await.map_err(e)?.click().await.map_err(e)?;
+    client.wait().at_most(Duration::from_secs(20)).for_element(Locator::Id("plan-file")).await.map_err(e)?;
+    let status = client.find(Locator::Id("status")).await.map_err(e)?.text().await.map_err(e)?;
+    assert!(status.contains("stepstare.plan"), "{status}");
+    let href = client.execute("return document.getElementById('plan-file').href;", vec![]).await.map_err(e)?;
+    assert!(href.as_str().is_some_and(|h| h.starts_with("blob:")), "{href}");
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/browser");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("preview.png"), png).unwrap();
