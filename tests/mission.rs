@@ -114,3 +114,27 @@ async fn the_service_answers_a_plan_file_and_refuses_without_wgs84() {
     let v = problem(app.post("/v1/plans", &bad).await, 422).await;
     assert!(v["errors"][0]["field"].as_str().unwrap().starts_with("mission"), "{v}");
 }
+
+/// A real reader: MAVSDK-Python's native binding imports the exported file
+/// with MAVSDK's own `MissionImport` (see tests/mavsdk/import_plan.py), and
+/// gets the same commands in the same order.
+#[test]
+#[ignore = "needs python3 with mavsdk and pymavlink (pip install mavsdk pymavlink; .ci/run installs them)"]
+fn mavsdk_imports_the_exported_file() {
+    for (velocity, pointing) in [([0.0, 0.0], "roi_location"), ([20.5, 56.4], "mount_control")] {
+        let (file, _) = export(&request(velocity, pointing));
+        let path = std::env::temp_dir().join(format!("stepstare-{}-{pointing}.plan", std::process::id()));
+        std::fs::write(&path, file.to_string()).unwrap();
+        let port = std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+        let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/mavsdk/import_plan.py");
+        let out = std::process::Command::new("python3").args([script, path.to_str().unwrap(), &port.to_string()]).output().unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let line = stdout.lines().rev().find(|l| l.starts_with('{')).expect("the script prints its result");
+        let got: Value = serde_json::from_str(line).unwrap();
+        let theirs: Vec<u64> = got["items"].as_array().unwrap().iter().map(|i| i["command"].as_u64().unwrap()).collect();
+        let ours: Vec<u64> = file["mission"]["items"].as_array().unwrap().iter().map(|i| i["command"].as_u64().unwrap()).collect();
+        assert_eq!(theirs, ours, "{pointing}");
+    }
+}
