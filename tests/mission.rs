@@ -77,6 +77,16 @@ fn exports_read_back_like_mavsdk_and_point_where_the_plan_looks() {
             assert_eq!(commands.iter().filter(|&&c| c == pointing_cmd).count(), n);
             assert_eq!(commands.iter().filter(|&&c| c == 2000).count(), n);
             assert_eq!(commands.iter().filter(|&&c| c == 16).count(), if velocity == [0.0, 0.0] { 1 } else { 2 });
+            // Each stare: point, wait for the step and settling, capture (the
+            // first stare needs no wait: the schedule starts settled on it).
+            let captures: Vec<usize> = (0..commands.len()).filter(|&j| commands[j] == 2000).collect();
+            for (k, &c) in captures.iter().enumerate() {
+                if k == 0 {
+                    assert_eq!(commands[c - 1], pointing_cmd);
+                } else {
+                    assert_eq!((commands[c - 2], commands[c - 1]), (pointing_cmd, 112), "stare {k}");
+                }
+            }
             // The delays add up to the schedule's scan time.
             let delays: f64 = items.iter().filter(|i| i["command"] == 112).map(|i| i["params"][0].as_f64().unwrap()).sum();
             assert!((delays - answer.metrics.scan_time_s.unwrap()).abs() < 1e-9, "{delays} vs {:?}", answer.metrics.scan_time_s);

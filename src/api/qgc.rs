@@ -3,12 +3,12 @@
 //!
 //! Items, all `SimpleItem`s: a `NAV_WAYPOINT` (16) where the scan starts at
 //! the platform's altitude (frame 3, altitude relative to home, the ground
-//! taken to be at home altitude); then per stare in visiting order a
-//! `CONDITION_DELAY` (112) for the time since the previous stare began
-//! (exposure + step + settle, with a timing model), the pointing command
-//! and `IMAGE_START_CAPTURE` (2000, one image); a last delay for the final
-//! exposure; for a moving platform a `NAV_WAYPOINT` where the scan ends;
-//! then `DO_SET_ROI_NONE` (197). The delays add up to the scan time.
+//! taken to be at home altitude); then per stare in visiting order the
+//! pointing command, a `CONDITION_DELAY` (112) for the schedule's step +
+//! settle before the capture, and `IMAGE_START_CAPTURE` (2000, one image),
+//! with a delay of one exposure after each capture (with a timing model);
+//! for a moving platform a `NAV_WAYPOINT` where the scan ends; then
+//! `DO_SET_ROI_NONE` (197). The delays add up to the scan time.
 //!
 //! Pointing `roi_location` (default) is `DO_SET_ROI_LOCATION` (195) at the
 //! ground point on the cell's line of sight, seen from where the platform
@@ -129,12 +129,12 @@ pub fn plan_file(planned: &Planned, pointing: Pointing) -> Result<Value, ApiErro
     let (lat0, lon0) = latlon(platform.position);
     push(cmd::NAV_WAYPOINT, FRAME_RELATIVE_ALT, [Some(0.0), Some(0.0), Some(0.0), None, Some(lat0), Some(lon0), Some(h)]);
     let schedule = planned.schedule.as_ref();
-    let start_of = |i: usize| schedule.map(|s| s.time[i] - planned.timing.map_or(0.0, |t| t.exposure) / 2.0);
+    let exposure = planned.timing.map_or(0.0, |t| t.exposure);
+    let start_of = |i: usize| schedule.map(|s| s.time[i] - exposure / 2.0);
     for (k, &i) in order.iter().enumerate() {
-        if k > 0
-            && let (Some(now), Some(before)) = (start_of(i), start_of(order[k - 1]))
-        {
-            push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(finite(now - before)?), None, None, None, None, None, None]);
+        // Wait out the previous stare's exposure before turning the gimbal.
+        if k > 0 && schedule.is_some() && exposure > 0.0 {
+            push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(exposure), None, None, None, None, None, None]);
         }
         let o = planned.coverage.cells[i].orientation;
         match pointing {
@@ -156,10 +156,17 @@ pub fn plan_file(planned: &Planned, pointing: Pointing) -> Result<Value, ApiErro
                 push(cmd::DO_MOUNT_CONTROL, FRAME_MISSION, [Some(p), Some(r), Some(y), None, None, None, Some(MOUNT_MODE_TARGETING)]);
             }
         }
+        // The step and the settling before the capture (the schedule's; at
+        // time 0 the gimbal rests on the first cell, settled).
+        if k > 0
+            && let (Some(now), Some(before)) = (start_of(i), start_of(order[k - 1]))
+        {
+            push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(finite(now - before - exposure)?), None, None, None, None, None, None]);
+        }
         push(cmd::IMAGE_START_CAPTURE, FRAME_MISSION, [Some(0.0), Some(0.0), Some(1.0), None, None, None, None]);
     }
-    if let (Some(t), false) = (planned.timing, order.is_empty()) {
-        push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(t.exposure), None, None, None, None, None, None]);
+    if schedule.is_some() && exposure > 0.0 && !order.is_empty() {
+        push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(exposure), None, None, None, None, None, None]);
     }
     let mut cruise = 15.0;
     if let (Some(v), Some(s)) = (planned.velocity, schedule) {
