@@ -55,3 +55,24 @@ pub fn brute_force_tour(c: &CostMatrix) -> f64 {
     heap(k, &mut rest, c, &mut best);
     best
 }
+
+/// A small deterministic generator of uniform numbers in `[0, 1)` (xorshift
+/// over a scrambled seed), for the tests' random instances.
+///
+/// # Examples
+///
+/// ```
+/// let mut a = stepstare::path::oracle::uniform(7);
+/// let mut b = stepstare::path::oracle::uniform(7);
+/// let x = a();
+/// assert!((0.0..1.0).contains(&x) && x == b());
+/// ```
+pub fn uniform(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

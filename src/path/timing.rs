@@ -116,13 +116,7 @@ mod tests {
     use crate::path::{Chebyshev, CostMatrix, TourOptions, oracle::brute_force_tour, path_length, tour};
 
     fn random_cells(seed: u64, n: usize) -> Vec<crate::coverage::Cell> {
-        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::path::oracle::uniform(seed);
         (0..n).map(|_| crate::coverage::Cell { orientation: Orientation { pitch: next() - 0.5, roll: next() - 0.5 }, zone: 0 }).collect()
     }
 

@@ -101,13 +101,7 @@ mod tests {
     use one_tree::bound as one_tree_bound;
 
     fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {
-        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = crate::path::oracle::uniform(seed);
         let pts: Vec<(f64, f64)> =
             (0..n).map(|i| if grid { ((i / 4) as f64 * 0.1, (i % 4) as f64 * 0.08 + next() * 0.01) } else { (next(), next()) }).collect();
         let mut v = vec![0.0; n * n];
