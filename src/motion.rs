@@ -26,10 +26,10 @@ pub struct MovingPlan {
     pub path: Option<Path>,
     /// When each cell is stared at.
     pub schedule: Schedule,
-    /// Where the platform's nadir is at each cell's time, world metres.
-    pub positions: Vec<[f64; 2]>,
     /// The real sensor's footprint of each cell from its position.
     pub footprints: Vec<[[f64; 2]; 4]>,
+    /// Their coverage rate by exact clipping (≥ 1 − 1e-9: the acceptance test).
+    pub coverage_rate: f64,
     /// The shrink factor that verified.
     pub shrink: f64,
 }
@@ -57,6 +57,7 @@ pub fn plan(scene: &Scene, motion: &Motion, opts: &PlanOptions, tour: &TourOptio
     let start = *scene.platform();
     let camera = *scene.camera();
     let clipper = crate::geometry::RoiClipper::new(scene.roi());
+    let metric: &dyn PathMetric = if motion.by_time { &motion.timing } else { &Chebyshev };
     let mut last_reason = String::from("no shrink factor verified");
     let mut k = 0;
     loop {
@@ -72,8 +73,7 @@ pub fn plan(scene: &Scene, motion: &Motion, opts: &PlanOptions, tour: &TourOptio
         // The reference position: mid-scan, from the previous round's scan time.
         for _ in 0..3 {
             let reference = at(&start, motion.velocity, scan / 2.0);
-            // No resolution threshold here: the request's was checked at the start.
-            let virt_scene = Scene::new(virt, reference, *scene.gimbal(), None, &shape_of(scene))?;
+            let virt_scene = scene.seen_from(virt, reference)?;
             let cov = match coverage::plan(Method::Ahg, &virt_scene, opts) {
                 Ok(c) => c,
                 Err(PlanError::Invalid(e)) => {
@@ -82,7 +82,6 @@ pub fn plan(scene: &Scene, motion: &Motion, opts: &PlanOptions, tour: &TourOptio
                 }
                 Err(e) => return Err(e),
             };
-            let metric: &dyn PathMetric = if motion.by_time { &motion.timing } else { &Chebyshev };
             let path = path::solve(motion.path, &cov.cells, metric, tour, budget)?;
             let order: Vec<usize> = path.as_ref().map_or_else(|| (0..cov.cells.len()).collect(), |p| p.order.clone());
             let closed = path.as_ref().is_some_and(|p| p.closed);
@@ -132,25 +131,14 @@ pub fn plan(scene: &Scene, motion: &Motion, opts: &PlanOptions, tour: &TourOptio
         if cr < 1.0 - 1e-9 {
             continue;
         }
-        let path = path.map(|p| {
-            let metric: &dyn PathMetric = if motion.by_time { &motion.timing } else { &Chebyshev };
-            let costs = path::CostMatrix::new(&cells, metric);
-            Path { length: path::path_length(&costs, &order, closed), optimal: false, lower_bound: None, ..p }
-        });
-        return Ok(MovingPlan { coverage: Coverage { cells, zones }, path, schedule, positions, footprints, shrink });
+        let path =
+            path.map(|p| Path { length: path::length_along(metric, &cells, &order, closed), optimal: false, lower_bound: None, ..p });
+        return Ok(MovingPlan { coverage: Coverage { cells, zones }, path, schedule, footprints, coverage_rate: cr, shrink });
     }
     Err(PlanError::Invalid(vec![FieldError::new(
         "platform.velocity_m_s",
         format!("no complete plan for this motion down to a sensor shrink of {MIN_SHRINK}: {last_reason}"),
     )]))
-}
-
-/// The scene's ROI as an unvalidated shape, to rebuild a scene elsewhere.
-fn shape_of(scene: &Scene) -> crate::geometry::RoiShape {
-    match scene.roi() {
-        crate::geometry::Roi::Circle { center, radius } => crate::geometry::RoiShape::Circle { center: *center, radius: *radius },
-        crate::geometry::Roi::Polygon { vertices } => crate::geometry::RoiShape::Polygon { vertices: vertices.clone() },
-    }
 }
 
 /// Re-aim every cell at its target from the platform's position at its

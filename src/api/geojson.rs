@@ -39,12 +39,7 @@ fn position(plane: &LocalPlane, p: [f64; 2]) -> Value {
 /// The FeatureCollection of `planned`; a 422 naming
 /// `platform.position_wgs84` when it was not planned on a geodetic platform.
 pub fn feature_collection(planned: &Planned) -> Result<Value, ApiError> {
-    let Some(plane) = planned.plane.as_ref() else {
-        return Err(ApiError::invalid(
-            "platform.position_wgs84",
-            "a GeoJSON answer is in WGS84 longitude/latitude (RFC 7946 allows no other coordinates): give the platform's position as position_wgs84",
-        ));
-    };
+    let Some(plane) = planned.plane.as_ref() else { return Err(super::plan::needs_wgs84(super::dto::OutputFormat::Geojson)) };
     let plan = PlanResponse::from_planned(planned)?;
     let scene = &planned.scene;
     let platform = scene.platform();

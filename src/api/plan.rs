@@ -88,6 +88,8 @@ pub struct Prepared {
     opts: PlanOptions,
     tour: TourOptions,
     estimate: usize,
+    /// The plan of a static `ahg` request, made by the estimate.
+    ahg: Option<Coverage>,
     start: Instant,
 }
 
@@ -116,10 +118,8 @@ pub struct Planned {
     /// When each cell is stared at (with a timing model), in the path's
     /// order, or in cell order without a path.
     pub schedule: Option<Schedule>,
-    /// Where the platform's nadir is at each cell's stare, for a moving
-    /// platform; `footprints` are seen from there.
-    pub positions: Option<Vec<[f64; 2]>>,
-    /// The platform's ground velocity, m/s, when it moves.
+    /// The platform's ground velocity, m/s, when it moves; `footprints` are
+    /// then seen from [`Planned::platform_at`] each cell's time.
     pub velocity: Option<[f64; 2]>,
     /// How a mission export points the gimbal.
     pub pointing: Pointing,
@@ -131,6 +131,27 @@ pub struct Planned {
     pub coverage_time_us: f64,
     /// Path planning, microseconds.
     pub path_time_us: f64,
+}
+
+/// The 422 of a geodetic answer format without a geodetic platform.
+pub fn needs_wgs84(format: OutputFormat) -> ApiError {
+    let why = match format {
+        OutputFormat::QgcPlan => "a QGroundControl mission is in latitude and longitude",
+        _ => "a GeoJSON answer is in WGS84 longitude/latitude (RFC 7946 allows no other coordinates)",
+    };
+    ApiError::invalid("platform.position_wgs84", format!("{why}: give the platform's position as position_wgs84"))
+}
+
+impl Planned {
+    /// Where the platform's nadir is when cell `i` is stared at (its start
+    /// position for a platform that holds still).
+    pub fn platform_at(&self, i: usize) -> [f64; 2] {
+        let p = self.scene.platform().position;
+        match (self.velocity, &self.schedule) {
+            (Some(v), Some(s)) => [p[0] + v[0] * s.time[i], p[1] + v[1] * s.time[i]],
+            _ => p,
+        }
+    }
 }
 
 fn profile_fields(errs: Vec<FieldError>) -> Vec<FieldError> {
@@ -159,13 +180,6 @@ fn geojson_fields(errs: Vec<FieldError>, req: &PlanRequest) -> Vec<FieldError> {
         .collect()
 }
 
-fn rename_moving(e: coverage::PlanError) -> ApiError {
-    match e {
-        coverage::PlanError::Invalid(errs) => ApiError::Invalid(profile_fields(errs)),
-        other => other.into(),
-    }
-}
-
 fn rename(e: coverage::PlanError, req: &PlanRequest) -> ApiError {
     match e {
         coverage::PlanError::Invalid(errs) => ApiError::Invalid(geojson_fields(profile_fields(errs), req)),
@@ -181,17 +195,8 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
     let format = req.format.unwrap_or(OutputFormat::Json);
-    if format == OutputFormat::Geojson && req.platform.position_wgs84.is_none() {
-        return Err(ApiError::invalid(
-            "platform.position_wgs84",
-            "a GeoJSON answer is in WGS84 longitude/latitude (RFC 7946 allows no other coordinates): give the platform's position as position_wgs84",
-        ));
-    }
-    if format == OutputFormat::QgcPlan && req.platform.position_wgs84.is_none() {
-        return Err(ApiError::invalid(
-            "platform.position_wgs84",
-            "a QGroundControl mission is in latitude and longitude: give the platform's position as position_wgs84",
-        ));
+    if format != OutputFormat::Json && req.platform.position_wgs84.is_none() {
+        return Err(needs_wgs84(format));
     }
     if req.seed.is_some_and(|s| s > i64::MAX as u64) {
         return Err(ApiError::invalid("seed", format!("an integer from 0 to {} (int64)", i64::MAX)));
@@ -232,7 +237,14 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
     if let Some(seed) = req.seed {
         opts.pso.seed = seed;
     }
-    let estimate = coverage::estimate(req.method, &scene, &opts).map_err(|e| rename(e, req))?;
+    // The estimate is AHG's plan: for a static AHG request it is the plan
+    // itself, kept for `run` rather than made twice.
+    let (estimate, ahg) = if req.method == Method::Ahg && velocity.is_none() {
+        let cov = coverage::plan(Method::Ahg, &scene, &opts).map_err(|e| rename(e, req))?;
+        (cov.cells.len(), Some(cov))
+    } else {
+        (coverage::estimate(req.method, &scene, &opts).map_err(|e| rename(e, req))?, None)
+    };
     Ok(Prepared {
         method: req.method,
         path: req.path,
@@ -247,6 +259,7 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
         opts,
         tour: limits.tour,
         estimate,
+        ahg,
         start,
     })
 }
@@ -256,11 +269,6 @@ impl Prepared {
     pub fn cost(&self) -> Cost {
         let grid = matches!(self.method, Method::Ahg | Method::GridDco | Method::ShgFill | Method::GridFill);
         if grid && self.estimate <= CHEAP_CELLS && self.velocity.is_none() { Cost::Cheap } else { Cost::Expensive }
-    }
-
-    /// The estimated cell count (AHG's, or the nadir-tile count for `sidewinder`).
-    pub fn estimate(&self) -> usize {
-        self.estimate
     }
 
     /// Plan, solve the path and measure the coverage, giving up with a 504
@@ -277,9 +285,8 @@ impl Prepared {
         let start = self.start;
         if let (Some(velocity), Some(timing)) = (self.velocity, self.timing) {
             let motion = crate::motion::Motion { velocity, timing, path: self.path, by_time: self.path_cost == PathCost::Time };
-            let moving = crate::motion::plan(&self.scene, &motion, &opts, &self.tour, budget).map_err(rename_moving)?;
+            let moving = crate::motion::plan(&self.scene, &motion, &opts, &self.tour, budget)?;
             let total_us = start.elapsed().as_secs_f64() * 1e6;
-            let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &moving.footprints, budget)?;
             return Ok(Planned {
                 method: self.method,
                 include_footprints: self.include_footprints,
@@ -291,17 +298,19 @@ impl Prepared {
                 path_cost: self.path_cost,
                 timing: self.timing,
                 schedule: Some(moving.schedule),
-                positions: Some(moving.positions),
                 velocity: Some(velocity),
                 pointing: self.pointing,
                 footprints: moving.footprints,
-                coverage_rate,
+                coverage_rate: moving.coverage_rate,
                 // Planning, ordering and aiming are one loop here.
                 coverage_time_us: total_us,
                 path_time_us: 0.0,
             });
         }
-        let cov = coverage::plan(self.method, &self.scene, &opts)?;
+        let cov = match self.ahg {
+            Some(cov) => cov,
+            None => coverage::plan(self.method, &self.scene, &opts)?,
+        };
         let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
         let start = Instant::now();
         let metric: &dyn PathMetric = match (self.path_cost, &self.timing) {
@@ -331,7 +340,6 @@ impl Prepared {
             path_cost: self.path_cost,
             timing: self.timing,
             schedule,
-            positions: None,
             velocity: None,
             pointing: self.pointing,
             footprints,

@@ -106,12 +106,7 @@ fn item(id: usize, command: u32, frame: u32, params: [Option<f64>; 7]) -> Value 
 
 /// The `.plan` file of `planned` (a geodetic platform is needed).
 pub fn plan_file(planned: &Planned, pointing: Pointing) -> Result<Value, ApiError> {
-    let Some(plane) = planned.plane.as_ref() else {
-        return Err(ApiError::invalid(
-            "platform.position_wgs84",
-            "a QGroundControl mission is in latitude and longitude: give the platform's position as position_wgs84",
-        ));
-    };
+    let Some(plane) = planned.plane.as_ref() else { return Err(super::plan::needs_wgs84(super::dto::OutputFormat::QgcPlan)) };
     let platform = *planned.scene.platform();
     let h = platform.altitude;
     let latlon = |p: [f64; 2]| {
@@ -121,7 +116,6 @@ pub fn plan_file(planned: &Planned, pointing: Pointing) -> Result<Value, ApiErro
     let finite = |v: f64| if v.is_finite() { Ok(v) } else { Err(ApiError::Internal("a non-finite number in the mission".into())) };
     let n = planned.coverage.cells.len();
     let order: Vec<usize> = planned.path.as_ref().map_or_else(|| (0..n).collect(), |p| p.order.clone());
-    let position = |i: usize| planned.positions.as_ref().map_or(platform.position, |ps| ps[i]);
     let mut items = Vec::new();
     let mut push = |command: u32, frame: u32, params: [Option<f64>; 7]| {
         items.push(item(items.len() + 1, command, frame, params));
@@ -139,7 +133,7 @@ pub fn plan_file(planned: &Planned, pointing: Pointing) -> Result<Value, ApiErro
         let o = planned.coverage.cells[i].orientation;
         match pointing {
             Pointing::RoiLocation => {
-                let pf = Platform { position: position(i), ..platform };
+                let pf = Platform { position: planned.platform_at(i), ..platform };
                 let ground = pf
                     .sphere_to_local(o.pitch, o.roll)
                     .map(|l| pf.to_world(l))

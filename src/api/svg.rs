@@ -41,7 +41,13 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
         Roi::Polygon { vertices } => vertices.iter().for_each(|&v| see(v)),
     }
     footprints.iter().flatten().for_each(|&p| see(p));
-    planned.positions.iter().flatten().for_each(|&p| see(p));
+    // A moving platform's track: a straight line from the start to where
+    // the scan ends.
+    let track_end = match (planned.velocity, &planned.schedule) {
+        (Some(v), Some(sch)) => Some([platform.position[0] + v[0] * sch.scan_time, platform.position[1] + v[1] * sch.scan_time]),
+        _ => None,
+    };
+    track_end.iter().for_each(|&p| see(p));
     let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
     let pad = 0.06 * span;
     let (x0, y1) = (lo[0] - pad, hi[1] + pad);
@@ -119,16 +125,11 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
         }
     }
     let _ = writeln!(s, "</g>");
-    // The platform's track during a moving scan, nadir at each stare.
-    if let Some(track) = planned.positions.as_ref().filter(|t| t.len() > 1) {
-        let mut by_time: Vec<(f64, [f64; 2])> =
-            planned.schedule.iter().flat_map(|sch| sch.time.iter().copied()).zip(track.iter().copied()).collect();
-        by_time.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let pts_in_order: Vec<[f64; 2]> = std::iter::once(platform.position).chain(by_time.into_iter().map(|(_, p)| p)).collect();
+    if let Some(end) = track_end {
         let _ = writeln!(
             s,
             r##"<polyline id="track" points="{}" fill="none" stroke="#090" stroke-width="2"><title>platform track during the scan</title></polyline>"##,
-            pts(&pts_in_order)
+            pts(&[platform.position, end])
         );
     }
     // Nadir and heading.

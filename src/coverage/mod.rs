@@ -255,6 +255,18 @@ impl Scene {
                 }
             }
         }
+        Scene::reached(camera, platform, gimbal, roi)
+    }
+
+    /// The validated ROI seen from `platform` with `camera` (a moving
+    /// platform's reference position, a shrunk virtual sensor): the gimbal
+    /// reach is checked again, nothing else needs to be. The resolution disk
+    /// stays the one checked by [`Scene::new`].
+    pub fn seen_from(&self, camera: Camera, platform: Platform) -> Result<Scene, PlanError> {
+        Scene::reached(camera, platform, self.gimbal, self.roi.clone())
+    }
+
+    fn reached(camera: Camera, platform: Platform, gimbal: GimbalLimits, roi: Roi) -> Result<Scene, PlanError> {
         let sphere = SphereRoi::new(&platform, &roi);
         let mut out = Vec::new();
         let reach = [("pitch", sphere.lat_min, sphere.lat_max, gimbal.pitch), ("roll", sphere.lon_min, sphere.lon_max, gimbal.roll)];

@@ -91,6 +91,18 @@ pub fn solve(
     }
 }
 
+/// Length of `order` through `cells` under `metric`, with the closing leg
+/// when `closed`: [`path_length`] without building a cost matrix (an
+/// answer's length under another metric than its path was solved for).
+pub fn length_along(metric: &dyn PathMetric, cells: &[Cell], order: &[usize], closed: bool) -> f64 {
+    let leg = |a: usize, b: usize| metric.cost(cells[a].orientation, cells[b].orientation);
+    let open: f64 = order.windows(2).map(|w| leg(w[0], w[1])).sum();
+    match (closed, order.first(), order.last()) {
+        (true, Some(&a), Some(&b)) if order.len() > 1 => open + leg(b, a),
+        _ => open,
+    }
+}
+
 /// Length of `order` under `costs`, with the closing leg when `closed`.
 pub fn path_length(costs: &CostMatrix, order: &[usize], closed: bool) -> f64 {
     let open: f64 = order.windows(2).map(|w| costs.get(w[0], w[1])).sum();

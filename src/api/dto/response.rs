@@ -5,7 +5,7 @@ use super::{PathCost, PathKind, method_schema, path_kind_schema};
 use crate::api::error::ApiError;
 use crate::api::plan::Planned;
 use crate::coverage::Method;
-use crate::path::{Chebyshev, PathMetric};
+use crate::path::{Chebyshev, PathMetric, length_along};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -117,7 +117,6 @@ impl PlanResponse {
     /// Render `p` in degrees, refusing to emit a non-finite number.
     pub fn from_planned(p: &Planned) -> Result<Self, ApiError> {
         let mut cells = Vec::with_capacity(p.coverage.cells.len());
-        let start = p.scene.platform().position;
         for (index, (c, fp)) in p.coverage.cells.iter().zip(&p.footprints).enumerate() {
             let time_s = p.schedule.as_ref().map(|s| finite("time", s.time[index])).transpose()?;
             cells.push(CellDto {
@@ -127,18 +126,10 @@ impl PlanResponse {
                 zone: c.zone,
                 footprint_m: p.include_footprints.then_some(*fp),
                 time_s,
-                platform_m: time_s.map(|_| p.positions.as_ref().map_or(start, |ps| ps[index])),
+                platform_m: time_s.map(|_| p.platform_at(index)),
             });
         }
-        let orientation = |i: usize| p.coverage.cells[i].orientation;
-        // The length of the order under another metric than it was solved for.
-        let along = |metric: &dyn PathMetric, order: &[usize], closed: bool| {
-            let open: f64 = order.windows(2).map(|w| metric.cost(orientation(w[0]), orientation(w[1]))).sum();
-            match (closed, order.first(), order.last()) {
-                (true, Some(&a), Some(&b)) if order.len() > 1 => open + metric.cost(orientation(b), orientation(a)),
-                _ => open,
-            }
-        };
+        let along = |metric: &dyn PathMetric, order: &[usize], closed: bool| length_along(metric, &p.coverage.cells, order, closed);
         let path = match &p.path {
             None => None,
             Some(path) => {

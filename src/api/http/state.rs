@@ -86,3 +86,27 @@ impl AppState {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Duration;
+
+    /// A job that ignores its budget keeps its lane's slot until it ends,
+    /// even after its request has timed out: the next job in the lane waits
+    /// (and here times out too) instead of running beside it.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn the_permit_is_held_until_the_job_ends() {
+        let cfg = ServiceConfig { plan_deadline: Duration::from_millis(150), expensive_threads: 1, ..ServiceConfig::default() };
+        let state = AppState::new(Arc::new(crate::store::MemoryStore::default()), cfg);
+        let stubborn = state.plan(Lane::Expensive, |_| std::thread::sleep(Duration::from_millis(600))).await;
+        assert!(matches!(stubborn, Err(ApiError::Timeout(_))));
+        let next = state.plan(Lane::Expensive, |_| ()).await;
+        assert!(matches!(next, Err(ApiError::Timeout(_))), "the slot was free while the first job still ran: {next:?}");
+        // The other lane is not held up by it.
+        assert!(state.plan(Lane::Interactive, |_| ()).await.is_ok());
+        // Once the first job has ended the slot is free again.
+        tokio::time::sleep(Duration::from_millis(500)).await;
+        assert!(state.plan(Lane::Expensive, |_| ()).await.is_ok());
+    }
+}
