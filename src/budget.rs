@@ -59,11 +59,6 @@ impl Budget {
         (self, CancelGuard { flag })
     }
 
-    /// The deadline, if any.
-    pub fn deadline(&self) -> Option<Instant> {
-        self.deadline
-    }
-
     /// The earlier of this budget's deadline and `other`, with the same flag.
     pub fn at_most(&self, other: Instant) -> Self {
         Budget { deadline: Some(self.deadline.map_or(other, |d| d.min(other))), flag: self.flag.clone() }
