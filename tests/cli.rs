@@ -109,7 +109,7 @@ fn profile_and_profile_id_resolve_as_over_http() {
 #[test]
 fn jsonl_answers_every_line_in_order() {
     let good = request(json!({"type": "polygon", "vertices_m": [[-500.0, -400.0], [900.0, -300.0], [700.0, 800.0], [-600.0, 500.0]]}));
-    let nonconvex = request(json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [2000.0, 0.0], [1000.0, 500.0], [1000.0, 2000.0]]}));
+    let nonconvex = request(json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [2000.0, 0.0], [0.0, 2000.0], [2000.0, 2000.0]]}));
     let mut wrong_type = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
     wrong_type["platform"]["altitude_m"] = json!("high");
     let mut inline_camera = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
@@ -130,7 +130,7 @@ fn jsonl_answers_every_line_in_order() {
     assert!(answers[0]["cells"].is_array());
     assert_eq!(answers[1]["status"], 400);
     assert_eq!(answers[2]["status"], 422);
-    assert_eq!(answers[2]["errors"][0]["field"], "roi.vertices_m[2]");
+    assert_eq!(answers[2]["errors"][0]["field"], "roi.vertices_m[1]");
     assert_eq!(answers[3]["status"], 422);
     assert_eq!(answers[3]["errors"][0]["field"], "platform.altitude_m");
     assert_eq!(answers[4]["status"], 400);

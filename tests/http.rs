@@ -128,7 +128,7 @@ async fn every_error_class_is_a_problem() {
     let cases = [
         (json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 0.0}), "roi.radius_m"),
         (json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [100.0, 0.0]]}), "roi.vertices_m"),
-        (json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [400.0, 0.0], [200.0, 100.0], [200.0, 400.0]]}), "roi.vertices_m[2]"),
+        (json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [400.0, 0.0], [0.0, 400.0], [400.0, 400.0]]}), "roi.vertices_m[1]"),
         (json!({"type": "circle", "center_m": [0.0, 0.0]}), "roi"),
         (json!({"type": "hexagon"}), "roi.type"),
     ];

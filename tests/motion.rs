@@ -10,10 +10,7 @@ use stepstare::dataset::RoiSampler;
 use stepstare::geometry::{Camera, Orientation, Platform, Roi, RoiShape};
 
 fn request(roi: &RoiShape, velocity: [f64; 2], gimbal: Value, exposure: f64) -> Value {
-    let roi = match roi {
-        RoiShape::Circle { center, radius } => json!({"type": "circle", "center_m": center, "radius_m": radius}),
-        RoiShape::Polygon { vertices } => json!({"type": "polygon", "vertices_m": vertices}),
-    };
+    let roi = serde_json::to_value(stepstare::api::dto::RoiDto::from_domain(roi)).expect("an ROI serialises");
     json!({"profile": {"camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480, "exposure_s": exposure},
                        "gimbal": gimbal, "resolution_threshold_m": 2.0},
            "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "velocity_m_s": velocity},

@@ -2,7 +2,7 @@
 //! never a panic.
 
 use stepstare::coverage::{Method, PlanError, PlanOptions, Scene, plan};
-use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+use stepstare::geometry::{Camera, GimbalLimits, Platform, PolygonShape, RoiShape};
 
 fn circle(x: f64, y: f64, r: f64) -> RoiShape {
     RoiShape::Circle { center: [x, y], radius: r }
@@ -28,7 +28,7 @@ fn has(errs: &[(String, String)], field: &str, needle: &str) -> bool {
 fn non_finite_numbers() {
     assert!(has(&roi_err(&circle(f64::NAN, 0.0, 100.0)), "roi.center_m", "finite"));
     assert!(has(&roi_err(&circle(0.0, 0.0, f64::INFINITY)), "roi.radius_m", "finite"));
-    let poly = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [100.0, 0.0], [f64::NEG_INFINITY, 100.0]] };
+    let poly = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [100.0, 0.0], [f64::NEG_INFINITY, 100.0]], holes: vec![] };
     assert!(has(&roi_err(&poly), "roi.vertices_m[2]", "finite"));
     let pf = Platform { altitude: f64::NAN, ..Platform::table1() };
     let e = scene_err(Camera::table1(), pf, GimbalLimits::default(), None, &circle(0.0, 0.0, 100.0));
@@ -65,11 +65,13 @@ fn non_positive_sizes() {
 
 #[test]
 fn degenerate_polygons() {
-    let p = |v: &[[f64; 2]]| roi_err(&RoiShape::Polygon { vertices: v.to_vec() });
+    let p = |v: &[[f64; 2]]| roi_err(&RoiShape::Polygon { vertices: v.to_vec(), holes: vec![] });
     assert!(has(&p(&[[0.0, 0.0], [100.0, 0.0]]), "roi.vertices_m", "at least 3 distinct"));
     assert!(has(&p(&[[5.0, 5.0], [5.0, 5.0], [5.0, 5.0], [5.0, 5.0]]), "roi.vertices_m", "at least 3 distinct"));
     assert!(has(&p(&[[0.0, 0.0], [100.0, 100.0], [200.0, 200.0]]), "roi.vertices_m", "zero area"));
-    assert!(has(&p(&[[0.0, 0.0], [400.0, 0.0], [200.0, 100.0], [200.0, 400.0]]), "roi.vertices_m[2]", "not convex"));
+    // A concave polygon is a region now, not a defect.
+    let dart = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [400.0, 0.0], [200.0, 100.0], [200.0, 400.0]], holes: vec![] };
+    assert!(Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &dart).is_ok());
     let bow_tie = p(&[[0.0, 0.0], [300.0, 300.0], [300.0, 0.0], [0.0, 300.0]]);
     assert!(
         bow_tie.iter().any(|(f, m)| f.starts_with("roi.vertices_m") && (m.contains("convex") || m.contains("intersects itself"))),
@@ -81,9 +83,9 @@ fn degenerate_polygons() {
             [500.0 * a.cos(), 500.0 * a.sin()]
         })
         .collect();
-    assert!(has(&p(&star), "roi.vertices_m", "intersects itself"));
+    assert!(p(&star).iter().any(|(f, m)| f.starts_with("roi.vertices_m[") && m.contains("intersects itself")));
     // Small but proper polygons are fine: a 1 cm triangle.
-    let tiny = RoiShape::Polygon { vertices: vec![[100.0, 100.0], [100.01, 100.0], [100.0, 100.01]] };
+    let tiny = RoiShape::Polygon { vertices: vec![[100.0, 100.0], [100.01, 100.0], [100.0, 100.01]], holes: vec![] };
     let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &tiny).unwrap();
     let cov = plan(Method::Ahg, &sc, &PlanOptions::default()).unwrap();
     assert_eq!(cov.cells.len(), 1);
@@ -157,4 +159,59 @@ fn the_cell_cap() {
             "{m:?}"
         );
     }
+}
+
+fn ring(pts: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    pts.to_vec()
+}
+
+fn part(outer: &[[f64; 2]], holes: &[&[[f64; 2]]]) -> PolygonShape {
+    PolygonShape { vertices: ring(outer), holes: holes.iter().map(|h| ring(h)).collect() }
+}
+
+const OUTER: [[f64; 2]; 4] = [[0.0, 0.0], [2000.0, 0.0], [2000.0, 2000.0], [0.0, 2000.0]];
+
+#[test]
+fn region_refusals_name_the_ring_and_vertex() {
+    let holed =
+        |holes: &[&[[f64; 2]]]| roi_err(&RoiShape::Polygon { vertices: ring(&OUTER), holes: holes.iter().map(|h| ring(h)).collect() });
+    let multi = |parts: Vec<PolygonShape>| roi_err(&RoiShape::MultiPolygon { polygons: parts });
+    let hole = [[500.0, 500.0], [900.0, 500.0], [900.0, 900.0], [500.0, 900.0]];
+    // Fewer than 3 distinct vertices, non-finite numbers, in a hole.
+    assert!(has(&holed(&[&hole, &[[1.0, 1.0], [2.0, 2.0], [1.0, 1.0]]]), "roi.holes_m[1]", "at least 3 distinct"));
+    assert!(has(&holed(&[&[[500.0, 500.0], [f64::NAN, 500.0], [900.0, 900.0]]]), "roi.holes_m[0][1]", "finite"));
+    assert!(has(&holed(&[&[[500.0, 500.0], [2e9, 500.0], [900.0, 900.0]]]), "roi.holes_m[0][1]", "within"));
+    // A self-intersecting hole: the message says which edges cross.
+    let e = holed(&[&[[500.0, 500.0], [900.0, 900.0], [900.0, 500.0], [500.0, 900.0]]]);
+    assert!(has(&e, "roi.holes_m[0][0]", "the edge from vertex 0 to 1 crosses the edge from vertex 2 to 3"), "{e:?}");
+    // A hole outside its outer ring, one crossing it, two overlapping.
+    assert!(has(&holed(&[&[[3000.0, 0.0], [3500.0, 0.0], [3500.0, 500.0]]]), "roi.holes_m[0]", "not inside"));
+    let e = holed(&[&[[1500.0, 500.0], [2500.0, 500.0], [2500.0, 900.0], [1500.0, 900.0]]]);
+    assert!(has(&e, "roi.holes_m[0][0]", "crosses the edge from vertex 1 to 2 of roi.vertices_m"), "{e:?}");
+    assert!(has(&holed(&[&hole, &[[600.0, 600.0], [700.0, 600.0], [700.0, 700.0]]]), "roi.holes_m[1]", "overlaps the hole roi.holes_m[0]"));
+    let e = holed(&[&hole, &[[800.0, 800.0], [1200.0, 800.0], [1200.0, 1200.0]]]);
+    assert!(has(&e, "roi.holes_m[1][0]", "crosses the edge from vertex 1 to 2 of roi.holes_m[0]"), "{e:?}");
+    // Parts that overlap, by containment or by crossing; an empty list.
+    let inner = [[100.0, 100.0], [300.0, 100.0], [300.0, 300.0]];
+    assert!(has(
+        &multi(vec![part(&OUTER, &[]), part(&inner, &[])]),
+        "roi.polygons[1].vertices_m",
+        "overlaps the polygon roi.polygons[0].vertices_m"
+    ));
+    let e = multi(vec![part(&OUTER, &[]), part(&[[1900.0, 100.0], [2500.0, 100.0], [2500.0, 300.0]], &[])]);
+    assert!(has(&e, "roi.polygons[1].vertices_m[0]", "crosses"), "{e:?}");
+    assert!(has(&multi(vec![]), "roi.polygons", "at least one"));
+    assert!(has(&multi(vec![part(&OUTER, &[&[[5.0, 5.0], [f64::INFINITY, 5.0], [9.0, 9.0]]])]), "roi.polygons[0].holes_m[0][1]", "finite"));
+    // An island in a lake is not an overlap; a hole touching the outer ring in a point is fine.
+    let lake = [[200.0, 200.0], [1800.0, 200.0], [1800.0, 1800.0], [200.0, 1800.0]];
+    let island = [[900.0, 900.0], [1100.0, 900.0], [1100.0, 1100.0], [900.0, 1100.0]];
+    let ok = |roi: RoiShape| Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &roi).map(|_| ());
+    assert_eq!(ok(RoiShape::MultiPolygon { polygons: vec![part(&OUTER, &[&lake]), part(&island, &[])] }), Ok(()));
+    assert_eq!(
+        ok(RoiShape::Polygon { vertices: ring(&OUTER), holes: vec![ring(&[[0.0, 1000.0], [500.0, 900.0], [500.0, 1100.0]])] }),
+        Ok(())
+    );
+    // Too many vertices is refused before any quadratic work.
+    let many: Vec<[f64; 2]> = (0..20_000).map(|k| [f64::from(k).cos() * 1000.0, f64::from(k).sin() * 1000.0]).collect();
+    assert!(has(&roi_err(&RoiShape::Polygon { vertices: many, holes: vec![] }), "roi", "more than the 10000"));
 }

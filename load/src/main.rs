@@ -25,7 +25,7 @@ use std::sync::Arc;
 use std::time::Duration;
 use stepstare::coverage::{Method, PlanOptions, Scene, plan};
 use stepstare::dataset::RoiSampler;
-use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+use stepstare::geometry::{Camera, GimbalLimits, Platform};
 
 #[derive(Parser, Debug)]
 #[command(about = "Closed-loop load test of the stepstare service")]
@@ -76,10 +76,7 @@ fn plan_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
         if !(6..=15).contains(&cov.cells.len()) {
             continue;
         }
-        let roi_json = match roi {
-            RoiShape::Circle { center, radius } => serde_json::json!({"type": "circle", "center_m": center, "radius_m": radius}),
-            RoiShape::Polygon { vertices } => serde_json::json!({"type": "polygon", "vertices_m": vertices}),
-        };
+        let roi_json = serde_json::to_value(stepstare::api::dto::RoiDto::from_domain(&roi)).expect("an ROI serialises");
         let body = serde_json::json!({
             "profile_id": profile_id,
             "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},

@@ -4,8 +4,9 @@
 //! circumscribed 128-gon, GeoJSON having no circles), one `Polygon` per
 //! footprint with `index`, `visit`, `pitch_deg`, `roll_deg`, `zone`, the
 //! path as a `LineString` through the footprint centres (a closed tour
-//! returns to its start), and the nadir point. Rings are closed and
-//! counter-clockwise (RFC 7946, 3.1.6). The plan's metrics ride along as a
+//! returns to its start), and the nadir point. A region is a `Polygon`
+//! with its holes, or a `MultiPolygon` of its parts. Rings are closed,
+//! outer rings counter-clockwise and holes clockwise (RFC 7946, 3.1.6). The plan's metrics ride along as a
 //! foreign member `metrics` of the collection (RFC 7946, 6.1).
 
 use super::{ApiError, PlanResponse, Planned};
@@ -18,10 +19,16 @@ const MAP_CIRCLE_SEGMENTS: usize = 128;
 
 /// A closed counter-clockwise ring of world points, in WGS84.
 fn ring(plane: &LocalPlane, pts: &[[f64; 2]]) -> Value {
+    oriented(plane, pts, true)
+}
+
+/// A closed ring of world points in WGS84, counter-clockwise when `ccw`
+/// (an outer ring), else clockwise (a hole).
+fn oriented(plane: &LocalPlane, pts: &[[f64; 2]], ccw: bool) -> Value {
     let mut pts = pts.to_vec();
     // East-north is a right-handed plane, and so is lon-lat locally:
     // counter-clockwise in metres stays counter-clockwise on the map.
-    if crate::geometry::ring(pts.iter().copied()).signed_area() < 0.0 {
+    if (crate::geometry::ring(pts.iter().copied()).signed_area() < 0.0) == ccw {
         pts.reverse();
     }
     let mut out: Vec<Value> = pts.iter().map(|&p| position(plane, p)).collect();
@@ -43,9 +50,22 @@ pub fn feature_collection(planned: &Planned) -> Result<Value, ApiError> {
     let plan = PlanResponse::from_planned(planned)?;
     let scene = &planned.scene;
     let platform = scene.platform();
-    let roi_ring: Vec<[f64; 2]> = match scene.roi() {
-        Roi::Polygon { vertices } => vertices.clone(),
-        Roi::Circle { center, radius } => circumscribed(*center, *radius, MAP_CIRCLE_SEGMENTS),
+    let polygon = |p: &crate::geometry::Part| {
+        Value::Array(std::iter::once(ring(plane, &p.outer)).chain(p.holes.iter().map(|h| oriented(plane, h, false))).collect())
+    };
+    let roi_geometry = match scene.roi() {
+        Roi::Polygon { vertices } => json!({"type": "Polygon", "coordinates": [ring(plane, vertices)]}),
+        Roi::Circle { center, radius } => {
+            json!({"type": "Polygon", "coordinates": [ring(plane, &circumscribed(*center, *radius, MAP_CIRCLE_SEGMENTS))]})
+        }
+        Roi::Region(r) => {
+            // RFC 7946 3.1.6: outer rings counter-clockwise, holes clockwise (as validated).
+            let parts: Vec<Value> = r.parts().iter().map(polygon).collect();
+            match <[Value; 1]>::try_from(parts) {
+                Ok([one]) => json!({"type": "Polygon", "coordinates": one}),
+                Err(parts) => json!({"type": "MultiPolygon", "coordinates": parts}),
+            }
+        }
     };
     let mut roi_props = json!({"kind": "roi"});
     match scene.roi() {
@@ -55,9 +75,9 @@ pub fn feature_collection(planned: &Planned) -> Result<Value, ApiError> {
             roi_props["center"] = position(plane, *center);
         }
         Roi::Polygon { .. } => roi_props["shape"] = json!("polygon"),
+        Roi::Region(r) => roi_props["shape"] = json!(if r.parts().len() == 1 { "polygon" } else { "multipolygon" }),
     }
-    let mut features =
-        vec![json!({"type": "Feature", "properties": roi_props, "geometry": {"type": "Polygon", "coordinates": [ring(plane, &roi_ring)]}})];
+    let mut features = vec![json!({"type": "Feature", "properties": roi_props, "geometry": roi_geometry})];
     let mut visit = vec![None; plan.cells.len()];
     if let Some(path) = &plan.path {
         for (k, &i) in path.order.iter().enumerate() {

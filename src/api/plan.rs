@@ -167,15 +167,41 @@ fn profile_fields(errs: Vec<FieldError>) -> Vec<FieldError> {
 }
 
 /// Errors of a GeoJSON ROI are named by its coordinates, not by the
-/// `vertices_m` they were converted to.
+/// `vertices_m` and `holes_m` they were converted to, in the field and in
+/// the message (which may name another ring).
 fn geojson_fields(errs: Vec<FieldError>, req: &PlanRequest) -> Vec<FieldError> {
-    if !matches!(req.roi, super::dto::RoiDto::Geojson { .. }) {
+    let super::dto::RoiDto::Geojson { geometry } = &req.roi else {
         return errs;
-    }
+    };
+    let multi = geometry.kind == "MultiPolygon";
+    let rename = |name: &str| -> String {
+        let c = "roi.geometry.coordinates";
+        let (part, rest) = match name.strip_prefix("roi.polygons[").and_then(|r| r.split_once("].")) {
+            Some((p, rest)) => (format!("[{p}]"), rest.to_string()),
+            None => match name.strip_prefix("roi.") {
+                Some(rest) if multi => ("[0]".to_string(), rest.to_string()),
+                Some(rest) => (String::new(), rest.to_string()),
+                None => return name.to_string(),
+            },
+        };
+        if let Some(tail) = rest.strip_prefix("vertices_m") {
+            return format!("{c}{part}[0]{tail}");
+        }
+        if let Some((k, tail)) = rest.strip_prefix("holes_m[").and_then(|r| r.split_once(']'))
+            && let Ok(k) = k.parse::<usize>()
+        {
+            return format!("{c}{part}[{}]{tail}", k + 1);
+        }
+        if name == "roi.polygons" {
+            return c.to_string();
+        }
+        name.to_string()
+    };
     errs.into_iter()
-        .map(|e| match e.field.strip_prefix("roi.vertices_m") {
-            Some(rest) => FieldError { field: format!("roi.geometry.coordinates[0]{rest}"), message: e.message },
-            None => e,
+        .map(|e| {
+            let message =
+                e.message.split(' ').map(|w| if w.starts_with("roi.") { rename(w) } else { w.to_string() }).collect::<Vec<_>>().join(" ");
+            FieldError { field: rename(&e.field), message }
         })
         .collect()
 }

@@ -39,6 +39,7 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
             see([center[0] + radius, center[1] + radius]);
         }
         Roi::Polygon { vertices } => vertices.iter().for_each(|&v| see(v)),
+        Roi::Region(r) => r.parts().iter().flat_map(|p| &p.outer).for_each(|&v| see(v)),
     }
     footprints.iter().flatten().for_each(|&p| see(p));
     // A moving platform's track: a straight line from the start to where
@@ -84,6 +85,14 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
                 s,
                 r##"<polygon id="roi" points="{}" fill="#e33" fill-opacity="0.15" stroke="#c00" stroke-width="2"/>"##,
                 pts(vertices)
+            );
+        }
+        Roi::Region(r) => {
+            // One path of every ring; even-odd filling leaves the holes empty.
+            let d: String = r.rings().map(|ring| format!("M{}Z", pts(ring))).collect::<Vec<_>>().join(" ");
+            let _ = writeln!(
+                s,
+                r##"<path id="roi" d="{d}" fill-rule="evenodd" fill="#e33" fill-opacity="0.15" stroke="#c00" stroke-width="2"/>"##
             );
         }
     }

@@ -1,8 +1,9 @@
 //! Dual-caliper planners: AHG (Sec. 4) and its fixed-stride ablation.
 
+use super::slice::SphereRoi;
 use super::zones::{StackError, ZoneModel, refine_stack, seamless_stack};
 use super::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene};
-use crate::geometry::{FieldError, Orientation};
+use crate::geometry::{Camera, FieldError, Orientation, Roi};
 
 /// How the zones and the cameras inside them are spaced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,17 +28,23 @@ pub(crate) fn stack_error(e: StackError, opts: &PlanOptions) -> PlanError {
 }
 
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, strides: Strides) -> Result<Coverage, PlanError> {
-    let cam = &scene.camera;
-    let s = &scene.sphere;
-    let model = ZoneModel::new(cam);
+    if let Roi::Region(region) = scene.roi() {
+        return super::region::plan(scene, region, opts, strides);
+    }
+    plan_sphere(&scene.camera, &scene.sphere, opts, strides)
+}
+
+/// The zone pitches of AHG (`Adaptive`: the seamless stack refined by λ)
+/// or of `grid_dco` (`Fixed`) over the latitude range of `s`.
+pub(crate) fn zone_stack(model: &ZoneModel, s: &SphereRoi, opts: &PlanOptions, strides: Strides) -> Result<Vec<f64>, PlanError> {
     // Meridional curved caliper: the extreme latitudes, slightly widened.
     let (lo, hi) = (s.lat_min - MARGIN, s.lat_max + MARGIN);
     let first = model.pitch_for_band_start(lo);
     let last = model.pitch_for_band_end(hi);
-    let zones = match strides {
+    Ok(match strides {
         Strides::Adaptive => {
-            let stack = seamless_stack(&model, first, hi, opts.max_cells).map_err(|e| stack_error(e, opts))?;
-            refine_stack(&model, first, last, stack.len())
+            let stack = seamless_stack(model, first, hi, opts.max_cells).map_err(|e| stack_error(e, opts))?;
+            refine_stack(model, first, last, stack.len())
         }
         Strides::Fixed => {
             if model.band(first).1 >= hi {
@@ -58,11 +65,52 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, strides: Strides) -> Resul
                 (0..n).map(|k| if k + 1 == n { last.max(first + spacing * k as f64) } else { first + spacing * k as f64 }).collect()
             }
         }
-    };
-    let fixed_roll_step = zones.iter().map(|&t| cam.zonal_step(model.base_low(t))).fold(f64::INFINITY, f64::min);
+    })
+}
+
+/// The roll step of each zone: its own `g(θ_base_l)` (Eq. 9) for AHG, the
+/// smallest of them for the fixed grid.
+pub(crate) fn roll_steps(cam: &Camera, model: &ZoneModel, zones: &[f64], strides: Strides) -> Vec<f64> {
+    let own: Vec<f64> = zones.iter().map(|&t| cam.zonal_step(model.base_low(t))).collect();
+    match strides {
+        Strides::Adaptive => own,
+        Strides::Fixed => {
+            let fixed = own.iter().copied().fold(f64::INFINITY, f64::min);
+            vec![fixed; zones.len()]
+        }
+    }
+}
+
+/// The cameras of one run: Eq. 34–36 with geometry.md reading 3, one
+/// camera at the midpoint of a slice narrow enough for one, else an even
+/// stride from W to E.
+pub(crate) fn run_rolls(west: f64, east: f64, step: f64) -> impl Iterator<Item = f64> {
+    let n = run_len(west, east, step);
+    let stride = if n > 1 { (east - west) / (n - 1) as f64 } else { 0.0 };
+    (0..n).map(move |j| {
+        if n == 1 {
+            0.5 * (west + east)
+        } else if j + 1 == n {
+            east
+        } else {
+            west + stride * j as f64
+        }
+    })
+}
+
+/// Cameras in the run from `west` to `east` (as [`run_rolls`] places them).
+pub(crate) fn run_len(west: f64, east: f64, step: f64) -> usize {
+    if east <= west { 1 } else { 1 + ((east - west) / step).ceil() as usize }
+}
+
+/// AHG or `grid_dco` on a circle or convex polygon (the paper's method).
+pub(crate) fn plan_sphere(cam: &Camera, s: &SphereRoi, opts: &PlanOptions, strides: Strides) -> Result<Coverage, PlanError> {
+    let model = ZoneModel::new(cam);
+    let zones = zone_stack(&model, s, opts, strides)?;
+    let steps = roll_steps(cam, &model, &zones, strides);
     let mut cells = Vec::new();
     let mut zone_index = 0;
-    for &theta in &zones {
+    for (&theta, &step) in zones.iter().zip(&steps) {
         opts.budget.check()?;
         let (b_lo, b_hi) = model.band(theta);
         // Zonal straight caliper on this zone's slice.
@@ -70,26 +118,11 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, strides: Strides) -> Resul
             continue;
         };
         let (west, east) = (west - MARGIN, east + MARGIN);
-        let step = match strides {
-            Strides::Adaptive => cam.zonal_step(model.base_low(theta)),
-            Strides::Fixed => fixed_roll_step,
-        };
-        // Eq. 34–36 with geometry.md reading 3: one camera at the midpoint of
-        // a slice narrow enough for one, else an even stride from W to E.
         let n = if east <= west { 1.0 } else { 1.0 + ((east - west) / step).ceil() };
         if cells.len() as f64 + n > opts.max_cells as f64 {
             return Err(PlanError::TooManyCells { limit: opts.max_cells });
         }
-        let n = n as usize;
-        if n == 1 {
-            cells.push(Cell { orientation: Orientation { pitch: theta, roll: 0.5 * (west + east) }, zone: zone_index });
-        } else {
-            let stride = (east - west) / (n - 1) as f64;
-            cells.extend((0..n).map(|j| Cell {
-                orientation: Orientation { pitch: theta, roll: if j + 1 == n { east } else { west + stride * j as f64 } },
-                zone: zone_index,
-            }));
-        }
+        cells.extend(run_rolls(west, east, step).map(|roll| Cell { orientation: Orientation { pitch: theta, roll }, zone: zone_index }));
         zone_index += 1;
     }
     Ok(Coverage { cells, zones: zone_index })

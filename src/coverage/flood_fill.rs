@@ -12,15 +12,22 @@ use super::{Cell, Coverage, PlanError, PlanOptions, Scene};
 use crate::geometry::{Orientation, RoiClipper};
 use std::collections::HashMap;
 
-/// A point inside the ROI: its centre (a convex polygon's vertex mean).
+/// A point inside the ROI: its centre (a convex polygon's vertex mean, a
+/// region's interior point of its first part).
 pub(crate) fn roi_center(scene: &Scene) -> [f64; 2] {
+    roi_seeds(scene)[0]
+}
+
+/// A point inside each part of the ROI.
+fn roi_seeds(scene: &Scene) -> Vec<[f64; 2]> {
     match scene.roi() {
-        crate::geometry::Roi::Circle { center, .. } => *center,
+        crate::geometry::Roi::Circle { center, .. } => vec![*center],
         crate::geometry::Roi::Polygon { vertices } => {
             let n = vertices.len() as f64;
             let s = vertices.iter().fold([0.0, 0.0], |a, v| [a[0] + v[0], a[1] + v[1]]);
-            [s[0] / n, s[1] / n]
+            vec![[s[0] / n, s[1] / n]]
         }
+        crate::geometry::Roi::Region(r) => r.parts().iter().map(|p| p.interior_point()).collect(),
     }
 }
 
@@ -57,7 +64,15 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     };
     let mut kept: Vec<(i64, i64)> = Vec::new();
     let mut filled: std::collections::HashSet<(i64, i64)> = std::collections::HashSet::new();
-    let mut stack = vec![(0i64, 0i64)];
+    // One seed per part of a region, on the first seed's lattice.
+    let mut stack: Vec<(i64, i64)> = roi_seeds(scene)
+        .into_iter()
+        .rev()
+        .map(|p| {
+            let (pitch, roll) = platform.local_to_sphere(platform.to_local(p));
+            (((pitch - seed_pitch) / step_pitch).round() as i64, ((roll - seed_roll) / step_roll).round() as i64)
+        })
+        .collect();
     while let Some((i, j)) = stack.pop() {
         // Every new cell costs a clipping: ask the budget at each run.
         opts.budget.check()?;

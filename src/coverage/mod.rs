@@ -17,6 +17,7 @@ mod ahg;
 mod fill;
 mod flood_fill;
 mod pso;
+mod region;
 mod sidewinder;
 mod slice;
 mod trig;

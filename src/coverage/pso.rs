@@ -61,6 +61,12 @@ fn halton(mut i: usize, base: usize) -> f64 {
     r
 }
 
+fn bounds<'a>(pts: impl Iterator<Item = &'a [f64; 2]>) -> ([f64; 2], [f64; 2]) {
+    pts.fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), v| {
+        ([lo[0].min(v[0]), lo[1].min(v[1])], [hi[0].max(v[0]), hi[1].max(v[1])])
+    })
+}
+
 /// Whether `p` is inside (or on) the counter-clockwise convex polygon `ring`.
 fn convex_contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
     (0..ring.len()).all(|k| {
@@ -73,6 +79,7 @@ fn roi_contains(roi: &Roi, p: [f64; 2]) -> bool {
     match roi {
         Roi::Circle { center, radius } => (p[0] - center[0]).hypot(p[1] - center[1]) <= *radius,
         Roi::Polygon { vertices } => convex_contains(vertices, p),
+        Roi::Region(r) => r.contains(p),
     }
 }
 
@@ -229,9 +236,8 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
 fn halton_points(roi: &Roi) -> Vec<[f64; 2]> {
     let (min, max) = match roi {
         Roi::Circle { center, radius } => ([center[0] - radius, center[1] - radius], [center[0] + radius, center[1] + radius]),
-        Roi::Polygon { vertices } => vertices.iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), v| {
-            ([lo[0].min(v[0]), lo[1].min(v[1])], [hi[0].max(v[0]), hi[1].max(v[1])])
-        }),
+        Roi::Polygon { vertices } => bounds(vertices.iter()),
+        Roi::Region(r) => bounds(r.parts().iter().flat_map(|p| &p.outer)),
     };
     let mut out = Vec::with_capacity(SAMPLES);
     let mut i = 1;

@@ -24,6 +24,7 @@ use super::flood_fill::roi_center;
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene};
 use crate::budget::Cancelled;
 use crate::geometry::{Orientation, Platform, ring, roi_polygon};
+use geo::MapCoords;
 use geo::{Area, BooleanOps, BoundingRect, Centroid, MultiPolygon, Polygon};
 
 /// Uncovered area below this fraction of the ROI's area counts as covered:
@@ -186,11 +187,10 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         |k: usize| local.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max) - local.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
     let center = platform.to_local(roi_center(scene));
     let sweep = Sweep { scene, size: [extent(0), extent(1)], offset: center, budget: &opts.budget };
-    let roi = roi_polygon(scene.roi());
-    let pts = &roi.exterior().0;
-    let mut uncovered = MultiPolygon(vec![ring(
-        pts[..pts.len() - 1].iter().map(|c| platform.to_local([c.x, c.y])).map(|l| [l[0] - center[0], l[1] - center[1]]),
-    )]);
+    let mut uncovered = roi_polygon(scene.roi()).map_coords(|c| {
+        let l = platform.to_local([c.x, c.y]);
+        geo::Coord { x: l[0] - center[0], y: l[1] - center[1] }
+    });
     let done = DONE * area(&uncovered);
     let tile_area = sweep.size[0] * sweep.size[1];
     let mut cells: Vec<Cell> = Vec::new();

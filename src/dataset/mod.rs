@@ -13,6 +13,8 @@
 //! about 0.1 % of draws give 11 cells), so the generator draws until full
 //! rather than rescaling sizes; every kept sample is still a Sec. 5.1 draw.
 
+pub mod regions;
+
 use crate::coverage::{Method, PlanOptions, Scene, plan};
 use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape, resolution_radius};
 use geo::{ConvexHull, MultiPoint, Point};
@@ -78,7 +80,7 @@ impl RoiSampler {
             let ring = &hull.exterior().0;
             if ring.len() >= 4 {
                 let vertices: Vec<[f64; 2]> = ring[..ring.len() - 1].iter().map(|c| [c.x, c.y]).collect();
-                let shape = RoiShape::Polygon { vertices };
+                let shape = RoiShape::Polygon { vertices, holes: vec![] };
                 if crate::geometry::validate_roi(&shape).is_ok() {
                     return shape;
                 }

@@ -5,6 +5,7 @@
 //! dataset, shows progress and writes the files.
 
 pub mod motion;
+pub mod regions;
 
 use crate::budget::Budget;
 use crate::coverage::{Method, PlanOptions, plan};

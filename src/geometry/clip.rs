@@ -4,7 +4,7 @@
 
 use super::Roi;
 use crate::budget::{Budget, Cancelled};
-use geo::{Area, BooleanOps, Coord, LineString, MultiPolygon, Polygon};
+use geo::{Area, BooleanOps, Coord, LineString, MapCoords, MultiPolygon, Polygon};
 
 /// Vertices of the polygon that stands in for a circle ROI when clipping. It
 /// is circumscribed (it contains the circle), so a coverage rate measured
@@ -21,12 +21,17 @@ pub fn ring(points: impl IntoIterator<Item = [f64; 2]>) -> Polygon<f64> {
     Polygon::new(LineString(cs), vec![])
 }
 
-/// The ROI as a counter-clockwise polygon (a circle as its circumscribed
-/// [`CIRCLE_SEGMENTS`]-gon).
-pub fn roi_polygon(roi: &Roi) -> Polygon<f64> {
+/// The ROI as polygons: a circle as its circumscribed
+/// [`CIRCLE_SEGMENTS`]-gon, a convex polygon as itself (both one
+/// counter-clockwise ring), a region as its parts with their holes.
+pub fn roi_polygon(roi: &Roi) -> MultiPolygon<f64> {
+    let line = |pts: &[[f64; 2]]| ring(pts.iter().copied()).exterior().clone();
     match roi {
-        Roi::Polygon { vertices } => ring(vertices.iter().copied()),
-        Roi::Circle { center, radius } => ring(circumscribed(*center, *radius, CIRCLE_SEGMENTS)),
+        Roi::Polygon { vertices } => MultiPolygon(vec![ring(vertices.iter().copied())]),
+        Roi::Circle { center, radius } => MultiPolygon(vec![ring(circumscribed(*center, *radius, CIRCLE_SEGMENTS))]),
+        Roi::Region(r) => {
+            MultiPolygon(r.parts().iter().map(|p| Polygon::new(line(&p.outer), p.holes.iter().map(|h| line(h)).collect())).collect())
+        }
     }
 }
 
@@ -55,10 +60,10 @@ pub struct RoiClipper {
 impl RoiClipper {
     /// Prepare `roi` (a circle as its circumscribed polygon).
     pub fn new(roi: &Roi) -> Self {
-        let poly = roi_polygon(roi);
-        let pts = &poly.exterior().0;
-        let origin = [pts[0].x, pts[0].y];
-        let roi = MultiPolygon(vec![ring(pts[..pts.len() - 1].iter().map(|c| [c.x - origin[0], c.y - origin[1]]))]);
+        let polys = roi_polygon(roi);
+        let first = polys.0[0].exterior().0[0];
+        let origin = [first.x, first.y];
+        let roi = polys.map_coords(|c| Coord { x: c.x - origin[0], y: c.y - origin[1] });
         let area = roi.unsigned_area();
         RoiClipper { origin, roi, area }
     }

@@ -12,10 +12,12 @@
 
 mod clip;
 mod geodetic;
+mod region;
 mod roi;
 
 pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi_polygon};
 pub use geodetic::{LocalPlane, check_lon_lat};
+pub use region::{MAX_REGION_VERTICES, Part, PolygonShape, Region};
 pub use roi::{FieldError, MAX_COORDINATE_M, Roi, RoiShape, validate_roi};
 
 use nalgebra::{Matrix3, Vector3};

@@ -1,5 +1,6 @@
 //! Regions of interest and their validation.
 
+use super::region::{PolygonShape, Region, validate_region};
 use serde::Serialize;
 
 /// One problem with one input field, named as in the API (`roi.vertices_m[3]`).
@@ -28,10 +29,18 @@ pub enum RoiShape {
         /// Radius, > 0.
         radius: f64,
     },
-    /// A convex polygon, either winding, optionally closed (last = first).
+    /// A simple polygon, either winding, optionally closed (last = first),
+    /// with optional holes.
     Polygon {
-        /// Vertices `(x, y)`.
+        /// Vertices `(x, y)` of the outer ring.
         vertices: Vec<[f64; 2]>,
+        /// Holes, each a ring `(x, y)`; empty for none.
+        holes: Vec<Vec<[f64; 2]>>,
+    },
+    /// Several disjoint polygons covered in one scan.
+    MultiPolygon {
+        /// The parts.
+        polygons: Vec<PolygonShape>,
     },
 }
 
@@ -51,6 +60,8 @@ pub enum Roi {
         /// Vertices `(x, y)`, counter-clockwise, no repeats.
         vertices: Vec<[f64; 2]>,
     },
+    /// Anything else: a concave polygon, holes, several parts.
+    Region(Region),
 }
 
 impl Roi {
@@ -59,6 +70,7 @@ impl Roi {
         match self {
             Roi::Circle { radius, .. } => std::f64::consts::PI * radius * radius,
             Roi::Polygon { vertices } => signed_area(vertices),
+            Roi::Region(r) => r.area(),
         }
     }
 
@@ -67,11 +79,12 @@ impl Roi {
         match self {
             Roi::Circle { center, radius } => (center[0] - p[0]).hypot(center[1] - p[1]) + radius,
             Roi::Polygon { vertices } => vertices.iter().map(|v| (v[0] - p[0]).hypot(v[1] - p[1])).fold(0.0, f64::max),
+            Roi::Region(r) => r.parts().iter().flat_map(|part| &part.outer).map(|v| (v[0] - p[0]).hypot(v[1] - p[1])).fold(0.0, f64::max),
         }
     }
 }
 
-fn signed_area(v: &[[f64; 2]]) -> f64 {
+pub(super) fn signed_area(v: &[[f64; 2]]) -> f64 {
     let n = v.len();
     // Relative to the first vertex so that far-from-origin polygons keep precision.
     let o = v[0];
@@ -96,10 +109,15 @@ fn bounded(v: f64) -> bool {
 
 /// Relative tolerance for "the same point" and "zero area", scaled by the
 /// polygon's own size so that a 1 cm triangle is as valid as a 10 km one.
-const REL_TOL: f64 = 1e-10;
+pub(super) const REL_TOL: f64 = 1e-10;
 
 /// Validate an ROI. Errors name fields as `roi.center_m`, `roi.radius_m`,
-/// `roi.vertices_m[i]` (indices into the input list).
+/// `roi.vertices_m[i]`, `roi.holes_m[k][i]`, `roi.polygons[p].vertices_m[i]`
+/// (indices into the input lists).
+///
+/// A polygon that is convex and has no holes (or a multipolygon of one such
+/// part) is a [`Roi::Polygon`], planned exactly as the paper plans it;
+/// every other valid polygon or multipolygon is a [`Roi::Region`].
 ///
 /// # Examples
 ///
@@ -107,9 +125,12 @@ const REL_TOL: f64 = 1e-10;
 /// use stepstare::geometry::{Roi, RoiShape, validate_roi};
 ///
 /// // Clockwise and closed in, counter-clockwise without the repeat out.
-/// let square = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]] };
+/// let square = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]], holes: vec![] };
 /// let Roi::Polygon { vertices } = validate_roi(&square).unwrap() else { unreachable!() };
 /// assert_eq!(vertices.len(), 4);
+/// // An L is concave: a region.
+/// let ell = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]], holes: vec![] };
+/// assert!(matches!(validate_roi(&ell), Ok(Roi::Region(r)) if (r.area() - 3.0).abs() < 1e-12));
 /// let bad = RoiShape::Circle { center: [0.0, 0.0], radius: -5.0 };
 /// assert_eq!(validate_roi(&bad).unwrap_err()[0].field, "roi.radius_m");
 /// ```
@@ -131,7 +152,27 @@ pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<FieldError>> {
             }
             if errs.is_empty() { Ok(Roi::Circle { center: *center, radius: *radius }) } else { Err(errs) }
         }
-        RoiShape::Polygon { vertices } => validate_polygon(vertices),
+        RoiShape::Polygon { vertices, holes } => {
+            if holes.is_empty()
+                && let Ok(convex) = validate_polygon(vertices)
+            {
+                return Ok(convex);
+            }
+            let shape = PolygonShape { vertices: vertices.clone(), holes: holes.clone() };
+            validate_region(std::slice::from_ref(&shape), |_| "roi.".to_string()).map(Roi::Region)
+        }
+        RoiShape::MultiPolygon { polygons } => {
+            if polygons.is_empty() {
+                return Err(vec![FieldError::new("roi.polygons", "a multipolygon needs at least one polygon")]);
+            }
+            if let [one] = polygons.as_slice()
+                && one.holes.is_empty()
+                && let Ok(convex) = validate_polygon(&one.vertices)
+            {
+                return Ok(convex);
+            }
+            validate_region(polygons, |p| format!("roi.polygons[{p}].")).map(Roi::Region)
+        }
     }
 }
 
@@ -232,7 +273,7 @@ mod tests {
     use super::*;
 
     fn poly(v: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
-        validate_roi(&RoiShape::Polygon { vertices: v.to_vec() })
+        validate_roi(&RoiShape::Polygon { vertices: v.to_vec(), holes: vec![] })
     }
 
     #[test]
@@ -262,8 +303,8 @@ mod tests {
         assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0]])), "roi.vertices_m");
         assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])), "roi.vertices_m");
         assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])), "roi.vertices_m");
-        // Non-convex: a dart; the reflex vertex is index 2.
-        assert_eq!(f(poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 2.0]])), "roi.vertices_m[2]");
+        // A dart is concave, and valid: a region.
+        assert!(matches!(poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 2.0]]), Ok(Roi::Region(_))));
         // Self-intersecting: a pentagram has all turns of one sign.
         let star: Vec<[f64; 2]> = (0..5)
             .map(|k| {
@@ -272,7 +313,7 @@ mod tests {
             })
             .collect();
         let e = poly(&star).unwrap_err();
-        assert_eq!(e[0].field, "roi.vertices_m");
+        assert!(e[0].field.starts_with("roi.vertices_m["), "{e:?}");
         assert!(e[0].message.contains("intersects itself"));
         // A bow tie is caught as non-convex.
         assert!(poly(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]).is_err());

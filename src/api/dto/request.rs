@@ -2,7 +2,7 @@
 
 use super::Profile;
 use crate::coverage::Method;
-use crate::geometry::{FieldError, LocalPlane, Platform, RoiShape};
+use crate::geometry::{FieldError, LocalPlane, Platform, PolygonShape, RoiShape};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa::openapi::RefOr;
@@ -75,31 +75,56 @@ pub enum RoiDto {
         #[schema(exclusive_minimum = 0.0, example = 900.0)]
         radius_m: f64,
     },
-    /// A convex polygon, either winding.
+    /// A simple polygon, either winding, open or closed; concave allowed,
+    /// holes optional.
     Polygon {
-        /// Vertices `[[x, y], …]`.
+        /// Outer ring `[[x, y], …]`.
         #[schema(min_items = 3)]
         vertices_m: Vec<[f64; 2]>,
+        /// Holes (areas not to image), each a ring `[[x, y], …]` strictly
+        /// inside the outer ring.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        holes_m: Vec<Vec<[f64; 2]>>,
     },
-    /// A convex polygon as a GeoJSON `Polygon` geometry in WGS84 (RFC 7946;
-    /// needs `platform.position_wgs84`). Only the outer ring: holes are
-    /// refused until they are supported.
+    /// Several disjoint polygons covered in one scan.
+    Multipolygon {
+        /// The parts; they must not overlap.
+        #[schema(min_items = 1)]
+        polygons: Vec<PolygonDto>,
+    },
+    /// A GeoJSON `Polygon` (every ring: holes are honoured) or
+    /// `MultiPolygon` geometry in WGS84 (RFC 7946; needs
+    /// `platform.position_wgs84`).
     Geojson {
-        /// `{"type": "Polygon", "coordinates": [[[lon, lat], …]]}`.
+        /// `{"type": "Polygon", "coordinates": [[[lon, lat], …], …]}` or
+        /// `{"type": "MultiPolygon", "coordinates": [[[[lon, lat], …], …], …]}`.
         geometry: GeoJsonPolygon,
     },
 }
 
-/// A GeoJSON geometry object, of which only `Polygon` is accepted.
+/// One part of a multipolygon.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PolygonDto {
+    /// Outer ring `[[x, y], …]`.
+    #[schema(min_items = 3)]
+    pub vertices_m: Vec<[f64; 2]>,
+    /// Holes, each a ring `[[x, y], …]`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub holes_m: Vec<Vec<[f64; 2]>>,
+}
+
+/// A GeoJSON geometry object, of which `Polygon` and `MultiPolygon` are accepted.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct GeoJsonPolygon {
-    /// Must be `Polygon`.
+    /// `Polygon` or `MultiPolygon`.
     #[serde(rename = "type")]
     #[schema(example = "Polygon")]
     pub kind: String,
-    /// Linear rings of `[lon, lat]` or `[lon, lat, alt]` positions, each
-    /// closed (last = first); the first is the outer ring.
-    #[schema(value_type = Vec<Vec<Vec<f64>>>)]
+    /// For a `Polygon`, linear rings of `[lon, lat]` or `[lon, lat, alt]`
+    /// positions, each closed (last = first), the first the outer ring and
+    /// the others holes; for a `MultiPolygon`, an array of such polygons.
+    #[schema(value_type = Vec<serde_json::Value>)]
     pub coordinates: serde_json::Value,
 }
 
@@ -115,47 +140,67 @@ fn lon_lat(v: &serde_json::Value, field: &str) -> Result<[f64; 2], FieldError> {
 }
 
 impl GeoJsonPolygon {
-    /// The outer ring's vertices in WGS84 (closing repeat dropped).
-    pub fn outer_ring(&self) -> Result<Vec<[f64; 2]>, Vec<FieldError>> {
+    /// The polygons in WGS84 (closing repeats dropped), named as
+    /// `roi.geometry.coordinates[…]` in errors.
+    pub fn polygons(&self) -> Result<Vec<PolygonShape>, Vec<FieldError>> {
         let f = "roi.geometry";
-        if self.kind != "Polygon" {
-            return Err(vec![FieldError::new(
-                format!("{f}.type"),
-                format!("only \"Polygon\" geometries are accepted, got {:?}", self.kind),
-            )]);
-        }
-        let Some(rings) = self.coordinates.as_array() else {
-            return Err(vec![FieldError::new(format!("{f}.coordinates"), "must be an array of linear rings")]);
+        let array = |v: &serde_json::Value, field: String, what: &str| {
+            v.as_array().cloned().ok_or_else(|| vec![FieldError::new(field, format!("must be an array of {what}"))])
         };
-        if rings.len() > 1 {
-            return Err(vec![FieldError::new(
-                format!("{f}.coordinates[1]"),
-                "polygons with holes are not supported yet: give the outer ring only",
-            )]);
+        let coords = format!("{f}.coordinates");
+        match self.kind.as_str() {
+            "Polygon" => Ok(vec![polygon(&array(&self.coordinates, coords.clone(), "linear rings")?, &coords)?]),
+            "MultiPolygon" => {
+                let polys = array(&self.coordinates, coords.clone(), "polygons")?;
+                if polys.is_empty() {
+                    return Err(vec![FieldError::new(coords, "a MultiPolygon needs at least one polygon")]);
+                }
+                let mut out = Vec::with_capacity(polys.len());
+                for (p, poly) in polys.iter().enumerate() {
+                    let field = format!("{coords}[{p}]");
+                    out.push(polygon(&array(poly, field.clone(), "linear rings")?, &field)?);
+                }
+                Ok(out)
+            }
+            other => Err(vec![FieldError::new(
+                format!("{f}.type"),
+                format!("only \"Polygon\" and \"MultiPolygon\" geometries are accepted, got {other:?}"),
+            )]),
         }
-        let Some(ring) = rings.first().and_then(|r| r.as_array()) else {
-            return Err(vec![FieldError::new(format!("{f}.coordinates"), "must hold the outer ring, an array of positions")]);
+    }
+}
+
+/// A GeoJSON polygon's rings; `field` names its coordinates array.
+fn polygon(rings: &[serde_json::Value], field: &str) -> Result<PolygonShape, Vec<FieldError>> {
+    if rings.is_empty() {
+        return Err(vec![FieldError::new(field, "must hold the outer ring, an array of positions")]);
+    }
+    let mut out = Vec::with_capacity(rings.len());
+    let mut errs = Vec::new();
+    for (k, ring) in rings.iter().enumerate() {
+        let rf = format!("{field}[{k}]");
+        let Some(ring) = ring.as_array() else {
+            errs.push(FieldError::new(rf, "a linear ring is an array of positions"));
+            continue;
         };
         let mut pts = Vec::with_capacity(ring.len());
-        let mut errs = Vec::new();
         for (i, v) in ring.iter().enumerate() {
-            match lon_lat(v, &format!("{f}.coordinates[0][{i}]")) {
+            match lon_lat(v, &format!("{rf}[{i}]")) {
                 Ok(p) => pts.push(p),
                 Err(e) => errs.push(e),
             }
         }
-        if !errs.is_empty() {
-            return Err(errs);
-        }
-        if pts.len() < 4 || pts.first() != pts.last() {
-            return Err(vec![FieldError::new(
-                format!("{f}.coordinates[0]"),
-                "a linear ring has at least 4 positions and ends where it starts (RFC 7946, 3.1.6)",
-            )]);
+        if pts.len() == ring.len() && (pts.len() < 4 || pts.first() != pts.last()) {
+            errs.push(FieldError::new(rf, "a linear ring has at least 4 positions and ends where it starts (RFC 7946, 3.1.6)"));
         }
         pts.pop();
-        Ok(pts)
+        out.push(pts);
     }
+    if !errs.is_empty() {
+        return Err(errs);
+    }
+    let mut rings = out.into_iter();
+    Ok(PolygonShape { vertices: rings.next().unwrap_or_default(), holes: rings.collect() })
 }
 
 impl RoiDto {
@@ -163,7 +208,10 @@ impl RoiDto {
     pub fn from_domain(shape: &RoiShape) -> Self {
         match shape {
             RoiShape::Circle { center, radius } => RoiDto::Circle { center_m: Some(*center), center_wgs84: None, radius_m: *radius },
-            RoiShape::Polygon { vertices } => RoiDto::Polygon { vertices_m: vertices.clone() },
+            RoiShape::Polygon { vertices, holes } => RoiDto::Polygon { vertices_m: vertices.clone(), holes_m: holes.clone() },
+            RoiShape::MultiPolygon { polygons } => RoiDto::Multipolygon {
+                polygons: polygons.iter().map(|p| PolygonDto { vertices_m: p.vertices.clone(), holes_m: p.holes.clone() }).collect(),
+            },
         }
     }
 
@@ -188,11 +236,24 @@ impl RoiDto {
                 };
                 Ok(RoiShape::Circle { center, radius: *radius_m })
             }
-            RoiDto::Polygon { vertices_m } => Ok(RoiShape::Polygon { vertices: vertices_m.clone() }),
+            RoiDto::Polygon { vertices_m, holes_m } => Ok(RoiShape::Polygon { vertices: vertices_m.clone(), holes: holes_m.clone() }),
+            RoiDto::Multipolygon { polygons } => Ok(RoiShape::MultiPolygon {
+                polygons: polygons.iter().map(|p| PolygonShape { vertices: p.vertices_m.clone(), holes: p.holes_m.clone() }).collect(),
+            }),
             RoiDto::Geojson { geometry } => {
                 let Some(plane) = plane else { return Err(vec![need_plane("roi.geometry")]) };
-                let ring = geometry.outer_ring()?;
-                Ok(RoiShape::Polygon { vertices: ring.into_iter().map(|p| plane.to_local(p)).collect() })
+                let local = |ring: Vec<[f64; 2]>| ring.into_iter().map(|p| plane.to_local(p)).collect::<Vec<_>>();
+                let mut polygons: Vec<PolygonShape> = geometry
+                    .polygons()?
+                    .into_iter()
+                    .map(|p| PolygonShape { vertices: local(p.vertices), holes: p.holes.into_iter().map(local).collect() })
+                    .collect();
+                if geometry.kind == "Polygon" {
+                    let p = polygons.remove(0);
+                    Ok(RoiShape::Polygon { vertices: p.vertices, holes: p.holes })
+                } else {
+                    Ok(RoiShape::MultiPolygon { polygons })
+                }
             }
         }
     }

@@ -8,6 +8,7 @@
 
 mod circle;
 mod polygon;
+mod region;
 
 use crate::geometry::{Camera, Platform, Roi};
 
@@ -30,6 +31,10 @@ pub(super) enum Shape {
         pts: Vec<[f64; 2]>,
         lat: Vec<f64>,
         edge_lat: Vec<[f64; 2]>,
+    },
+    /// Outer rings and holes, edges split where their latitude peaks.
+    Region {
+        rings: Vec<region::SphereRing>,
     },
 }
 
@@ -56,12 +61,25 @@ pub(super) fn sphere(h: f64, p: [f64; 2]) -> (f64, f64) {
 }
 
 impl SphereRoi {
+    /// Altitude of the platform the ROI is seen from.
+    pub fn altitude(&self) -> f64 {
+        self.h
+    }
+
     /// Prepare a validated ROI seen from `platform`.
     pub fn new(platform: &Platform, roi: &Roi) -> Self {
         let h = platform.altitude;
         match roi {
             Roi::Circle { center, radius } => circle::prepare(h, platform.to_local(*center), *radius),
             Roi::Polygon { vertices } => polygon::prepare(h, vertices.iter().map(|&v| platform.to_local(v)).collect()),
+            Roi::Region(r) => region::prepare(
+                h,
+                r.parts()
+                    .iter()
+                    .flat_map(|part| std::iter::once((&part.outer, false)).chain(part.holes.iter().map(|hole| (hole, true))))
+                    .map(|(ring, hole)| (ring.iter().map(|&v| platform.to_local(v)).collect(), hole))
+                    .collect(),
+            ),
         }
     }
 
@@ -111,6 +129,10 @@ impl SphereRoi {
                     }
                 }
             }
+            Shape::Region { .. } => {
+                // The whole slice at once: every component's support points.
+                self.slice_components(lo, hi, |_, lat, b| add(lat, b));
+            }
             Shape::Circle { c: ctr, r, crit } => {
                 for c in parallels {
                     circle::crossings(*ctr, *r, h, crit, c, |b| add(c, b));
@@ -138,6 +160,16 @@ impl SphereRoi {
     pub fn meets(&self, quad: &[[f64; 2]; 4]) -> bool {
         match &self.shape {
             Shape::Polygon { pts, .. } => !separated(quad, pts) && !separated(pts, quad),
+            Shape::Region { .. } => {
+                let o = quad[0];
+                let quad_area = ((1..3)
+                    .map(|i| (quad[i][0] - o[0]) * (quad[i + 1][1] - o[1]) - (quad[i + 1][0] - o[0]) * (quad[i][1] - o[1]))
+                    .sum::<f64>()
+                    / 2.0)
+                    .abs();
+                // Rounding of the clipped rings' areas, not overlap.
+                self.region_overlap(quad) > 1e-12 * quad_area
+            }
             Shape::Circle { c, r, .. } => {
                 let n = quad.len();
                 let mut inside = true;
@@ -198,18 +230,76 @@ mod tests {
                     see([center[0] + r * t.cos(), center[1] + r * t.sin()]);
                 }
             }
-            Roi::Polygon { vertices } => {
-                let n = vertices.len();
-                for i in 0..n {
-                    let (p, q) = (vertices[i], vertices[(i + 1) % n]);
-                    for k in 0..=20_000 {
-                        let s = f64::from(k) / 20_000.0;
-                        see([p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])]);
-                    }
-                }
-            }
+            Roi::Polygon { vertices } => sample_ring(vertices, &mut see),
+            Roi::Region(r) => r.rings().for_each(|ring| sample_ring(ring, &mut see)),
         }
         (lo, hi)
+    }
+
+    fn sample_ring(vertices: &[[f64; 2]], see: &mut impl FnMut([f64; 2])) {
+        let n = vertices.len();
+        for i in 0..n {
+            let (p, q) = (vertices[i], vertices[(i + 1) % n]);
+            for k in 0..=20_000 {
+                let s = f64::from(k) / 20_000.0;
+                see([p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])]);
+            }
+        }
+    }
+
+    fn region(outer: &[[f64; 2]], holes: &[&[[f64; 2]]]) -> Roi {
+        let shape = crate::geometry::RoiShape::Polygon { vertices: outer.to_vec(), holes: holes.iter().map(|h| h.to_vec()).collect() };
+        crate::geometry::validate_roi(&shape).unwrap()
+    }
+
+    /// A U opening forward (north with heading 0): its arms side by side.
+    fn u_shape() -> Roi {
+        region(
+            &[
+                [-3000.0, 0.0],
+                [3000.0, 0.0],
+                [3000.0, 4000.0],
+                [1000.0, 4000.0],
+                [1000.0, 1000.0],
+                [-1000.0, 1000.0],
+                [-1000.0, 4000.0],
+                [-3000.0, 4000.0],
+            ],
+            &[],
+        )
+    }
+
+    #[test]
+    fn a_band_across_the_arms_of_a_u_has_two_components() {
+        let pf = Platform { heading: 0.0, ..Platform::table1() };
+        let s = SphereRoi::new(&pf, &u_shape());
+        let lat = |a: f64| sphere(pf.altitude, [a, 0.0]).0;
+        let count = |lo: f64, hi: f64| s.slice_components(lo, hi, |_, _, _| {});
+        // Across the arms only, across the base only, across both.
+        assert_eq!(count(lat(2000.0), lat(3000.0)), 2);
+        assert_eq!(count(lat(200.0), lat(800.0)), 1);
+        assert_eq!(count(lat(500.0), lat(3000.0)), 1);
+        assert_eq!(count(lat(5000.0), lat(6000.0)), 0);
+        // A hole inside the band splits nothing; one across it makes a ring.
+        let holed = region(
+            &[[-3000.0, 0.0], [3000.0, 0.0], [3000.0, 4000.0], [-3000.0, 4000.0]],
+            &[&[[-1000.0, 1000.0], [1000.0, 1000.0], [1000.0, 3000.0], [-1000.0, 3000.0]]],
+        );
+        let s = SphereRoi::new(&pf, &holed);
+        assert_eq!(s.slice_components(lat(1500.0), lat(2500.0), |_, _, _| {}), 2);
+        assert_eq!(s.slice_components(lat(500.0), lat(3500.0), |_, _, _| {}), 1);
+    }
+
+    #[test]
+    fn region_overlap_is_the_clipped_area() {
+        let pf = Platform { heading: 0.0, position: [0.0, 0.0], ..Platform::table1() };
+        let s = SphereRoi::new(&pf, &u_shape());
+        // Local offsets are (forward, right) = (y, x) here.
+        let quad = |x0: f64, y0: f64, x1: f64, y1: f64| [[y0, x0], [y0, x1], [y1, x1], [y1, x0]];
+        assert!((s.region_overlap(&quad(-4000.0, -1.0, 4000.0, 5000.0)) - (6000.0 * 4000.0 - 2000.0 * 3000.0)).abs() < 1e-3);
+        assert!((s.region_overlap(&quad(-500.0, 500.0, 500.0, 2000.0)) - 1000.0 * 500.0).abs() < 1e-6);
+        assert!(!s.meets(&quad(-500.0, 1500.0, 500.0, 2000.0)));
+        assert!(s.meets(&quad(500.0, 1500.0, 1500.0, 2000.0)));
     }
 
     #[test]
@@ -221,6 +311,8 @@ mod tests {
             Roi::Circle { center: [9000.0, 30000.0], radius: 12000.0 },
             Roi::Polygon { vertices: vec![[-3000.0, 2000.0], [4000.0, 2500.0], [500.0, 6000.0]] },
             Roi::Polygon { vertices: vec![[-6000.0, -1000.0], [6000.0, -1500.0], [6000.0, -900.0], [-6000.0, -400.0]] },
+            u_shape(),
+            region(&[[-5000.0, 2000.0], [5000.0, 2500.0], [0.0, 6000.0], [0.0, 3000.0]], &[]),
         ];
         for roi in &rois {
             let s = SphereRoi::new(&pf, roi);

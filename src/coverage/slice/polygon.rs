@@ -23,18 +23,11 @@ pub(super) fn prepare(h: f64, pts: Vec<[f64; 2]>) -> SphereRoi {
         };
         consider(lat[i], p0);
         // An edge is a great-circle arc on the VSS: its latitude can
-        // peak inside it (Theorem 3, the tangent case). The stationary
-        // point of a/|(a,b,h)| along a + τ da, b + τ db is linear in τ.
-        let (da, db) = (p1[0] - p0[0], p1[1] - p0[1]);
-        let den = db * (da * p0[1] - p0[0] * db);
-        if den != 0.0 {
-            let tau = -(da * (p0[1] * p0[1] + h * h) - p0[0] * p0[1] * db) / den;
-            if tau > 0.0 && tau < 1.0 {
-                let p = [p0[0] + tau * da, p0[1] + tau * db];
-                let l = sphere(h, p).0;
-                e = [e[0].min(l), e[1].max(l)];
-                consider(l, p);
-            }
+        // peak inside it (Theorem 3, the tangent case).
+        if let Some(p) = super::region::edge_peak(p0, p1, h) {
+            let l = sphere(h, p).0;
+            e = [e[0].min(l), e[1].max(l)];
+            consider(l, p);
         }
         edge_lat.push(e);
     }

@@ -1,0 +1,103 @@
+//! The reproduction's region table (beyond the paper): AHG on concave
+//! regions, regions with holes and several parts, against AHG on the
+//! region's convex hull and against the parts planned alone.
+
+use crate::coverage::{Method, PlanOptions, plan};
+use crate::dataset::regions::{Family, generate};
+use crate::dataset::table1_scene;
+use crate::geometry::{Roi, RoiShape};
+use crate::metrics::coverage_rate;
+use std::fmt::Write as _;
+
+/// One region's measurements.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegionResult {
+    /// Its family.
+    pub family: Family,
+    /// AHG's cells on the region.
+    pub cells: usize,
+    /// AHG's cells on its convex hull.
+    pub hull_cells: usize,
+    /// The sum of AHG's cells on each part alone (the region's own for one part).
+    pub parts_cells: usize,
+    /// Coverage rate by exact clipping.
+    pub coverage_rate: f64,
+    /// Planning time, microseconds.
+    pub time_us: f64,
+}
+
+fn cells_of(shape: &RoiShape, opts: &PlanOptions) -> Option<usize> {
+    let scene = table1_scene(shape).ok()?;
+    plan(Method::Ahg, &scene, opts).ok().map(|c| c.cells.len())
+}
+
+/// Plan `shape` and its comparisons; `None` when it cannot be planned.
+pub fn measure(family: Family, shape: &RoiShape, opts: &PlanOptions) -> Option<RegionResult> {
+    let scene = table1_scene(shape).ok()?;
+    let t = std::time::Instant::now();
+    let cov = plan(Method::Ahg, &scene, opts).ok()?;
+    let time_us = t.elapsed().as_secs_f64() * 1e6;
+    let coverage_rate = coverage_rate(&scene, &cov);
+    let (hull_cells, parts_cells) = match scene.roi() {
+        Roi::Region(r) => {
+            let hull = cells_of(&RoiShape::Polygon { vertices: r.hull(), holes: vec![] }, opts)?;
+            let parts = r
+                .parts()
+                .iter()
+                .map(|p| cells_of(&RoiShape::Polygon { vertices: p.outer.clone(), holes: p.holes.clone() }, opts))
+                .sum::<Option<usize>>()?;
+            (hull, parts)
+        }
+        _ => (cov.cells.len(), cov.cells.len()),
+    };
+    Some(RegionResult { family, cells: cov.cells.len(), hull_cells, parts_cells, coverage_rate, time_us })
+}
+
+/// Every family's regions from `seed`, measured.
+pub fn run(seed: u64, per_family: usize, opts: &PlanOptions) -> Vec<RegionResult> {
+    generate(seed, per_family).iter().filter_map(|(f, s)| measure(*f, s, opts)).collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
+}
+
+/// The markdown section over `results`.
+pub fn table(results: &[RegionResult], command: &str) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "## Regions: concave, holes, several parts (beyond the paper)\n");
+    let _ = writeln!(
+        out,
+        "AHG generalised to regions (`coverage::region`) on generated regions in the Table 1 scene (`dataset::regions`), \
+against AHG on each region's convex hull and the parts planned alone. CR by exact clipping. Produced by `{command}`.\n"
+    );
+    let _ = writeln!(
+        out,
+        "| family | regions | mean cells | mean hull cells | mean × hull | worst × hull | × parts alone | min CR | median time |"
+    );
+    let _ = writeln!(out, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let mut row = |name: &str, rs: &[&RegionResult]| {
+        let n = rs.len().max(1) as f64;
+        let ratio = |r: &&RegionResult| r.cells as f64 / r.hull_cells as f64;
+        let _ = writeln!(
+            out,
+            "| {name} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.10} | {:.1} µs |",
+            rs.len(),
+            rs.iter().map(|r| r.cells as f64).sum::<f64>() / n,
+            rs.iter().map(|r| r.hull_cells as f64).sum::<f64>() / n,
+            rs.iter().map(ratio).sum::<f64>() / n,
+            rs.iter().map(ratio).fold(0.0, f64::max),
+            rs.iter().map(|r| r.cells as f64).sum::<f64>() / rs.iter().map(|r| r.parts_cells as f64).sum::<f64>().max(1.0),
+            rs.iter().map(|r| r.coverage_rate).fold(1.0, f64::min),
+            median(rs.iter().map(|r| r.time_us).collect()),
+        );
+    };
+    for f in Family::ALL {
+        let rs: Vec<&RegionResult> = results.iter().filter(|r| r.family == f).collect();
+        row(f.name(), &rs);
+    }
+    let all: Vec<&RegionResult> = results.iter().collect();
+    row("all", &all);
+    out
+}
