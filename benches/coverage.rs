@@ -47,5 +47,37 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// AHG on generated regions (concave, holes, several parts) of at most 30
+/// cells, per family and over all of them (issue target: median ≤ 50 µs).
+fn regions(c: &mut Criterion) {
+    use stepstare::dataset::regions::{Family, generate};
+    let opts = PlanOptions::default();
+    let small: Vec<(Family, RoiShape)> = generate(3, 60)
+        .into_iter()
+        .filter(|(_, roi)| scene(roi).ok().and_then(|sc| plan(Method::Ahg, &sc, &opts).ok()).is_some_and(|cov| cov.cells.len() <= 30))
+        .collect();
+    let mut g = c.benchmark_group("regions");
+    let mut sets: Vec<(String, Vec<RoiShape>)> = Family::ALL
+        .iter()
+        .map(|&f| (format!("{f:?}").to_lowercase(), small.iter().filter(|(g, _)| *g == f).map(|(_, r)| r.clone()).collect()))
+        .collect();
+    sets.push(("all".to_string(), small.iter().map(|(_, r)| r.clone()).collect()));
+    for (name, rois) in &sets {
+        if rois.is_empty() {
+            continue;
+        }
+        g.bench_with_input(BenchmarkId::new("ahg", name), rois, |b, rois| {
+            let mut i = 0;
+            b.iter(|| {
+                let roi = &rois[i % rois.len()];
+                i += 1;
+                let sc = scene(black_box(roi)).unwrap();
+                black_box(plan(Method::Ahg, &sc, &opts).unwrap())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, regions);
 criterion_main!(benches);

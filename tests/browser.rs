@@ -126,6 +126,44 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
 
     let png = client.screenshot().await.map_err(e)?;
 
+    // A hole inside the triangle, then a second part: the page sends a
+    // polygon with holes, then a multipolygon, and shows the API's cells.
+    let click = |points: &[[f64; 2]], id: &str| {
+        let mut m = MouseActions::new(id.into());
+        for [x, y] in points {
+            m = m
+                .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: x / m_per_px, y: -y / m_per_px })
+                .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
+                .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
+        }
+        m
+    };
+    client.find(Locator::Id("mode-hole")).await.map_err(e)?.click().await.map_err(e)?;
+    client.perform_actions(click(&[[300.0, -200.0], [800.0, -200.0], [700.0, 300.0]], "hole")).await.map_err(e)?;
+    let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
+    assert_eq!(req["roi"]["type"], "polygon", "{req}");
+    assert_eq!(req["roi"]["holes_m"].as_array().map(Vec::len), Some(1), "{req}");
+    client.find(Locator::Id("next-ring")).await.map_err(e)?.click().await.map_err(e)?;
+    client.find(Locator::Id("mode-polygon")).await.map_err(e)?.click().await.map_err(e)?;
+    client.perform_actions(click(&[[-4000.0, 2000.0], [-3000.0, 2000.0], [-3500.0, 3000.0]], "part")).await.map_err(e)?;
+    let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
+    assert_eq!(req["roi"]["type"], "multipolygon", "{req}");
+    assert_eq!(req["roi"]["polygons"].as_array().map(Vec::len), Some(2), "{req}");
+    client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
+    let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
+    let cells = answer["cells"].as_array().expect("a plan of two parts").len();
+    assert_eq!(answer["metrics"]["coverage_rate"], 1.0, "{answer}");
+    let mut shown = 0;
+    for _ in 0..100 {
+        let text = client.find(Locator::Id("cell-count")).await.map_err(e)?.text().await.map_err(e)?;
+        shown = client.find_all(Locator::Css("#picture .footprint")).await.map_err(e)?.len();
+        if text == cells.to_string() && shown == cells {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    assert_eq!(shown, cells, "footprints of the two-part plan on the page");
+
     // A circle by centre and rim, then a pasted GeoJSON polygon: the page
     // again shows exactly the API's cells for the request it sent.
     client.find(Locator::Id("clear")).await.map_err(e)?.click().await.map_err(e)?;

@@ -38,8 +38,8 @@ impl Default for Limits {
 /// How much work a prepared plan is, for choosing its lane.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Cost {
-    /// A grid method on at most [`CHEAP_CELLS`] estimated cells: tens to
-    /// hundreds of microseconds.
+    /// A grid method on at most [`CHEAP_CELLS`] estimated cells of a region
+    /// of at most [`CHEAP_VERTICES`] vertices: tens to hundreds of microseconds.
     Cheap,
     /// Anything else: a baseline that searches or clips per cell, or a big plan.
     Expensive,
@@ -47,6 +47,10 @@ pub enum Cost {
 
 /// Largest estimated cell count of a [`Cost::Cheap`] plan.
 pub const CHEAP_CELLS: usize = 200;
+
+/// Most vertices of a region in a [`Cost::Cheap`] plan: every zone of every
+/// stack tried walks all the rings, and the coverage rate clips them.
+pub const CHEAP_VERTICES: usize = 500;
 
 /// Where a request's profile comes from.
 #[derive(Debug, Clone, Copy)]
@@ -294,7 +298,15 @@ impl Prepared {
     /// How expensive planning this will be.
     pub fn cost(&self) -> Cost {
         let grid = matches!(self.method, Method::Ahg | Method::GridDco | Method::ShgFill | Method::GridFill);
-        if grid && self.estimate <= CHEAP_CELLS && self.velocity.is_none() { Cost::Cheap } else { Cost::Expensive }
+        let vertices = match self.scene.roi() {
+            crate::geometry::Roi::Region(r) => r.rings().map(<[_]>::len).sum(),
+            _ => 0,
+        };
+        if grid && self.estimate <= CHEAP_CELLS && vertices <= CHEAP_VERTICES && self.velocity.is_none() {
+            Cost::Cheap
+        } else {
+            Cost::Expensive
+        }
     }
 
     /// Plan, solve the path and measure the coverage, giving up with a 504
