@@ -220,28 +220,16 @@ fn plan_zones(
     opts: &PlanOptions,
 ) -> Result<Rows, PlanError> {
     let steps = roll_steps(cam, model, zones, strides);
+    let mut spans: Vec<(f64, f64)> = Vec::new();
     let mut rows = Rows::new();
     let mut total = 0usize;
-    let mut spans: Vec<(f64, f64)> = Vec::new();
     for (&theta, &step) in zones.iter().zip(&steps) {
         opts.budget.check()?;
         let (lo, hi) = model.band(theta);
-        spans.clear();
-        let h = s.altitude();
-        s.slice_components(lo, hi, |c, lat, b| {
-            if spans.len() <= c {
-                spans.resize(c + 1, (f64::INFINITY, f64::NEG_INFINITY));
-            }
-            // The Step 3 formula, half-width on the inside (reading 1).
-            let lon = b.atan2(h);
-            let half = cam.zonal_step(lat) / 2.0;
-            spans[c].0 = spans[c].0.min(lon + half);
-            spans[c].1 = spans[c].1.max(lon - half);
-        });
-        if spans.is_empty() {
+        let runs = zone_runs(cam, s, lo, hi, step, &mut spans);
+        if runs.is_empty() {
             continue;
         }
-        let runs = merge_runs(&mut spans, step);
         let mut rolls = Vec::new();
         for (west, east) in runs {
             total += run_len(west, east, step);
@@ -253,6 +241,27 @@ fn plan_zones(
         rows.push((theta, rolls));
     }
     Ok(rows)
+}
+
+/// The runs of one zone with roll step `step` over the components of the
+/// slice between the parallels `lo` and `hi` (inside the zone's band).
+fn zone_runs(cam: &Camera, s: &SphereRoi, lo: f64, hi: f64, step: f64, spans: &mut Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    spans.clear();
+    let h = s.altitude();
+    s.slice_components(lo, hi, |c, lat, b| {
+        if spans.len() <= c {
+            spans.resize(c + 1, (f64::INFINITY, f64::NEG_INFINITY));
+        }
+        // The Step 3 formula, half-width on the inside (reading 1).
+        let lon = b.atan2(h);
+        let half = cam.zonal_step(lat) / 2.0;
+        spans[c].0 = spans[c].0.min(lon + half);
+        spans[c].1 = spans[c].1.max(lon - half);
+    });
+    if spans.is_empty() {
+        return Vec::new();
+    }
+    merge_runs(spans, step)
 }
 
 /// The cheapest grouping of the components' spans (each widened by
