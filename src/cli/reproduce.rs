@@ -2,6 +2,9 @@
 
 use stepstare::coverage::PlanOptions;
 
+/// Regions per family in the region table: planning them takes milliseconds.
+const REGIONS_PER_FAMILY: usize = 100;
+
 /// Draw the dataset, run every method, write `report.md` and `dataset.json` into `out`.
 pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(), String> {
     use stepstare::experiment::{RunInfo, report, run_sample};
@@ -47,7 +50,11 @@ pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(
     let info = RunInfo { command, seed, per_group, cpus, seconds: start.elapsed().as_secs_f64() };
     let path = out.join("report.md");
     eprintln!("planning the moving-platform table...");
-    let text = report(&results, &info) + "\n" + &stepstare::experiment::motion::speed_table(&data, &opts, &tour);
+    let mut text = report(&results, &info) + "\n" + &stepstare::experiment::motion::speed_table(&data, &opts, &tour);
+    eprintln!("planning the region table...");
+    let regions = stepstare::experiment::regions::run(seed, REGIONS_PER_FAMILY, &PlanOptions::default());
+    text += "\n";
+    text += &stepstare::experiment::regions::table(&regions, &format!("{} (seed {seed}, {REGIONS_PER_FAMILY} per family)", info.command));
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     eprintln!("wrote {} and {} ({} samples, {:.1} s)", path.display(), out.join("dataset.json").display(), data.len(), info.seconds);
     Ok(())
