@@ -32,6 +32,16 @@ fn pair(lo: f64, hi: f64) -> impl Strategy<Value = Value> {
     (num(lo, hi), num(lo, hi)).prop_map(|(a, b)| json!([a, b]))
 }
 
+/// A star-shaped ring: radii at sorted angles around a centre (concave in
+/// general, simple unless radii degenerate).
+fn star() -> impl Strategy<Value = Vec<Value>> {
+    (pair(-4000.0, 4000.0), prop::collection::vec((0.0..std::f64::consts::TAU, 10.0..2500.0f64), 3..14)).prop_map(|(c, mut pts)| {
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let (cx, cy) = (c[0].as_f64().unwrap_or(0.0), c[1].as_f64().unwrap_or(0.0));
+        pts.iter().map(|(t, r)| json!([cx + r * t.cos(), cy + r * t.sin()])).collect()
+    })
+}
+
 fn roi() -> impl Strategy<Value = Value> {
     prop_oneof![
         3 => (pair(-8000.0, 8000.0), num(10.0, 6000.0)).prop_map(|(c, r)| json!({"type": "circle", "center_m": c, "radius_m": r})),
@@ -51,8 +61,36 @@ fn roi() -> impl Strategy<Value = Value> {
             }
             json!({"type": "geojson", "geometry": {"type": "Polygon", "coordinates": [ring]}})
         }),
+        // Regions: star-shaped (concave) rings with random holes, and
+        // several of them as parts; most holes and parts land badly, which
+        // is the point.
+        2 => (star(), prop::collection::vec(star(), 0..3)).prop_map(|(outer, holes)| json!({"type": "polygon", "vertices_m": outer, "holes_m": holes})),
+        2 => prop::collection::vec((star(), prop::collection::vec(star(), 0..2)), 0..5).prop_map(|parts| {
+            let polygons: Vec<Value> = parts.into_iter().map(|(v, h)| json!({"vertices_m": v, "holes_m": h})).collect();
+            json!({"type": "multipolygon", "polygons": polygons})
+        }),
+        1 => prop::collection::vec(prop::collection::vec(prop::collection::vec(pair(-0.1, 0.1), 0..6), 0..3), 0..3).prop_map(|polys| {
+            let coords: Vec<Value> = polys
+                .into_iter()
+                .map(|rings| {
+                    let rings: Vec<Value> = rings
+                        .into_iter()
+                        .map(|v| {
+                            let mut ring: Vec<Value> =
+                                v.into_iter().map(|p| json!([7.75 + p[0].as_f64().unwrap_or(0.0), 46.0 + p[1].as_f64().unwrap_or(0.0)])).collect();
+                            if let Some(first) = ring.first().cloned() {
+                                ring.push(first);
+                            }
+                            Value::Array(ring)
+                        })
+                        .collect();
+                    Value::Array(rings)
+                })
+                .collect();
+            json!({"type": "geojson", "geometry": {"type": "MultiPolygon", "coordinates": coords}})
+        }),
         1 => any::<u8>().prop_map(|k| {
-            let kind = ["circle", "polygon", "square", "geojson"][usize::from(k % 4)];
+            let kind = ["circle", "polygon", "square", "geojson", "multipolygon"][usize::from(k % 5)];
             json!({"type": kind})
         }),
     ]

@@ -12,6 +12,11 @@
 //! | [`Method::FloodFill`] | fixed steps `(θ_y, θ_x)` from the ROI's centre | flood fill, clipping test | no |
 //! | [`Method::Pso`] | none: free orientations | particle swarm, `CR ≥ 98 %` | no |
 //! | [`Method::Sidewinder`] | nadir-footprint tiles on the ground | replanning sidewinder | yes |
+//!
+//! Every method also plans regions (concave polygons, holes, several
+//! parts; [`crate::geometry::Region`]): AHG and `grid_dco` through the
+//! slice components of `region`, the others through their clipping or
+//! point tests.
 
 mod ahg;
 mod fill;

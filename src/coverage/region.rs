@@ -199,7 +199,16 @@ fn plan_one(scene: &Scene, region: &Region, opts: &PlanOptions, strides: Strides
         stacks.push(zone_stack(&model, &hull, opts, strides));
     }
     let mut candidates = Vec::with_capacity(stacks.len());
+    let mut tried: Vec<Vec<f64>> = Vec::with_capacity(stacks.len());
     for zones in stacks {
+        // The stacks often coincide (one zone; the hull's latitude range
+        // equal to the region's): plan each distinct stack once.
+        if let Ok(z) = &zones {
+            if tried.contains(z) {
+                continue;
+            }
+            tried.push(z.clone());
+        }
         candidates.push(
             zones
                 .and_then(|z| plan_zones(cam, &model, &s, &z, strides, opts))

@@ -3,15 +3,17 @@
 //! collision test is a clipping.
 
 use super::Roi;
+use super::cover::ConvexCover;
 use crate::budget::{Budget, Cancelled};
-use geo::{Area, BooleanOps, Coord, LineString, MapCoords, MultiPolygon, Polygon};
+use geo::{Area, BooleanOps, Coord, LineString, MapCoords, MultiPolygon, Polygon, TriangulateEarcut};
+use std::sync::OnceLock;
 
 /// Vertices of the polygon that stands in for a circle ROI when clipping. It
 /// is circumscribed (it contains the circle), so a coverage rate measured
 /// against it never flatters the plan.
 pub const CIRCLE_SEGMENTS: usize = 1024;
 
-/// Footprints per union in [`RoiClipper::coverage_rate_within`].
+/// Footprints per union in [`RoiClipper::coverage_rate_boolean`].
 pub const RATE_CHUNK: usize = 64;
 
 /// A closed polygon (no holes) through `points`, in their order.
@@ -47,70 +49,133 @@ pub fn circumscribed(center: [f64; 2], radius: f64, n: usize) -> Vec<[f64; 2]> {
         .collect()
 }
 
-/// An ROI ready for clipping: its polygon moved to its own first vertex,
-/// because the boolean operations work in a fixed-point grid scaled to the
-/// inputs' extent and far-away origins would cost precision.
+/// A simple ring as ear-cut triangles; the ring itself when the triangles
+/// do not add up to its area (which a valid ring never shows, but the
+/// pieces must tile it exactly).
+fn ring_pieces(ring: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
+    let poly = self::ring(ring.iter().copied());
+    let area = poly.unsigned_area();
+    let tris: Vec<Vec<[f64; 2]>> = poly.earcut_triangles().into_iter().map(|t| t.to_array().iter().map(|c| [c.x, c.y]).collect()).collect();
+    let sum: f64 = tris.iter().map(|t| ring_area(t).abs()).sum();
+    if (sum - area).abs() <= 1e-9 * area { tris } else { vec![ring.to_vec()] }
+}
+
+fn ring_area(v: &[[f64; 2]]) -> f64 {
+    let o = v[0];
+    (1..v.len() - 1).map(|i| (v[i][0] - o[0]) * (v[i + 1][1] - o[1]) - (v[i + 1][0] - o[0]) * (v[i][1] - o[1])).sum::<f64>() / 2.0
+}
+
+/// An ROI ready for clipping: its polygons moved to their own first vertex
+/// (the boolean operations work in a fixed-point grid scaled to the inputs'
+/// extent, and far-away origins would cost precision), and split into
+/// convex pieces for the coverage rate ([`ConvexCover`]).
 #[derive(Debug, Clone)]
 pub struct RoiClipper {
     origin: [f64; 2],
-    roi: MultiPolygon<f64>,
-    area: f64,
+    roi: Roi,
+    /// The ROI for the boolean operations, made when first needed.
+    polygons: OnceLock<(MultiPolygon<f64>, f64)>,
+    cover: ConvexCover,
 }
 
 impl RoiClipper {
-    /// Prepare `roi` (a circle as its circumscribed polygon).
+    /// Prepare `roi` (a circle as its circumscribed polygon, a region as
+    /// the ear-cut triangles of its parts).
     pub fn new(roi: &Roi) -> Self {
-        let polys = roi_polygon(roi);
-        let first = polys.0[0].exterior().0[0];
-        let origin = [first.x, first.y];
-        let roi = polys.map_coords(|c| Coord { x: c.x - origin[0], y: c.y - origin[1] });
-        let area = roi.unsigned_area();
-        RoiClipper { origin, roi, area }
+        let origin = match roi {
+            Roi::Circle { center, radius } => circumscribed(*center, *radius, CIRCLE_SEGMENTS)[0],
+            Roi::Polygon { vertices } => vertices[0],
+            Roi::Region(r) => r.parts()[0].outer[0],
+        };
+        let shift = |pts: &[[f64; 2]]| pts.iter().map(|p| [p[0] - origin[0], p[1] - origin[1]]).collect::<Vec<_>>();
+        let cover = match roi {
+            Roi::Circle { center, radius } => ConvexCover::new([(shift(&circumscribed(*center, *radius, CIRCLE_SEGMENTS)), 1.0)]),
+            Roi::Polygon { vertices } => ConvexCover::new([(shift(vertices), 1.0)]),
+            Roi::Region(r) => {
+                // Each ring on its own: ear cutting a polygon whose hole
+                // touches its outer ring can lose the hole.
+                ConvexCover::new(r.parts().iter().flat_map(|p| p.rings().enumerate()).flat_map(|(k, ring)| {
+                    let sign = if k == 0 { 1.0 } else { -1.0 };
+                    ring_pieces(&shift(ring)).into_iter().map(move |t| (t, sign))
+                }))
+            }
+        };
+        RoiClipper { origin, roi: roi.clone(), polygons: OnceLock::new(), cover }
+    }
+
+    /// The convex pieces the coverage rate subtracts footprints from, in
+    /// coordinates relative to [`origin`](Self::origin).
+    pub fn pieces(&self) -> Vec<(Vec<[f64; 2]>, f64)> {
+        self.cover.pieces()
+    }
+
+    /// The world point the clipper's coordinates are relative to.
+    pub fn origin(&self) -> [f64; 2] {
+        self.origin
+    }
+
+    fn polygons(&self) -> &(MultiPolygon<f64>, f64) {
+        self.polygons.get_or_init(|| {
+            let roi = roi_polygon(&self.roi).map_coords(|c| Coord { x: c.x - self.origin[0], y: c.y - self.origin[1] });
+            let area = roi.unsigned_area();
+            (roi, area)
+        })
     }
 
     fn local(&self, quad: &[[f64; 2]; 4]) -> Polygon<f64> {
         ring(quad.iter().map(|p| [p[0] - self.origin[0], p[1] - self.origin[1]]))
     }
 
+    fn local_quads(&self, footprints: &[[[f64; 2]; 4]]) -> Vec<[[f64; 2]; 4]> {
+        footprints.iter().map(|f| f.map(|p| [p[0] - self.origin[0], p[1] - self.origin[1]])).collect()
+    }
+
     /// Area (m²) of the ROI inside the world quadrilateral `quad`.
     pub fn overlap(&self, quad: &[[f64; 2]; 4]) -> f64 {
-        self.roi.intersection(&MultiPolygon(vec![self.local(quad)])).unsigned_area()
+        self.polygons().0.intersection(&MultiPolygon(vec![self.local(quad)])).unsigned_area()
     }
 
     /// `CR = Area(ROI ∩ ⋃ footprints) / Area(ROI)` (paper Sec. 5.2), computed
-    /// as `1 − Area(ROI ∖ ⋃ footprints) / Area(ROI)`: a fully covered ROI
-    /// then leaves an empty difference and a rate of exactly 1, instead of
-    /// the fixed-point grid's rounding of the whole area. Coordinates must be
-    /// finite (validated ROIs, footprints below the horizon).
+    /// as `1 − Area(ROI ∖ ⋃ footprints) / Area(ROI)` by subtracting each
+    /// footprint from the ROI's convex pieces ([`ConvexCover`]): a fully
+    /// covered ROI leaves no piece and a rate of exactly 1. Footprints must
+    /// be convex with finite coordinates (validated ROIs, footprints below
+    /// the horizon). Agrees with [`coverage_rate_boolean`](Self::coverage_rate_boolean)
+    /// to 1e-9 (tests/coverage_rate.rs).
     pub fn coverage_rate(&self, footprints: &[[[f64; 2]; 4]]) -> f64 {
-        if footprints.is_empty() || self.area <= 0.0 {
-            return 0.0;
-        }
-        let polys: Vec<Polygon<f64>> = footprints.iter().map(|f| self.local(f)).collect();
-        let union = geo::unary_union(&polys);
-        let uncovered = self.roi.difference(&union).unsigned_area();
-        (1.0 - uncovered / self.area).clamp(0.0, 1.0)
+        // An unlimited budget is never spent.
+        self.coverage_rate_within(footprints, &Budget::unlimited()).unwrap_or(0.0)
     }
 
-    /// [`coverage_rate`](Self::coverage_rate) that asks `budget` between
-    /// chunks of [`RATE_CHUNK`] footprints: a plan of thousands of cells
-    /// is subtracted from the ROI one chunk's union at a time, so an
-    /// abandoned request stops within one chunk. Plans of at most one chunk
-    /// are measured exactly as by `coverage_rate`.
+    /// [`coverage_rate`](Self::coverage_rate) that asks `budget` first and
+    /// every 64 footprints, so an abandoned request stops within a few
+    /// microseconds.
     pub fn coverage_rate_within(&self, footprints: &[[[f64; 2]; 4]], budget: &Budget) -> Result<f64, Cancelled> {
         budget.check()?;
-        if footprints.len() <= RATE_CHUNK {
-            return Ok(self.coverage_rate(footprints));
+        let area = self.cover.area();
+        if footprints.is_empty() || area <= 0.0 {
+            return Ok(0.0);
         }
-        let mut uncovered = self.roi.clone();
+        let uncovered = self.cover.uncovered(&self.local_quads(footprints), || budget.check())?;
+        Ok((1.0 - uncovered / area).clamp(0.0, 1.0))
+    }
+
+    /// The coverage rate by geo's general boolean operations: the union of
+    /// the footprints subtracted from the ROI, [`RATE_CHUNK`] footprints at
+    /// a time. The oracle of [`coverage_rate`](Self::coverage_rate).
+    pub fn coverage_rate_boolean(&self, footprints: &[[[f64; 2]; 4]]) -> f64 {
+        let (roi, area) = self.polygons();
+        if footprints.is_empty() || *area <= 0.0 {
+            return 0.0;
+        }
+        let mut uncovered = roi.clone();
         for chunk in footprints.chunks(RATE_CHUNK) {
-            budget.check()?;
             let polys: Vec<Polygon<f64>> = chunk.iter().map(|f| self.local(f)).collect();
             uncovered = uncovered.difference(&geo::unary_union(&polys));
             if uncovered.0.is_empty() {
                 break;
             }
         }
-        Ok((1.0 - uncovered.unsigned_area() / self.area).clamp(0.0, 1.0))
+        (1.0 - uncovered.unsigned_area() / area).clamp(0.0, 1.0)
     }
 }

@@ -11,11 +11,13 @@
 //! and all lengths metres inside the library; the API converts at its edge.
 
 mod clip;
+mod cover;
 mod geodetic;
 mod region;
 mod roi;
 
 pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi_polygon};
+pub use cover::ConvexCover;
 pub use geodetic::{LocalPlane, check_lon_lat};
 pub use region::{MAX_REGION_VERTICES, Part, PolygonShape, Region};
 pub use roi::{FieldError, MAX_COORDINATE_M, Roi, RoiShape, validate_roi};

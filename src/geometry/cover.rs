@@ -1,0 +1,198 @@
+//! The exact uncovered area of an ROI under convex footprints, by
+//! half-plane clipping of convex pieces.
+//!
+//! A convex piece minus a convex quadrilateral is at most four convex
+//! pieces: the part outside the first edge, the part inside the first and
+//! outside the second, and so on; what is inside all four edges is covered.
+//! Starting from the ROI split into convex pieces (a circle's circumscribed
+//! polygon and a convex polygon are one piece, a region's rings are
+//! triangulated), every footprint is subtracted from the pieces its
+//! bounding box meets, and the uncovered area is the sum of what is left.
+//! A hole lies inside its outer ring, so the region's uncovered area is
+//! its outer rings' less its holes': hole pieces count negative. For a covering plan
+//! the pieces run out after a few footprints. The general boolean
+//! operations (geo) stay the test oracle.
+
+/// Pieces whose area is below this fraction of the ROI's are dropped as
+/// rounding: a split along a footprint edge that passes through a vertex
+/// leaves slivers of about 1e-16 of the piece.
+const SLIVER: f64 = 1e-13;
+
+#[derive(Debug, Clone)]
+struct Piece {
+    pts: Vec<[f64; 2]>,
+    lo: [f64; 2],
+    hi: [f64; 2],
+    /// +1 for a piece of an outer ring, −1 for a piece of a hole.
+    sign: f64,
+}
+
+impl Piece {
+    fn new(pts: Vec<[f64; 2]>, sign: f64) -> Self {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in &pts {
+            for k in 0..2 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        Piece { pts, lo, hi, sign }
+    }
+
+    fn signed_area(&self) -> f64 {
+        self.sign * area(&self.pts)
+    }
+}
+
+/// Signed area (counter-clockwise positive), relative to the first vertex.
+fn area(v: &[[f64; 2]]) -> f64 {
+    let Some(&o) = v.first() else { return 0.0 };
+    (1..v.len().saturating_sub(1)).map(|i| (v[i][0] - o[0]) * (v[i + 1][1] - o[1]) - (v[i + 1][0] - o[0]) * (v[i][1] - o[1])).sum::<f64>()
+        / 2.0
+}
+
+/// Split the convex polygon `pts` by the line through `a → b`: the part on
+/// its left (inside a counter-clockwise polygon whose edge it is) into
+/// `inside`, the rest into `outside`.
+fn split(pts: &[[f64; 2]], a: [f64; 2], b: [f64; 2], inside: &mut Vec<[f64; 2]>, outside: &mut Vec<[f64; 2]>) {
+    inside.clear();
+    outside.clear();
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let side = |p: [f64; 2]| d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]);
+    let n = pts.len();
+    for i in 0..n {
+        let (p, q) = (pts[i], pts[(i + 1) % n]);
+        let (sp, sq) = (side(p), side(q));
+        if sp >= 0.0 {
+            inside.push(p);
+        }
+        if sp <= 0.0 {
+            outside.push(p);
+        }
+        if (sp > 0.0 && sq < 0.0) || (sp < 0.0 && sq > 0.0) {
+            let t = sp / (sp - sq);
+            let x = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+            inside.push(x);
+            outside.push(x);
+        }
+    }
+}
+
+/// An ROI as convex pieces, ready to have footprints subtracted.
+#[derive(Debug, Clone)]
+pub struct ConvexCover {
+    pieces: Vec<Piece>,
+    area: f64,
+}
+
+impl ConvexCover {
+    /// Pieces given as convex polygons (either winding) with their signs:
+    /// `+1` pieces tile the outer rings without overlap, `−1` pieces tile
+    /// the holes, each hole inside an outer ring.
+    pub fn new(pieces: impl IntoIterator<Item = (Vec<[f64; 2]>, f64)>) -> Self {
+        let pieces: Vec<Piece> = pieces
+            .into_iter()
+            .map(|(mut p, sign)| {
+                if area(&p) < 0.0 {
+                    p.reverse();
+                }
+                Piece::new(p, sign)
+            })
+            .collect();
+        let area = pieces.iter().map(Piece::signed_area).sum();
+        ConvexCover { pieces, area }
+    }
+
+    /// The pieces, counter-clockwise, with their signs.
+    pub fn pieces(&self) -> Vec<(Vec<[f64; 2]>, f64)> {
+        self.pieces.iter().map(|p| (p.pts.clone(), p.sign)).collect()
+    }
+
+    /// The ROI's area.
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// The area left uncovered by the convex quadrilaterals `quads` (either
+    /// winding). `check` is asked every 64 footprints and stops the
+    /// computation with its error.
+    pub fn uncovered<E>(&self, quads: &[[[f64; 2]; 4]], mut check: impl FnMut() -> Result<(), E>) -> Result<f64, E> {
+        let sliver = SLIVER * self.area;
+        let mut pieces = self.pieces.clone();
+        let mut next: Vec<Piece> = Vec::with_capacity(pieces.len());
+        let (mut inside, mut outside) = (Vec::new(), Vec::new());
+        for (k, quad) in quads.iter().enumerate() {
+            if k % 64 == 63 {
+                check()?;
+            }
+            let mut q = *quad;
+            if area(&q) < 0.0 {
+                q.reverse();
+            }
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in &q {
+                for i in 0..2 {
+                    lo[i] = lo[i].min(p[i]);
+                    hi[i] = hi[i].max(p[i]);
+                }
+            }
+            next.clear();
+            for piece in pieces.drain(..) {
+                if piece.hi[0] < lo[0] || piece.lo[0] > hi[0] || piece.hi[1] < lo[1] || piece.lo[1] > hi[1] {
+                    next.push(piece);
+                    continue;
+                }
+                let sign = piece.sign;
+                let mut rest = piece.pts;
+                for e in 0..4 {
+                    split(&rest, q[e], q[(e + 1) % 4], &mut inside, &mut outside);
+                    if outside.len() >= 3 && area(&outside) > sliver {
+                        next.push(Piece::new(std::mem::take(&mut outside), sign));
+                    }
+                    if inside.len() < 3 || area(&inside) <= sliver {
+                        rest.clear();
+                        break;
+                    }
+                    std::mem::swap(&mut rest, &mut inside);
+                }
+                // What is inside every edge is covered.
+            }
+            std::mem::swap(&mut pieces, &mut next);
+            if pieces.is_empty() {
+                return Ok(0.0);
+            }
+        }
+        // Uncovered hole pieces cancel the outer pieces over them up to rounding.
+        let left = pieces.iter().map(Piece::signed_area).sum::<f64>();
+        Ok(if left <= sliver { 0.0 } else { left })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn subtracts_a_square_from_a_square() {
+        let cover = ConvexCover::new([(vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], 1.0)]);
+        let ok = || Ok::<(), ()>(());
+        let corner = [[1.0, 1.0], [3.0, 1.0], [3.0, 3.0], [1.0, 3.0]];
+        assert!((cover.uncovered(&[corner], ok).unwrap() - 3.0).abs() < 1e-12);
+        let all = [[-1.0, -1.0], [-1.0, 3.0], [3.0, 3.0], [3.0, -1.0]];
+        assert_eq!(cover.uncovered(&[corner, all], ok).unwrap(), 0.0);
+        let apart = [[5.0, 5.0], [6.0, 5.0], [6.0, 6.0], [5.0, 6.0]];
+        assert!((cover.uncovered(&[apart], ok).unwrap() - 4.0).abs() < 1e-12);
+        // A strip through the middle leaves two pieces.
+        let strip = [[0.5, -1.0], [1.5, -1.0], [1.5, 3.0], [0.5, 3.0]];
+        assert!((cover.uncovered(&[strip], ok).unwrap() - 2.0).abs() < 1e-12);
+        // A hole counts negative: a 2×2 square with a 1×1 hole, half covered.
+        let holed = ConvexCover::new([
+            (vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]], 1.0),
+            (vec![[0.5, 0.5], [0.5, 1.5], [1.5, 1.5], [1.5, 0.5]], -1.0),
+        ]);
+        assert!((holed.area() - 3.0).abs() < 1e-12);
+        let left = [[-1.0, -1.0], [1.0, -1.0], [1.0, 3.0], [-1.0, 3.0]];
+        assert!((holed.uncovered(&[left], ok).unwrap() - 1.5).abs() < 1e-12);
+    }
+}
