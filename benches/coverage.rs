@@ -79,5 +79,46 @@ fn regions(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench, regions);
+/// The exact coverage rate of AHG's complete plans on the dataset's
+/// circles and polygons and on generated regions, as a plan answer pays
+/// it (the clipper built, then the rate): by convex pieces, and by geo's
+/// boolean operations for comparison (issue target: ≤ 10 µs).
+fn coverage_rate(c: &mut Criterion) {
+    use stepstare::dataset::regions::generate as regions;
+    use stepstare::geometry::RoiClipper;
+    use stepstare::metrics::footprints;
+    let data = generate(1, 20).expect("the dataset fills");
+    let opts = PlanOptions::default();
+    let plans = |rois: Vec<RoiShape>| -> Vec<(stepstare::geometry::Roi, Vec<[[f64; 2]; 4]>)> {
+        rois.iter()
+            .map(|roi| {
+                let sc = scene(roi).unwrap();
+                let cov = plan(Method::Ahg, &sc, &opts).unwrap();
+                (sc.roi().clone(), footprints(&sc, &cov))
+            })
+            .collect()
+    };
+    let mut sets = Vec::new();
+    for k in RoiKind::ALL {
+        sets.push((k.name().to_string(), plans(data.iter().filter(|s| s.kind == k).map(|s| s.roi.clone()).collect())));
+    }
+    sets.push(("regions".to_string(), plans(regions(3, 20).into_iter().map(|(_, r)| r).collect())));
+    let mut g = c.benchmark_group("coverage_rate");
+    for (name, set) in &sets {
+        for (how, boolean) in [("pieces", false), ("boolean", true)] {
+            g.bench_with_input(BenchmarkId::new(how, name), set, |b, set| {
+                let mut i = 0;
+                b.iter(|| {
+                    let (roi, fps) = &set[i % set.len()];
+                    i += 1;
+                    let clipper = RoiClipper::new(black_box(roi));
+                    black_box(if boolean { clipper.coverage_rate_boolean(fps) } else { clipper.coverage_rate(fps) })
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, regions, coverage_rate);
 criterion_main!(benches);

@@ -59,6 +59,7 @@ fn q_area(v: &[[Q; 2]]) -> Q {
 fn exact_rate(scene: &Scene, fps: &[[[f64; 2]; 4]]) -> f64 {
     let clipper = RoiClipper::new(scene.roi());
     let origin = clipper.origin();
+    let scale = q(clipper.scale());
     let mut pieces: Vec<(Vec<[Q; 2]>, bool)> =
         clipper.pieces().iter().map(|(p, sign)| (p.iter().map(|v| [q(v[0]), q(v[1])]).collect(), *sign > 0.0)).collect();
     for (p, _) in &mut pieces {
@@ -70,7 +71,7 @@ fn exact_rate(scene: &Scene, fps: &[[[f64; 2]; 4]]) -> f64 {
         |pieces: &[(Vec<[Q; 2]>, bool)]| -> Q { pieces.iter().map(|(p, outer)| if *outer { q_area(p) } else { -q_area(p) }).sum() };
     let total = signed(&pieces);
     for fp in fps {
-        let mut quad: Vec<[Q; 2]> = fp.iter().map(|v| [q(v[0] - origin[0]), q(v[1] - origin[1])]).collect();
+        let mut quad: Vec<[Q; 2]> = fp.iter().map(|v| [(q(v[0]) - q(origin[0])) / &scale, (q(v[1]) - q(origin[1])) / &scale]).collect();
         if q_area(&quad) < Q::zero() {
             quad.reverse();
         }

@@ -6,7 +6,7 @@ use super::Roi;
 use super::cover::ConvexCover;
 use crate::budget::{Budget, Cancelled};
 use geo::{Area, BooleanOps, Coord, LineString, MapCoords, MultiPolygon, Polygon, TriangulateEarcut};
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 /// Vertices of the polygon that stands in for a circle ROI when clipping. It
 /// is circumscribed (it contains the circle), so a coverage rate measured
@@ -41,10 +41,21 @@ pub fn roi_polygon(roi: &Roi) -> MultiPolygon<f64> {
 /// about a circle (its edges touch the circle, so it contains it).
 pub fn circumscribed(center: [f64; 2], radius: f64, n: usize) -> Vec<[f64; 2]> {
     let rv = radius / (std::f64::consts::PI / n as f64).cos();
+    let unit = |k: usize| {
+        let a = std::f64::consts::TAU * k as f64 / n as f64;
+        (a.cos(), a.sin())
+    };
+    // Every plan's coverage rate needs the metric's circle: its directions
+    // are computed once.
+    static METRIC_CIRCLE: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    if n == CIRCLE_SEGMENTS {
+        let dirs = METRIC_CIRCLE.get_or_init(|| (0..n).map(unit).collect());
+        return dirs.iter().map(|&(c, s)| [center[0] + rv * c, center[1] + rv * s]).collect();
+    }
     (0..n)
         .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / n as f64;
-            [center[0] + rv * a.cos(), center[1] + rv * a.sin()]
+            let (c, s) = unit(k);
+            [center[0] + rv * c, center[1] + rv * s]
         })
         .collect()
 }
@@ -75,7 +86,27 @@ pub struct RoiClipper {
     roi: Roi,
     /// The ROI for the boolean operations, made when first needed.
     polygons: OnceLock<(MultiPolygon<f64>, f64)>,
-    cover: ConvexCover,
+    /// The convex pieces, in metres from `origin` divided by `scale`.
+    cover: Arc<ConvexCover>,
+    scale: f64,
+}
+
+/// The metric's circle (circumscribed [`CIRCLE_SEGMENTS`]-gon) about the
+/// unit circle scaled to a circumradius of 1, from its first vertex `(1, 0)`:
+/// every circle ROI's pieces, shared.
+fn unit_circle() -> Arc<ConvexCover> {
+    static UNIT: OnceLock<Arc<ConvexCover>> = OnceLock::new();
+    UNIT.get_or_init(|| {
+        let n = CIRCLE_SEGMENTS;
+        let pts = (0..n)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                [a.cos() - 1.0, a.sin()]
+            })
+            .collect();
+        Arc::new(ConvexCover::new([(pts, 1.0)]))
+    })
+    .clone()
 }
 
 impl RoiClipper {
@@ -83,30 +114,38 @@ impl RoiClipper {
     /// the ear-cut triangles of its parts).
     pub fn new(roi: &Roi) -> Self {
         let origin = match roi {
-            Roi::Circle { center, radius } => circumscribed(*center, *radius, CIRCLE_SEGMENTS)[0],
+            Roi::Circle { center, radius } => [center[0] + radius / (std::f64::consts::PI / CIRCLE_SEGMENTS as f64).cos(), center[1]],
             Roi::Polygon { vertices } => vertices[0],
             Roi::Region(r) => r.parts()[0].outer[0],
         };
         let shift = |pts: &[[f64; 2]]| pts.iter().map(|p| [p[0] - origin[0], p[1] - origin[1]]).collect::<Vec<_>>();
-        let cover = match roi {
-            Roi::Circle { center, radius } => ConvexCover::new([(shift(&circumscribed(*center, *radius, CIRCLE_SEGMENTS)), 1.0)]),
-            Roi::Polygon { vertices } => ConvexCover::new([(shift(vertices), 1.0)]),
+        let (cover, scale) = match roi {
+            Roi::Circle { radius, .. } => (unit_circle(), radius / (std::f64::consts::PI / CIRCLE_SEGMENTS as f64).cos()),
+            Roi::Polygon { vertices } => (Arc::new(ConvexCover::new([(shift(vertices), 1.0)])), 1.0),
             Roi::Region(r) => {
                 // Each ring on its own: ear cutting a polygon whose hole
                 // touches its outer ring can lose the hole.
-                ConvexCover::new(r.parts().iter().flat_map(|p| p.rings().enumerate()).flat_map(|(k, ring)| {
+                let pieces = r.parts().iter().flat_map(|p| p.rings().enumerate()).flat_map(|(k, ring)| {
                     let sign = if k == 0 { 1.0 } else { -1.0 };
                     ring_pieces(&shift(ring)).into_iter().map(move |t| (t, sign))
-                }))
+                });
+                (Arc::new(ConvexCover::new(pieces)), 1.0)
             }
         };
-        RoiClipper { origin, roi: roi.clone(), polygons: OnceLock::new(), cover }
+        RoiClipper { origin, roi: roi.clone(), polygons: OnceLock::new(), cover, scale }
     }
 
-    /// The convex pieces the coverage rate subtracts footprints from, in
-    /// coordinates relative to [`origin`](Self::origin).
+    /// The convex pieces the coverage rate subtracts footprints from, with
+    /// their signs (−1 for a hole's), in metres from [`origin`](Self::origin)
+    /// divided by [`scale`](Self::scale).
     pub fn pieces(&self) -> Vec<(Vec<[f64; 2]>, f64)> {
         self.cover.pieces()
+    }
+
+    /// The unit of the pieces' coordinates, metres (a circle's pieces are
+    /// shared by every circle, scaled).
+    pub fn scale(&self) -> f64 {
+        self.scale
     }
 
     /// The world point the clipper's coordinates are relative to.
@@ -127,7 +166,8 @@ impl RoiClipper {
     }
 
     fn local_quads(&self, footprints: &[[[f64; 2]; 4]]) -> Vec<[[f64; 2]; 4]> {
-        footprints.iter().map(|f| f.map(|p| [p[0] - self.origin[0], p[1] - self.origin[1]])).collect()
+        let (o, k) = (self.origin, 1.0 / self.scale);
+        footprints.iter().map(|f| f.map(|p| [(p[0] - o[0]) * k, (p[1] - o[1]) * k])).collect()
     }
 
     /// Area (m²) of the ROI inside the world quadrilateral `quad`.

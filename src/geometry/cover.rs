@@ -18,6 +18,9 @@
 /// leaves slivers of about 1e-16 of the piece.
 const SLIVER: f64 = 1e-13;
 
+/// Pieces of more vertices than this are cut into an inner polygon and caps.
+const LARGE: usize = 64;
+
 #[derive(Debug, Clone)]
 struct Piece {
     pts: Vec<[f64; 2]>,
@@ -25,10 +28,17 @@ struct Piece {
     hi: [f64; 2],
     /// +1 for a piece of an outer ring, −1 for a piece of a hole.
     sign: f64,
+    /// Its area (unsigned).
+    area: f64,
 }
 
 impl Piece {
     fn new(pts: Vec<[f64; 2]>, sign: f64) -> Self {
+        let a = area(&pts);
+        Self::with_area(pts, sign, a)
+    }
+
+    fn with_area(pts: Vec<[f64; 2]>, sign: f64, area: f64) -> Self {
         let mut lo = [f64::INFINITY; 2];
         let mut hi = [f64::NEG_INFINITY; 2];
         for p in &pts {
@@ -37,11 +47,11 @@ impl Piece {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        Piece { pts, lo, hi, sign }
+        Piece { pts, lo, hi, sign, area }
     }
 
     fn signed_area(&self) -> f64 {
-        self.sign * area(&self.pts)
+        self.sign * self.area
     }
 }
 
@@ -91,15 +101,30 @@ impl ConvexCover {
     /// `+1` pieces tile the outer rings without overlap, `−1` pieces tile
     /// the holes, each hole inside an outer ring.
     pub fn new(pieces: impl IntoIterator<Item = (Vec<[f64; 2]>, f64)>) -> Self {
-        let pieces: Vec<Piece> = pieces
-            .into_iter()
-            .map(|(mut p, sign)| {
-                if area(&p) < 0.0 {
-                    p.reverse();
+        let mut out: Vec<Piece> = Vec::new();
+        for (mut p, sign) in pieces {
+            if area(&p) < 0.0 {
+                p.reverse();
+            }
+            let n = p.len();
+            if n <= LARGE {
+                out.push(Piece::new(p, sign));
+                continue;
+            }
+            // A many-sided piece (a circle's polygon) becomes an inner
+            // polygon through every k-th vertex and the caps between it and
+            // the rest, so that a footprint splits only the caps it meets.
+            let k = (n as f64).sqrt().ceil() as usize;
+            let corners: Vec<usize> = (0..n).step_by(k).collect();
+            out.push(Piece::new(corners.iter().map(|&i| p[i]).collect(), sign));
+            for (j, &i) in corners.iter().enumerate() {
+                let end = corners.get(j + 1).copied().unwrap_or(n);
+                if end - i >= 2 {
+                    out.push(Piece::new((i..=end).map(|m| p[m % n]).collect(), sign));
                 }
-                Piece::new(p, sign)
-            })
-            .collect();
+            }
+        }
+        let pieces = out;
         let area = pieces.iter().map(Piece::signed_area).sum();
         ConvexCover { pieces, area }
     }
@@ -121,7 +146,7 @@ impl ConvexCover {
         let sliver = SLIVER * self.area;
         let mut pieces = self.pieces.clone();
         let mut next: Vec<Piece> = Vec::with_capacity(pieces.len());
-        let (mut inside, mut outside) = (Vec::new(), Vec::new());
+        let (mut inside, mut outside) = (Vec::with_capacity(64), Vec::with_capacity(64));
         for (k, quad) in quads.iter().enumerate() {
             if k % 64 == 63 {
                 check()?;
@@ -143,18 +168,44 @@ impl ConvexCover {
                     next.push(piece);
                     continue;
                 }
-                let sign = piece.sign;
-                let mut rest = piece.pts;
+                let mut rest = piece;
+                let mut cut = false;
                 for e in 0..4 {
-                    split(&rest, q[e], q[(e + 1) % 4], &mut inside, &mut outside);
-                    if outside.len() >= 3 && area(&outside) > sliver {
-                        next.push(Piece::new(std::mem::take(&mut outside), sign));
+                    // Most edges miss a piece: no split, no copy.
+                    let (a, b) = (q[e], q[(e + 1) % 4]);
+                    let d = [b[0] - a[0], b[1] - a[1]];
+                    let side = |p: [f64; 2]| d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]);
+                    // The piece's box first: a line that misses it decides
+                    // the whole piece in four evaluations.
+                    let corners = [rest.lo, [rest.hi[0], rest.lo[1]], rest.hi, [rest.lo[0], rest.hi[1]]].map(side);
+                    let (mut any_in, mut any_out) = (corners.iter().any(|&c| c > 0.0), corners.iter().any(|&c| c < 0.0));
+                    if any_in && any_out {
+                        (any_in, any_out) = (false, false);
+                        for &p in &rest.pts {
+                            let v = side(p);
+                            any_in |= v > 0.0;
+                            any_out |= v < 0.0;
+                        }
                     }
-                    if inside.len() < 3 || area(&inside) <= sliver {
-                        rest.clear();
+                    if !any_out {
+                        continue;
+                    }
+                    if !any_in {
+                        next.push(if cut { Piece::with_area(rest.pts, rest.sign, rest.area) } else { rest });
                         break;
                     }
-                    std::mem::swap(&mut rest, &mut inside);
+                    split(&rest.pts, a, b, &mut inside, &mut outside);
+                    let out_area = if outside.len() >= 3 { area(&outside) } else { 0.0 };
+                    let in_area = rest.area - out_area;
+                    if out_area > sliver {
+                        next.push(Piece::with_area(outside.clone(), rest.sign, out_area));
+                    }
+                    if inside.len() < 3 || in_area <= sliver {
+                        break;
+                    }
+                    std::mem::swap(&mut rest.pts, &mut inside);
+                    rest.area = in_area;
+                    cut = true;
                 }
                 // What is inside every edge is covered.
             }
