@@ -217,3 +217,18 @@ fn pso_has_no_boustrophedon_and_takes_a_seed() {
     assert!(a["metrics"]["coverage_rate"].as_f64().unwrap() >= 0.98);
     assert_eq!(a["path"]["closed"], true);
 }
+
+#[test]
+fn plans_a_region_from_the_command_line() {
+    let req = request(json!({"type": "polygon", "vertices_m": [[-1500, -1200], [1800, -1200], [1800, 1500], [-1500, 1500]],
+                             "holes_m": [[[-500, -400], [600, -400], [600, 500], [-500, 500]]]}));
+    let (code, out, err) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 0, "{err}");
+    let answer: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(answer["metrics"]["coverage_rate"], 1.0);
+    let bad = request(json!({"type": "multipolygon", "polygons": []}));
+    let (code, out, _) = run(&["plan"], &bad.to_string());
+    assert_eq!(code, 2);
+    let problem: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(problem["errors"][0]["field"], "roi.polygons");
+}

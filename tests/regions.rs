@@ -214,3 +214,25 @@ async fn geojson_polygons_with_holes_and_multipolygons() {
     assert_eq!(p["errors"][0]["field"], "roi.geometry.coordinates[0][1][0]", "{p}");
     assert!(p["errors"][0]["message"].as_str().unwrap().contains("of roi.geometry.coordinates[0][0]"), "{p}");
 }
+
+#[test]
+fn a_moving_platform_covers_a_region_with_its_moving_footprints() {
+    use stepstare::api::plan::{Limits, plan as api_plan};
+    let req: Value = serde_json::from_str(
+        r#"{"profile": {"camera": {"focal_length_mm": 50, "pixel_size_um": 12, "pixels_x": 640, "pixels_y": 480, "exposure_s": 0.01},
+             "gimbal": {"max_rate_deg_s": [60, 60], "max_accel_deg_s2": [200, 200], "settle_s": 0.02}, "resolution_threshold_m": 2},
+            "platform": {"altitude_m": 5000, "heading_deg": 20, "velocity_m_s": [20, 55]},
+            "roi": {"type": "multipolygon", "polygons": [
+                {"vertices_m": [[-1500, -1200], [1800, -1200], [1800, 1500], [-1500, 1500]], "holes_m": [[[-500, -400], [600, -400], [600, 500], [-500, 500]]]},
+                {"vertices_m": [[2500, 2500], [3500, 2500], [3000, 3500]]}]},
+            "path": "tour"}"#,
+    )
+    .unwrap();
+    let req: stepstare::api::PlanRequest = stepstare::api::parse_value(req).unwrap();
+    let planned = api_plan(&req, req.profile.as_ref().unwrap(), &Limits::default(), &stepstare::budget::Budget::unlimited()).unwrap();
+    // The footprints seen from the moving platform, clipped against the
+    // region with its hole by geo's boolean operations.
+    let clipper = stepstare::geometry::RoiClipper::new(planned.scene.roi());
+    assert!(clipper.coverage_rate_boolean(&planned.footprints) >= 1.0 - 1e-9);
+    assert!(planned.schedule.is_some());
+}
