@@ -5,8 +5,9 @@
 //! connections, each sending its next request as soon as the previous answer
 //! is read (no sleep-based pacing), for a fixed time after a warm-up.
 //! Plan requests are paper-sized ROIs (6..=15 AHG cells, circles and
-//! polygons alternately, Sec. 5.1) with `ahg` + `tour`. Latencies go into HDR
-//! histograms. A last scenario keeps six connections busy with expensive
+//! polygons alternately, Sec. 5.1) with `ahg` + `tour`; a row of region
+//! requests (L/U/comb shapes, shapes with holes, stars; 6..=30 cells) follows.
+//! Latencies go into HDR histograms. A last scenario keeps six connections busy with expensive
 //! work (PSO, sidewinder, flood-fill batches) while one connection plans
 //! AHG + tour and one polls `/healthz`. Exits non-zero when an assertion fails.
 
@@ -87,6 +88,33 @@ fn plan_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
     out
 }
 
+/// Region plan requests (concave shapes and shapes with holes, 6..=30 AHG
+/// cells) for the stored profile.
+fn region_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
+    use stepstare::dataset::regions::{Family, RegionSampler};
+    let mut sampler = RegionSampler::new(20261215);
+    let families = [Family::Lucomb, Family::Holes, Family::Star];
+    let mut out = Vec::with_capacity(n);
+    let mut k = 0usize;
+    while out.len() < n {
+        let roi = sampler.draw(families[k % families.len()]);
+        k += 1;
+        let Ok(scene) = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &roi) else { continue };
+        let Ok(cov) = plan(Method::Ahg, &scene, &PlanOptions::default()) else { continue };
+        if !(6..=30).contains(&cov.cells.len()) {
+            continue;
+        }
+        let roi_json = serde_json::to_value(stepstare::api::dto::RoiDto::from_domain(&roi)).expect("an ROI serialises");
+        let body = serde_json::json!({
+            "profile_id": profile_id,
+            "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+            "roi": roi_json, "method": "ahg", "path": "tour"
+        });
+        out.push(Bytes::from(body.to_string()));
+    }
+    out
+}
+
 async fn run(args: Args) -> Result<bool, String> {
     let duration = Duration::from_secs_f64(args.duration_s.unwrap_or(if args.quick { 1.0 } else { 5.0 }));
     let warmup = Duration::from_secs_f64(args.warmup_s.unwrap_or(if args.quick { 0.3 } else { 1.0 }));
@@ -105,16 +133,18 @@ async fn run(args: Args) -> Result<bool, String> {
     }
     let id = serde_json::from_slice::<serde_json::Value>(&body).map_err(|e| e.to_string())?["id"].as_str().unwrap_or_default().to_string();
     let bodies = Arc::new(plan_bodies(&id, 200));
+    let regions = Arc::new(region_bodies(&id, 60));
     // Every request body must plan before we time it.
-    for (i, b) in bodies.iter().enumerate() {
+    for (i, b) in bodies.iter().chain(regions.iter()).enumerate() {
         let (s, text) = send(&mut sender, build(&addr, &Target::Post("/v1/plans", Arc::new(vec![b.clone()])), 0)).await?;
         if s != 200 {
             return Err(format!("plan request {i} answered {s}: {}", String::from_utf8_lossy(&text)));
         }
     }
     println!(
-        "server {addr}, {} plan requests (ahg + tour, 6..=15 cells), warm-up {:?}, measured {:?} per row",
+        "server {addr}, {} plan requests (ahg + tour, 6..=15 cells) and {} region requests (L/U/comb, holes, stars; 6..=30 cells), warm-up {:?}, measured {:?} per row",
         bodies.len(),
+        regions.len(),
         warmup,
         duration
     );
@@ -124,7 +154,12 @@ async fn run(args: Args) -> Result<bool, String> {
     );
     let mut ok = true;
     let mut rps = std::collections::HashMap::new();
-    for (name, target) in [("healthz", Target::Get("/healthz")), ("plans", Target::Post("/v1/plans", bodies.clone()))] {
+    let rows = [
+        ("healthz", Target::Get("/healthz")),
+        ("plans", Target::Post("/v1/plans", bodies.clone())),
+        ("regions", Target::Post("/v1/plans", regions.clone())),
+    ];
+    for (name, target) in rows {
         for &c in &args.connections {
             let o = run_scenario(&addr, &target, c, warmup, duration).await?;
             let h = &o.hist;
@@ -168,6 +203,9 @@ async fn run(args: Args) -> Result<bool, String> {
     let top = args.connections.iter().copied().max().unwrap_or(1);
     if let (Some(p), Some(h)) = (rps.get(&("plans", top)), rps.get(&("healthz", top))) {
         println!("plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
+    }
+    if let (Some(p), Some(h)) = (rps.get(&("regions", top)), rps.get(&("healthz", top))) {
+        println!("region plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
     }
     drop(server);
     Ok(ok)
