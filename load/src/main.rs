@@ -63,6 +63,17 @@ pub(crate) fn ms(us: u64) -> f64 {
     us as f64 / 1000.0
 }
 
+/// An `ahg` + `tour` plan request for `roi` with the stored profile.
+fn plan_body(profile_id: &str, roi: &stepstare::geometry::RoiShape) -> Bytes {
+    let roi = serde_json::to_value(stepstare::api::dto::RoiDto::from_domain(roi)).expect("an ROI serialises");
+    let body = serde_json::json!({
+        "profile_id": profile_id,
+        "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+        "roi": roi, "method": "ahg", "path": "tour"
+    });
+    Bytes::from(body.to_string())
+}
+
 /// Paper-sized plan requests for the stored profile.
 fn plan_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
     let mut sampler = RoiSampler::table1(20240604);
@@ -77,13 +88,7 @@ fn plan_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
         if !(6..=15).contains(&cov.cells.len()) {
             continue;
         }
-        let roi_json = serde_json::to_value(stepstare::api::dto::RoiDto::from_domain(&roi)).expect("an ROI serialises");
-        let body = serde_json::json!({
-            "profile_id": profile_id,
-            "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
-            "roi": roi_json, "method": "ahg", "path": "tour"
-        });
-        out.push(Bytes::from(body.to_string()));
+        out.push(plan_body(profile_id, &roi));
     }
     out
 }
@@ -104,13 +109,7 @@ fn region_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
         if !(6..=30).contains(&cov.cells.len()) {
             continue;
         }
-        let roi_json = serde_json::to_value(stepstare::api::dto::RoiDto::from_domain(&roi)).expect("an ROI serialises");
-        let body = serde_json::json!({
-            "profile_id": profile_id,
-            "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
-            "roi": roi_json, "method": "ahg", "path": "tour"
-        });
-        out.push(Bytes::from(body.to_string()));
+        out.push(plan_body(profile_id, &roi));
     }
     out
 }

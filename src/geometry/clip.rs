@@ -67,13 +67,8 @@ fn ring_pieces(ring: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
     let poly = self::ring(ring.iter().copied());
     let area = poly.unsigned_area();
     let tris: Vec<Vec<[f64; 2]>> = poly.earcut_triangles().into_iter().map(|t| t.to_array().iter().map(|c| [c.x, c.y]).collect()).collect();
-    let sum: f64 = tris.iter().map(|t| ring_area(t).abs()).sum();
+    let sum: f64 = tris.iter().map(|t| super::roi::signed_area(t).abs()).sum();
     if (sum - area).abs() <= 1e-9 * area { tris } else { vec![ring.to_vec()] }
-}
-
-fn ring_area(v: &[[f64; 2]]) -> f64 {
-    let o = v[0];
-    (1..v.len() - 1).map(|i| (v[i][0] - o[0]) * (v[i + 1][1] - o[1]) - (v[i + 1][0] - o[0]) * (v[i][1] - o[1])).sum::<f64>() / 2.0
 }
 
 /// An ROI ready for clipping: its polygons moved to their own first vertex

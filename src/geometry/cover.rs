@@ -13,6 +13,8 @@
 //! the pieces run out after a few footprints. The general boolean
 //! operations (geo) stay the test oracle.
 
+use super::roi::signed_area as area;
+
 /// Pieces whose area is below this fraction of the ROI's are dropped as
 /// rounding: a split along a footprint edge that passes through a vertex
 /// leaves slivers of about 1e-16 of the piece.
@@ -55,17 +57,12 @@ impl Piece {
     }
 }
 
-/// Signed area (counter-clockwise positive), relative to the first vertex.
-fn area(v: &[[f64; 2]]) -> f64 {
-    let Some(&o) = v.first() else { return 0.0 };
-    (1..v.len().saturating_sub(1)).map(|i| (v[i][0] - o[0]) * (v[i + 1][1] - o[1]) - (v[i + 1][0] - o[0]) * (v[i][1] - o[1])).sum::<f64>()
-        / 2.0
-}
-
-/// Split the convex polygon `pts` by the line through `a → b`: the part on
-/// its left (inside a counter-clockwise polygon whose edge it is) into
-/// `inside`, the rest into `outside`.
-fn split(pts: &[[f64; 2]], a: [f64; 2], b: [f64; 2], inside: &mut Vec<[f64; 2]>, outside: &mut Vec<[f64; 2]>) {
+/// Split the polygon `pts` by the line through `a → b`: the part on its
+/// left (inside a counter-clockwise polygon whose edge it is) into
+/// `inside`, the rest into `outside` (Sutherland–Hodgman). For a convex
+/// `pts` both are convex; for a concave one they may run along the line
+/// both ways, which leaves their signed areas exact.
+pub(crate) fn split(pts: &[[f64; 2]], a: [f64; 2], b: [f64; 2], inside: &mut Vec<[f64; 2]>, outside: &mut Vec<[f64; 2]>) {
     inside.clear();
     outside.clear();
     let d = [b[0] - a[0], b[1] - a[1]];

@@ -18,8 +18,10 @@ mod roi;
 
 pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi_polygon};
 pub use cover::ConvexCover;
+pub(crate) use cover::split as split_by_line;
 pub use geodetic::{LocalPlane, check_lon_lat};
 pub use region::{MAX_REGION_VERTICES, Part, PolygonShape, Region};
+pub(crate) use roi::signed_area;
 pub use roi::{FieldError, MAX_COORDINATE_M, Roi, RoiShape, validate_roi};
 
 use nalgebra::{Matrix3, Vector3};

@@ -84,8 +84,13 @@ impl Roi {
     }
 }
 
-pub(super) fn signed_area(v: &[[f64; 2]]) -> f64 {
+/// Signed area of a ring (counter-clockwise positive), relative to its first
+/// vertex; 0 for an empty ring.
+pub(crate) fn signed_area(v: &[[f64; 2]]) -> f64 {
     let n = v.len();
+    if n == 0 {
+        return 0.0;
+    }
     // Relative to the first vertex so that far-from-origin polygons keep precision.
     let o = v[0];
     (1..n.saturating_sub(1))

@@ -18,6 +18,7 @@
 //! points are its crossings and the vertices on its arcs.
 
 use super::{Shape, SphereRoi, sphere};
+use crate::geometry::{signed_area, split_by_line};
 
 /// One ring in local offsets, its edges split where their latitude peaks.
 #[derive(Debug, Clone)]
@@ -256,52 +257,29 @@ impl SphereRoi {
 
     /// Area of the region inside the convex quadrilateral `quad` (local
     /// offsets): each ring clipped by the quadrilateral's half-planes in turn
-    /// (Sutherland–Hodgman), their signed areas summed. For a concave ring
-    /// the clipped ring may run along the quadrilateral's edges both ways,
-    /// which adds nothing to its signed area, so the sum is exact.
+    /// (Sutherland–Hodgman), their signed areas summed (outer rings and holes
+    /// wind opposite ways). A concave ring's clipped ring may run along the
+    /// quadrilateral's edges both ways, which adds nothing to its signed
+    /// area, so the sum is exact.
     pub(super) fn region_overlap(&self, quad: &[[f64; 2]; 4]) -> f64 {
         let Shape::Region { rings } = &self.shape else { return 0.0 };
-        let orient = {
-            let o = quad[0];
-            (1..3)
-                .map(|i| (quad[i][0] - o[0]) * (quad[i + 1][1] - o[1]) - (quad[i + 1][0] - o[0]) * (quad[i][1] - o[1]))
-                .sum::<f64>()
-                .signum()
-        };
+        let mut q = *quad;
+        if signed_area(&q) < 0.0 {
+            q.reverse();
+        }
         let mut total = 0.0;
-        let mut buf: Vec<[f64; 2]> = Vec::new();
-        let mut next: Vec<[f64; 2]> = Vec::new();
+        let (mut buf, mut inside, mut outside) = (Vec::new(), Vec::new(), Vec::new());
         for ring in rings {
             buf.clear();
             buf.extend_from_slice(&ring.pts);
             for e in 0..4 {
-                let (p, q) = (quad[e], quad[(e + 1) % 4]);
-                let side = |v: [f64; 2]| orient * ((q[0] - p[0]) * (v[1] - p[1]) - (q[1] - p[1]) * (v[0] - p[0]));
-                next.clear();
-                let n = buf.len();
-                for i in 0..n {
-                    let (a, b) = (buf[i], buf[(i + 1) % n]);
-                    let (sa, sb) = (side(a), side(b));
-                    if sa >= 0.0 {
-                        next.push(a);
-                    }
-                    if (sa >= 0.0) != (sb >= 0.0) {
-                        let t = sa / (sa - sb);
-                        next.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
-                    }
-                }
-                std::mem::swap(&mut buf, &mut next);
+                split_by_line(&buf, q[e], q[(e + 1) % 4], &mut inside, &mut outside);
+                std::mem::swap(&mut buf, &mut inside);
                 if buf.is_empty() {
                     break;
                 }
             }
-            if buf.len() >= 3 {
-                let o = buf[0];
-                total += (1..buf.len() - 1)
-                    .map(|i| (buf[i][0] - o[0]) * (buf[i + 1][1] - o[1]) - (buf[i + 1][0] - o[0]) * (buf[i][1] - o[1]))
-                    .sum::<f64>()
-                    / 2.0;
-            }
+            total += signed_area(&buf);
         }
         total.abs()
     }
