@@ -3,7 +3,7 @@
 use super::slice::SphereRoi;
 use super::zones::{StackError, ZoneModel, refine_stack, seamless_stack};
 use super::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene};
-use crate::geometry::{Camera, FieldError, Orientation, Roi};
+use crate::geometry::{Camera, FieldError, Orientation};
 
 /// How the zones and the cameras inside them are spaced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,10 +27,8 @@ pub(crate) fn stack_error(e: StackError, opts: &PlanOptions) -> PlanError {
     }
 }
 
+/// AHG or `grid_dco` on a circle or convex polygon scene.
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, strides: Strides) -> Result<Coverage, PlanError> {
-    if let Roi::Region(region) = scene.roi() {
-        return super::region::plan(scene, region, opts, strides);
-    }
     plan_sphere(&scene.camera, &scene.sphere, opts, strides)
 }
 

@@ -334,8 +334,8 @@ impl Scene {
 /// [`PlanError::Invalid`] naming `roi`.
 pub fn plan(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
     let cov = match method {
-        Method::Ahg => ahg::plan(scene, opts, ahg::Strides::Adaptive),
-        Method::GridDco => ahg::plan(scene, opts, ahg::Strides::Fixed),
+        Method::Ahg => calipers(scene, opts, ahg::Strides::Adaptive),
+        Method::GridDco => calipers(scene, opts, ahg::Strides::Fixed),
         Method::ShgFill => fill::plan(scene, opts, fill::Grid::Seamless),
         Method::GridFill => fill::plan(scene, opts, fill::Grid::Fixed),
         Method::FloodFill => flood_fill::plan(scene, opts),
@@ -376,7 +376,7 @@ pub fn plan(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<Coverag
 /// ```
 pub fn estimate(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<usize, PlanError> {
     let quick = PlanOptions { budget: Budget::unlimited(), ..opts.clone() };
-    let ahg = ahg::plan(scene, &quick, ahg::Strides::Adaptive)?;
+    let ahg = calipers(scene, &quick, ahg::Strides::Adaptive)?;
     check_cells(scene, &ahg)?;
     let mut n = ahg.cells.len();
     if method == Method::Sidewinder {
@@ -387,6 +387,15 @@ pub fn estimate(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<usi
         n = n.max(tiles as usize);
     }
     Ok(n)
+}
+
+/// The dual-caliper planners: the paper's on circles and convex polygons,
+/// their generalisation over slice components on regions.
+pub(crate) fn calipers(scene: &Scene, opts: &PlanOptions, strides: ahg::Strides) -> Result<Coverage, PlanError> {
+    match scene.roi() {
+        Roi::Region(region) => region::plan(scene, region, opts, strides),
+        _ => ahg::plan(scene, opts, strides),
+    }
 }
 
 fn check_cells(scene: &Scene, cov: &Coverage) -> Result<(), PlanError> {

@@ -193,7 +193,7 @@ impl Swarm<'_> {
 
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
     let start = Instant::now();
-    let upper = super::ahg::plan(scene, opts, super::ahg::Strides::Adaptive)?;
+    let upper = super::calipers(scene, opts, super::ahg::Strides::Adaptive)?;
     let cam = scene.camera();
     let s = &scene.sphere;
     let g = scene.gimbal();

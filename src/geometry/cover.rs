@@ -13,7 +13,7 @@
 //! the pieces run out after a few footprints. The general boolean
 //! operations (geo) stay the test oracle.
 
-use super::roi::signed_area as area;
+use super::input::signed_area as area;
 
 /// Pieces whose area is below this fraction of the ROI's are dropped as
 /// rounding: a split along a footprint edge that passes through a vertex

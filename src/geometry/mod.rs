@@ -13,6 +13,7 @@
 mod clip;
 mod cover;
 mod geodetic;
+mod input;
 mod region;
 mod roi;
 
@@ -20,9 +21,10 @@ pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi
 pub use cover::ConvexCover;
 pub(crate) use cover::split as split_by_line;
 pub use geodetic::{LocalPlane, check_lon_lat};
+pub(crate) use input::signed_area;
+pub use input::{FieldError, MAX_COORDINATE_M};
 pub use region::{MAX_REGION_VERTICES, Part, PolygonShape, Region};
-pub(crate) use roi::signed_area;
-pub use roi::{FieldError, MAX_COORDINATE_M, Roi, RoiShape, validate_roi};
+pub use roi::{Roi, RoiShape, validate_roi};
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -8,7 +8,7 @@
 //! is the sum of the rings' signed areas (outer rings counter-clockwise,
 //! holes clockwise).
 
-use super::roi::{FieldError, MAX_COORDINATE_M, REL_TOL, signed_area};
+use super::input::{FieldError, MAX_COORDINATE_M, REL_TOL, signed_area};
 
 /// Most vertices a region may have over all its rings. The simplicity check
 /// compares edges pairwise within a sweep, so its worst case is quadratic;

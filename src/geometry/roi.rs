@@ -1,23 +1,7 @@
 //! Regions of interest and their validation.
 
+use super::input::{FieldError, MAX_COORDINATE_M, REL_TOL, signed_area};
 use super::region::{PolygonShape, Region, validate_region};
-use serde::Serialize;
-
-/// One problem with one input field, named as in the API (`roi.vertices_m[3]`).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct FieldError {
-    /// JSON path of the offending field.
-    pub field: String,
-    /// What is wrong with it, for a person.
-    pub message: String,
-}
-
-impl FieldError {
-    /// Shorthand constructor.
-    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
-        FieldError { field: field.into(), message: message.into() }
-    }
-}
 
 /// An ROI as given, in world metres, before validation.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,37 +68,9 @@ impl Roi {
     }
 }
 
-/// Signed area of a ring (counter-clockwise positive), relative to its first
-/// vertex; 0 for an empty ring.
-pub(crate) fn signed_area(v: &[[f64; 2]]) -> f64 {
-    let n = v.len();
-    if n == 0 {
-        return 0.0;
-    }
-    // Relative to the first vertex so that far-from-origin polygons keep precision.
-    let o = v[0];
-    (1..n.saturating_sub(1))
-        .map(|i| {
-            let (a, b) = (v[i], v[i + 1]);
-            (a[0] - o[0]) * (b[1] - o[1]) - (b[0] - o[0]) * (a[1] - o[1])
-        })
-        .sum::<f64>()
-        / 2.0
-}
-
-/// Largest magnitude of any coordinate, radius or altitude, metres (a
-/// million kilometres). Far beyond any camera's reach, and small enough
-/// that squares and sums of coordinates stay finite: beyond it the
-/// planners' arithmetic would overflow rather than refuse.
-pub const MAX_COORDINATE_M: f64 = 1e9;
-
 fn bounded(v: f64) -> bool {
     v.is_finite() && v.abs() <= MAX_COORDINATE_M
 }
-
-/// Relative tolerance for "the same point" and "zero area", scaled by the
-/// polygon's own size so that a 1 cm triangle is as valid as a 10 km one.
-pub(super) const REL_TOL: f64 = 1e-10;
 
 /// Validate an ROI. Errors name fields as `roi.center_m`, `roi.radius_m`,
 /// `roi.vertices_m[i]`, `roi.holes_m[k][i]`, `roi.polygons[p].vertices_m[i]`
