@@ -399,30 +399,26 @@ pub(crate) fn calipers(scene: &Scene, opts: &PlanOptions, strides: ahg::Strides)
 }
 
 fn check_cells(scene: &Scene, cov: &Coverage) -> Result<(), PlanError> {
-    let corners = scene.camera.sensor_corners();
-    for cell in &cov.cells {
-        let o = cell.orientation;
-        if !scene.gimbal.contains(o) {
-            return Err(PlanError::Invalid(vec![FieldError::new(
-                "roi",
-                format!(
-                    "covering the ROI needs the orientation pitch {:.3}°, roll {:.3}°, beyond the gimbal limits",
-                    deg(o.pitch),
-                    deg(o.roll)
-                ),
-            )]));
-        }
-        let r = o.rotation();
-        if corners.iter().any(|c| !crate::geometry::meets_ground(&(r * c))) {
-            return Err(PlanError::Invalid(vec![FieldError::new(
-                "roi",
-                format!(
-                    "covering the ROI needs the orientation pitch {:.3}°, roll {:.3}°, whose footprint reaches the horizon",
-                    deg(o.pitch),
-                    deg(o.roll)
-                ),
-            )]));
-        }
+    match cov.cells.iter().find_map(|c| cell_problem(scene, c.orientation)) {
+        Some(e) => Err(PlanError::Invalid(vec![e])),
+        None => Ok(()),
     }
-    Ok(())
+}
+
+/// Why `o` cannot be a plan's cell: beyond the gimbal limits, or a
+/// footprint reaching the horizon.
+pub(crate) fn cell_problem(scene: &Scene, o: Orientation) -> Option<FieldError> {
+    let why = if !scene.gimbal.contains(o) {
+        "beyond the gimbal limits"
+    } else {
+        let r = o.rotation();
+        if scene.camera.sensor_corners().iter().all(|c| crate::geometry::meets_ground(&(r * c))) {
+            return None;
+        }
+        "whose footprint reaches the horizon"
+    };
+    Some(FieldError::new(
+        "roi",
+        format!("covering the ROI needs the orientation pitch {:.3}°, roll {:.3}°, {why}", deg(o.pitch), deg(o.roll)),
+    ))
 }

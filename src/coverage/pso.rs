@@ -86,7 +86,7 @@ fn roi_contains(roi: &Roi, p: [f64; 2]) -> bool {
 struct Swarm<'a> {
     scene: &'a Scene,
     samples: Vec<[f64; 2]>,
-    clipper: RoiClipper,
+    clipper: RoiClipper<'a>,
     /// Per-dimension bounds of one cell: pitch, then roll.
     lo: [f64; 2],
     hi: [f64; 2],

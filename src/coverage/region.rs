@@ -41,17 +41,24 @@ fn count(rows: &Rows) -> usize {
 pub(crate) fn plan(scene: &Scene, region: &Region, opts: &PlanOptions, strides: Strides) -> Result<Coverage, PlanError> {
     let parts = region.parts();
     let k = parts.len();
-    let group = |members: &mut dyn Iterator<Item = usize>| Region::from_parts(members.map(|i| parts[i].clone()).collect());
+    // A group of parts on its own: its slices and its hull.
+    let group = |members: &mut dyn Iterator<Item = usize>| {
+        let r = Region::from_parts(members.map(|i| parts[i].clone()).collect());
+        (SphereRoi::new(scene.platform(), &Roi::Region(r.clone())), hull_sphere(scene, &r))
+    };
+    let whole_hull = hull_sphere(scene, region);
+    let whole = |opts: &PlanOptions| plan_one(scene, &scene.sphere, &whole_hull, opts, strides);
     let mut candidates: Vec<Result<Rows, PlanError>> = Vec::new();
     if k == 1 {
-        candidates.push(plan_one(scene, region, opts, strides));
+        candidates.push(whole(opts));
     } else if k <= MAX_GROUPED_PARTS {
         let full = (1usize << k) - 1;
         let mut best: Vec<Option<Rows>> = vec![None];
-        for mask in 1..=full {
-            let r = group(&mut (0..k).filter(|i| mask >> i & 1 == 1));
-            best.push(keep(plan_one(scene, &r, opts, strides))?);
+        for mask in 1..full {
+            let (s, hull) = group(&mut (0..k).filter(|i| mask >> i & 1 == 1));
+            best.push(keep(plan_one(scene, &s, &hull, opts, strides))?);
         }
+        best.push(keep(whole(opts))?);
         // The cheapest partition of the parts into groups: a dynamic
         // programme over subsets, each subset split by the group that holds
         // its lowest part.
@@ -89,11 +96,12 @@ pub(crate) fn plan(scene: &Scene, region: &Region, opts: &PlanOptions, strides: 
             candidates.push(Err(PlanError::TooManyCells { limit: opts.max_cells }));
         }
     } else {
-        candidates.push(plan_one(scene, region, opts, strides));
+        candidates.push(whole(opts));
         let mut apart = Rows::new();
         let mut failed = None;
         for i in 0..k {
-            match plan_one(scene, &group(&mut std::iter::once(i)), opts, strides) {
+            let (s, hull) = group(&mut std::iter::once(i));
+            match plan_one(scene, &s, &hull, opts, strides) {
                 Ok(rows) => apart.extend(rows),
                 Err(PlanError::Cancelled(c)) => return Err(c.into()),
                 Err(e) => {
@@ -106,7 +114,7 @@ pub(crate) fn plan(scene: &Scene, region: &Region, opts: &PlanOptions, strides: 
     }
     if strides == Strides::Adaptive {
         // AHG on the hull covers the region too: never do worse than it.
-        candidates.push(hull_rows(scene, region, opts));
+        candidates.push(hull_rows(scene, &whole_hull, opts));
     }
     to_coverage(pick(candidates)?, opts)
 }
@@ -147,14 +155,7 @@ fn pick(candidates: Vec<Result<Rows, PlanError>>) -> Result<Rows, PlanError> {
 /// demands), so that a stack reaching further out than the region's own is
 /// dropped rather than failing the plan.
 fn fits(scene: &Scene, rows: &Rows) -> bool {
-    let corners = scene.camera().sensor_corners();
-    rows.iter().all(|(pitch, rolls)| {
-        rolls.iter().all(|&roll| {
-            let o = Orientation { pitch: *pitch, roll };
-            let r = o.rotation();
-            scene.gimbal().contains(o) && corners.iter().all(|c| crate::geometry::meets_ground(&(r * c)))
-        })
-    })
+    rows.iter().all(|(pitch, rolls)| rolls.iter().all(|&roll| super::cell_problem(scene, Orientation { pitch: *pitch, roll }).is_none()))
 }
 
 /// Rows in pitch order become zones; cells run west to east in each.
@@ -172,10 +173,14 @@ fn to_coverage(mut rows: Rows, opts: &PlanOptions) -> Result<Coverage, PlanError
     Ok(Coverage { cells, zones })
 }
 
-/// AHG on the region's convex hull, as rows.
-fn hull_rows(scene: &Scene, region: &Region, opts: &PlanOptions) -> Result<Rows, PlanError> {
-    let hull = SphereRoi::new(scene.platform(), &Roi::Polygon { vertices: region.hull() });
-    let cov = plan_sphere(scene.camera(), &hull, opts, Strides::Adaptive)?;
+/// The convex hull of `region` as the calipers see it.
+fn hull_sphere(scene: &Scene, region: &Region) -> SphereRoi {
+    SphereRoi::new(scene.platform(), &Roi::Polygon { vertices: region.hull() })
+}
+
+/// AHG on the region's convex hull `hull`, as rows.
+fn hull_rows(scene: &Scene, hull: &SphereRoi, opts: &PlanOptions) -> Result<Rows, PlanError> {
+    let cov = plan_sphere(scene.camera(), hull, opts, Strides::Adaptive)?;
     let mut rows: Rows = Vec::new();
     for c in cov.cells {
         match rows.last_mut() {
@@ -186,17 +191,16 @@ fn hull_rows(scene: &Scene, region: &Region, opts: &PlanOptions) -> Result<Rows,
     Ok(rows)
 }
 
-/// The cheapest plan of one group of parts over its candidate stacks.
-fn plan_one(scene: &Scene, region: &Region, opts: &PlanOptions, strides: Strides) -> Result<Rows, PlanError> {
+/// The cheapest plan of one group of parts (`s`, its convex hull `hull`)
+/// over its candidate stacks.
+fn plan_one(scene: &Scene, s: &SphereRoi, hull: &SphereRoi, opts: &PlanOptions, strides: Strides) -> Result<Rows, PlanError> {
     let cam = scene.camera();
     let model = ZoneModel::new(cam);
-    let s = SphereRoi::new(scene.platform(), &Roi::Region(region.clone()));
-    let mut stacks = vec![zone_stack(&model, &s, opts, strides)];
+    let mut stacks = vec![zone_stack(&model, s, opts, strides)];
     if strides == Strides::Adaptive {
         let first = model.pitch_for_band_start(s.lat_min - MARGIN);
         stacks.push(seamless_stack(&model, first, s.lat_max + MARGIN, opts.max_cells).map_err(|e| super::ahg::stack_error(e, opts)));
-        let hull = SphereRoi::new(scene.platform(), &Roi::Polygon { vertices: region.hull() });
-        stacks.push(zone_stack(&model, &hull, opts, strides));
+        stacks.push(zone_stack(&model, hull, opts, strides));
     }
     let mut candidates = Vec::with_capacity(stacks.len());
     let mut tried: Vec<Vec<f64>> = Vec::with_capacity(stacks.len());
@@ -211,7 +215,7 @@ fn plan_one(scene: &Scene, region: &Region, opts: &PlanOptions, strides: Strides
         }
         candidates.push(
             zones
-                .and_then(|z| plan_zones(cam, &model, &s, &z, strides, opts))
+                .and_then(|z| plan_zones(cam, &model, s, &z, strides, opts))
                 .and_then(|rows| if fits(scene, &rows) { Ok(rows) } else { Err(PlanError::TooManyCells { limit: opts.max_cells }) }),
         );
     }

@@ -76,9 +76,9 @@ fn ring_pieces(ring: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
 /// extent, and far-away origins would cost precision), and split into
 /// convex pieces for the coverage rate ([`ConvexCover`]).
 #[derive(Debug, Clone)]
-pub struct RoiClipper {
+pub struct RoiClipper<'a> {
     origin: [f64; 2],
-    roi: Roi,
+    roi: &'a Roi,
     /// The ROI for the boolean operations, made when first needed.
     polygons: OnceLock<(MultiPolygon<f64>, f64)>,
     /// The convex pieces, in metres from `origin` divided by `scale`.
@@ -104,10 +104,10 @@ fn unit_circle() -> Arc<ConvexCover> {
     .clone()
 }
 
-impl RoiClipper {
+impl<'a> RoiClipper<'a> {
     /// Prepare `roi` (a circle as its circumscribed polygon, a region as
     /// the ear-cut triangles of its parts).
-    pub fn new(roi: &Roi) -> Self {
+    pub fn new(roi: &'a Roi) -> Self {
         let origin = match roi {
             Roi::Circle { center, radius } => [center[0] + radius / (std::f64::consts::PI / CIRCLE_SEGMENTS as f64).cos(), center[1]],
             Roi::Polygon { vertices } => vertices[0],
@@ -127,7 +127,7 @@ impl RoiClipper {
                 (Arc::new(ConvexCover::new(pieces)), 1.0)
             }
         };
-        RoiClipper { origin, roi: roi.clone(), polygons: OnceLock::new(), cover, scale }
+        RoiClipper { origin, roi, polygons: OnceLock::new(), cover, scale }
     }
 
     /// The convex pieces the coverage rate subtracts footprints from, with
@@ -150,7 +150,7 @@ impl RoiClipper {
 
     fn polygons(&self) -> &(MultiPolygon<f64>, f64) {
         self.polygons.get_or_init(|| {
-            let roi = roi_polygon(&self.roi).map_coords(|c| Coord { x: c.x - self.origin[0], y: c.y - self.origin[1] });
+            let roi = roi_polygon(self.roi).map_coords(|c| Coord { x: c.x - self.origin[0], y: c.y - self.origin[1] });
             let area = roi.unsigned_area();
             (roi, area)
         })

@@ -15,6 +15,7 @@ mod cover;
 mod geodetic;
 mod input;
 mod region;
+mod region_checks;
 mod roi;
 
 pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi_polygon};
@@ -23,7 +24,8 @@ pub(crate) use cover::split as split_by_line;
 pub use geodetic::{LocalPlane, check_lon_lat};
 pub(crate) use input::signed_area;
 pub use input::{FieldError, MAX_COORDINATE_M};
-pub use region::{MAX_REGION_VERTICES, Part, PolygonShape, Region};
+pub use region::{Part, PolygonShape, Region};
+pub use region_checks::MAX_REGION_VERTICES;
 pub use roi::{Roi, RoiShape, validate_roi};
 
 use nalgebra::{Matrix3, Vector3};

@@ -1,7 +1,8 @@
 //! Regions of interest and their validation.
 
 use super::input::{FieldError, MAX_COORDINATE_M, REL_TOL, signed_area};
-use super::region::{PolygonShape, Region, validate_region};
+use super::region::{PolygonShape, Region};
+use super::region_checks::validate_region;
 
 /// An ROI as given, in world metres, before validation.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,119 +115,38 @@ pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<FieldError>> {
             if errs.is_empty() { Ok(Roi::Circle { center: *center, radius: *radius }) } else { Err(errs) }
         }
         RoiShape::Polygon { vertices, holes } => {
-            if holes.is_empty()
-                && let Ok(convex) = validate_polygon(vertices)
-            {
-                return Ok(convex);
-            }
             let shape = PolygonShape { vertices: vertices.clone(), holes: holes.clone() };
-            validate_region(std::slice::from_ref(&shape), |_| "roi.".to_string()).map(Roi::Region)
+            validate_region(std::slice::from_ref(&shape), |_| "roi.".to_string()).map(classify)
         }
         RoiShape::MultiPolygon { polygons } => {
             if polygons.is_empty() {
                 return Err(vec![FieldError::new("roi.polygons", "a multipolygon needs at least one polygon")]);
             }
-            if let [one] = polygons.as_slice()
-                && one.holes.is_empty()
-                && let Ok(convex) = validate_polygon(&one.vertices)
-            {
-                return Ok(convex);
-            }
-            validate_region(polygons, |p| format!("roi.polygons[{p}].")).map(Roi::Region)
+            validate_region(polygons, |p| format!("roi.polygons[{p}].")).map(classify)
         }
     }
 }
 
-fn validate_polygon(input: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
-    let bad: Vec<FieldError> = input
-        .iter()
-        .enumerate()
-        .filter(|(_, p)| !(bounded(p[0]) && bounded(p[1])))
-        .map(|(i, p)| {
-            let msg = if p[0].is_finite() && p[1].is_finite() {
-                format!("coordinates must lie within ±{MAX_COORDINATE_M:e} m")
-            } else {
-                "coordinates must be finite numbers".to_string()
-            };
-            FieldError::new(format!("roi.vertices_m[{i}]"), msg)
-        })
-        .collect();
-    if !bad.is_empty() {
-        return Err(bad);
-    }
-    let field = "roi.vertices_m";
-    if input.len() < 3 {
-        return Err(vec![FieldError::new(field, format!("a polygon needs at least 3 distinct vertices, got {}", input.len()))]);
-    }
-    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
-    for p in input {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
+/// The paper's polygon when `region` is one convex part without holes
+/// (turns all left, within the relative tolerance; collinear vertices
+/// allowed), else the region.
+fn classify(region: Region) -> Roi {
+    if let [part] = region.parts()
+        && part.holes.is_empty()
+    {
+        let pts = &part.outer;
+        let n = pts.len();
+        let convex = (0..n).all(|i| {
+            let (a, b, c) = (pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
+            let e1 = [b[0] - a[0], b[1] - a[1]];
+            let e2 = [c[0] - b[0], c[1] - b[1]];
+            e1[0] * e2[1] - e1[1] * e2[0] >= -REL_TOL * e1[0].hypot(e1[1]) * e2[0].hypot(e2[1])
+        });
+        if convex {
+            return Roi::Polygon { vertices: pts.clone() };
         }
     }
-    let diam = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
-    let same = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).hypot(a[1] - b[1]) <= REL_TOL * diam;
-    // Drop consecutive repeats (and the closing vertex of a closed ring),
-    // remembering input indices so later errors point at the right vertex.
-    let mut verts: Vec<([f64; 2], usize)> = Vec::with_capacity(input.len());
-    for (i, &p) in input.iter().enumerate() {
-        if verts.last().is_none_or(|&(q, _)| !same(p, q)) {
-            verts.push((p, i));
-        }
-    }
-    while verts.len() > 1 && same(verts[0].0, verts[verts.len() - 1].0) {
-        verts.pop();
-    }
-    if diam == 0.0 || verts.len() < 3 {
-        return Err(vec![FieldError::new(
-            field,
-            format!("a polygon needs at least 3 distinct vertices, got {}", if diam == 0.0 { 1 } else { verts.len() }),
-        )]);
-    }
-    let pts: Vec<[f64; 2]> = verts.iter().map(|v| v.0).collect();
-    let area = signed_area(&pts);
-    if area.abs() <= REL_TOL * diam * diam {
-        // Zero area from collinear vertices, or from lobes that cancel (a bow tie).
-        let o = pts[0];
-        let dist = |p: &[f64; 2]| (p[0] - o[0]).hypot(p[1] - o[1]);
-        let far = pts.iter().copied().max_by(|a, b| dist(a).total_cmp(&dist(b))).unwrap_or(o);
-        let d = [far[0] - o[0], far[1] - o[1]];
-        let len = d[0].hypot(d[1]);
-        let off_line = pts.iter().map(|p| ((p[0] - o[0]) * d[1] - (p[1] - o[1]) * d[0]).abs() / len).fold(0.0, f64::max);
-        let msg = if off_line <= REL_TOL * diam {
-            "the polygon has zero area (its vertices are collinear)"
-        } else {
-            "the polygon intersects itself (its area cancels out)"
-        };
-        return Err(vec![FieldError::new(field, msg)]);
-    }
-    let sign = area.signum();
-    let n = pts.len();
-    let mut turning = 0.0;
-    for i in 0..n {
-        let (a, b, c) = (pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
-        let e1 = [b[0] - a[0], b[1] - a[1]];
-        let e2 = [c[0] - b[0], c[1] - b[1]];
-        let cross = e1[0] * e2[1] - e1[1] * e2[0];
-        let dot = e1[0] * e2[0] + e1[1] * e2[1];
-        let scale = e1[0].hypot(e1[1]) * e2[0].hypot(e2[1]);
-        if sign * cross < -REL_TOL * scale {
-            return Err(vec![FieldError::new(
-                format!("roi.vertices_m[{}]", verts[i].1),
-                "the polygon is not convex at this vertex (it must be convex, listed in either winding order)",
-            )]);
-        }
-        turning += cross.atan2(dot);
-    }
-    if turning.abs() > 2.0 * std::f64::consts::PI + 1e-6 {
-        return Err(vec![FieldError::new(field, "the polygon intersects itself (its boundary winds around more than once)")]);
-    }
-    let mut pts = pts;
-    if sign < 0.0 {
-        pts.reverse();
-    }
-    Ok(Roi::Polygon { vertices: pts })
+    Roi::Region(region)
 }
 
 #[cfg(test)]

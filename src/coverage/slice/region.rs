@@ -216,7 +216,7 @@ impl SphereRoi {
     /// point and returns the number of components (numbered from 0).
     pub(crate) fn slice_components(&self, lo: f64, hi: f64, mut add: impl FnMut(usize, f64, f64)) -> usize {
         let Shape::Region { rings } = &self.shape else {
-            // Convex shapes have one component: the classic caliper's.
+            // Circles and convex polygons go through `zonal_caliper`.
             return 0;
         };
         if hi < self.lat_min || lo > self.lat_max {
