@@ -1,11 +1,16 @@
 # stepstare service image. Build from the repository root:
 #   docker build -f docker/Dockerfile -t stepstare .
-# Not built on the project's machines (they run no Docker engine); the
-# stages below are checked by tests/docker.rs instead.
+#   podman build --format docker -f docker/Dockerfile -t stepstare .
+# Without an image registry, docker/local-images.sh makes the two base
+# images first; tests/container.rs builds and runs this file with podman.
 
 # --- build stage: dependencies first, so source edits reuse their layer ---
 FROM rust:1.95-slim-bookworm AS build
 WORKDIR /src
+# The image's binary carries no debug information (the local release
+# profile keeps line tables): 88 MB against 17 MB in the runtime image.
+ENV CARGO_PROFILE_RELEASE_DEBUG=0 \
+    CARGO_PROFILE_RELEASE_STRIP=symbols
 COPY Cargo.toml Cargo.lock rustfmt.toml ./
 # The workspace's other member (the load test) must be present for cargo to
 # read the workspace; `cargo build` builds only the root package.
@@ -25,6 +30,7 @@ COPY src ./src
 COPY load/src ./load/src
 COPY benches ./benches
 COPY openapi ./openapi
+COPY migrations ./migrations
 # Touch so cargo sees the real sources as newer than the dummy build.
 RUN touch src/main.rs src/lib.rs load/src/main.rs && cargo build --release --locked
 

@@ -1,5 +1,6 @@
 # docker compose -f docker/compose.yaml up --build
-# (Not runnable on the project's machines: they have no Docker engine.)
+# (docker compose is not run here: no Docker engine, no podman-compose. The
+# image itself is built and run with podman by tests/container.rs.)
 services:
   stepstare:
     build:
