@@ -12,7 +12,7 @@
 use super::dto::{OutputFormat, PathCost, PlanRequest, Pointing, Profile};
 use super::error::ApiError;
 use crate::budget::Budget;
-use crate::coverage::{self, Coverage, Method, PlanOptions, PsoOptions, Scene};
+use crate::coverage::{self, Coverage, FewestOptions, Method, PlanOptions, PsoOptions, Scene};
 use crate::geometry::{FieldError, LocalPlane};
 use crate::path::{self, Chebyshev, Path, PathKind, PathMetric, Schedule, Timing, TourOptions};
 use std::time::Instant;
@@ -24,6 +24,8 @@ pub struct Limits {
     pub max_cells: usize,
     /// Tunables of `pso` (its seed comes from the request).
     pub pso: PsoOptions,
+    /// Tunables of `fewest_cells` (its seed comes from the request).
+    pub fewest: FewestOptions,
     /// Limits of the tour solver.
     pub tour: TourOptions,
 }
@@ -31,7 +33,7 @@ pub struct Limits {
 impl Default for Limits {
     fn default() -> Self {
         let p = PlanOptions::default();
-        Limits { max_cells: p.max_cells, pso: p.pso, tour: TourOptions::default() }
+        Limits { max_cells: p.max_cells, pso: p.pso, fewest: p.fewest, tour: TourOptions::default() }
     }
 }
 
@@ -131,6 +133,9 @@ pub struct Planned {
     pub footprints: Vec<[[f64; 2]; 4]>,
     /// Covered fraction of the ROI by exact clipping.
     pub coverage_rate: f64,
+    /// A proven lower bound on the cells of any complete plan
+    /// (`fewest_cells` answers).
+    pub cell_count_lower_bound: Option<usize>,
     /// Validation + coverage planning, microseconds.
     pub coverage_time_us: f64,
     /// Path planning, microseconds.
@@ -263,9 +268,10 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
             "pso places its cells freely, not in rows, so it has no boustrophedon path: use \"tour\" or \"none\"",
         ));
     }
-    let mut opts = PlanOptions { max_cells: limits.max_cells, pso: limits.pso, budget: Budget::unlimited() };
+    let mut opts = PlanOptions { max_cells: limits.max_cells, pso: limits.pso, fewest: limits.fewest, budget: Budget::unlimited() };
     if let Some(seed) = req.seed {
         opts.pso.seed = seed;
+        opts.fewest.seed = seed;
     }
     // The estimate is AHG's plan: for a static AHG request it is the plan
     // itself, kept for `run` rather than made twice.
@@ -319,6 +325,7 @@ impl Prepared {
         // the coverage rate.
         if let Some(left) = budget.remaining() {
             opts.pso.time_budget = opts.pso.time_budget.min(left.mul_f64(0.8));
+            opts.fewest.time_budget = opts.fewest.time_budget.min(left.mul_f64(0.8));
         }
         let start = self.start;
         if let (Some(velocity), Some(timing)) = (self.velocity, self.timing) {
@@ -340,6 +347,7 @@ impl Prepared {
                 pointing: self.pointing,
                 footprints: moving.footprints,
                 coverage_rate: moving.coverage_rate,
+                cell_count_lower_bound: None,
                 // Planning, ordering and aiming are one loop here.
                 coverage_time_us: total_us,
                 path_time_us: 0.0,
@@ -349,6 +357,8 @@ impl Prepared {
             Some(cov) => cov,
             None => coverage::plan(self.method, &self.scene, &opts)?,
         };
+        // Part of planning, for the method that reports it.
+        let cell_count_lower_bound = (self.method == Method::FewestCells).then(|| coverage::cell_count_lower_bound(&self.scene)).flatten();
         let coverage_time_us = start.elapsed().as_secs_f64() * 1e6;
         let start = Instant::now();
         let metric: &dyn PathMetric = match (self.path_cost, &self.timing) {
@@ -382,6 +392,7 @@ impl Prepared {
             pointing: self.pointing,
             footprints,
             coverage_rate,
+            cell_count_lower_bound,
             coverage_time_us,
             path_time_us,
         })

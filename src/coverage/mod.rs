@@ -12,6 +12,7 @@
 //! | [`Method::FloodFill`] | fixed steps `(θ_y, θ_x)` from the ROI's centre | flood fill, clipping test | no |
 //! | [`Method::Pso`] | none: free orientations | particle swarm, `CR ≥ 98 %` | no |
 //! | [`Method::Sidewinder`] | nadir-footprint tiles on the ground | replanning sidewinder | yes |
+//! | [`Method::FewestCells`] | AHG's cells, then free | remove and repair, exact coverage after every move | yes |
 //!
 //! Every method also plans regions (concave polygons, holes, several
 //! parts; [`crate::geometry::Region`]): AHG and `grid_dco` through the
@@ -19,6 +20,7 @@
 //! point tests.
 
 mod ahg;
+mod fewest;
 mod fill;
 mod flood_fill;
 mod pso;
@@ -28,6 +30,7 @@ mod slice;
 mod trig;
 mod zones;
 
+pub use fewest::{FewestOptions, SHRINK, cell_count_lower_bound};
 pub use pso::{PSO_THRESHOLD, PsoOptions};
 pub use slice::CIRCLE_MARGIN;
 
@@ -59,12 +62,23 @@ pub enum Method {
     Pso,
     /// Baseline: replanning sidewinder on nadir-footprint tiles (Sec. 5.4).
     Sidewinder,
+    /// Beyond the paper: complete coverage with fewer cells than AHG, by a
+    /// bounded remove-and-repair search from AHG's plan.
+    FewestCells,
 }
 
 impl Method {
     /// Every method, in the order the docs list them.
-    pub const ALL: [Method; 7] =
-        [Method::Ahg, Method::GridFill, Method::ShgFill, Method::GridDco, Method::FloodFill, Method::Pso, Method::Sidewinder];
+    pub const ALL: [Method; 8] = [
+        Method::Ahg,
+        Method::GridFill,
+        Method::ShgFill,
+        Method::GridDco,
+        Method::FloodFill,
+        Method::Pso,
+        Method::Sidewinder,
+        Method::FewestCells,
+    ];
 
     /// The request name of the method.
     pub fn name(self) -> &'static str {
@@ -76,6 +90,7 @@ impl Method {
             Method::FloodFill => "flood_fill",
             Method::Pso => "pso",
             Method::Sidewinder => "sidewinder",
+            Method::FewestCells => "fewest_cells",
         }
     }
 }
@@ -105,13 +120,15 @@ pub struct PlanOptions {
     pub max_cells: usize,
     /// Tunables of [`Method::Pso`].
     pub pso: PsoOptions,
+    /// Tunables of [`Method::FewestCells`].
+    pub fewest: FewestOptions,
     /// Deadline and cancel flag, polled inside every planner.
     pub budget: Budget,
 }
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        PlanOptions { max_cells: 5000, pso: PsoOptions::default(), budget: Budget::unlimited() }
+        PlanOptions { max_cells: 5000, pso: PsoOptions::default(), fewest: FewestOptions::default(), budget: Budget::unlimited() }
     }
 }
 
@@ -341,6 +358,7 @@ pub fn plan(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<Coverag
         Method::FloodFill => flood_fill::plan(scene, opts),
         Method::Pso => pso::plan(scene, opts),
         Method::Sidewinder => sidewinder::plan(scene, opts),
+        Method::FewestCells => fewest::plan(scene, opts),
     }?;
     check_cells(scene, &cov)?;
     Ok(cov)

@@ -130,6 +130,7 @@ fn short(m: Method) -> &'static str {
         Method::GridFill => "grid_fill",
         Method::ShgFill => "shg_fill",
         Method::GridDco => "grid_dco",
+        Method::FewestCells => "fewest",
     }
 }
 

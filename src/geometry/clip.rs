@@ -130,6 +130,12 @@ impl<'a> RoiClipper<'a> {
         RoiClipper { origin, roi, polygons: OnceLock::new(), cover, scale }
     }
 
+    /// The convex pieces themselves, in the coordinates of
+    /// [`local_quads`](Self::local_quads).
+    pub fn convex_cover(&self) -> &ConvexCover {
+        &self.cover
+    }
+
     /// The convex pieces the coverage rate subtracts footprints from, with
     /// their signs (−1 for a hole's), in metres from [`origin`](Self::origin)
     /// divided by [`scale`](Self::scale).
@@ -160,7 +166,9 @@ impl<'a> RoiClipper<'a> {
         ring(quad.iter().map(|p| [p[0] - self.origin[0], p[1] - self.origin[1]]))
     }
 
-    fn local_quads(&self, footprints: &[[[f64; 2]; 4]]) -> Vec<[[f64; 2]; 4]> {
+    /// World footprints in the coordinates of the [`convex_cover`](Self::convex_cover):
+    /// metres from [`origin`](Self::origin) over [`scale`](Self::scale).
+    pub fn local_quads(&self, footprints: &[[[f64; 2]; 4]]) -> Vec<[[f64; 2]; 4]> {
         let (o, k) = (self.origin, 1.0 / self.scale);
         footprints.iter().map(|f| f.map(|p| [(p[0] - o[0]) * k, (p[1] - o[1]) * k])).collect()
     }
@@ -186,13 +194,20 @@ impl<'a> RoiClipper<'a> {
     /// every 64 footprints, so an abandoned request stops within a few
     /// microseconds.
     pub fn coverage_rate_within(&self, footprints: &[[[f64; 2]; 4]], budget: &Budget) -> Result<f64, Cancelled> {
+        Ok((1.0 - self.uncovered_within(footprints, budget)?).clamp(0.0, 1.0))
+    }
+
+    /// The uncovered fraction `Area(ROI ∖ ⋃ footprints) / Area(ROI)`,
+    /// exactly 0 when the footprints cover the ROI (what
+    /// [`coverage_rate`](Self::coverage_rate) subtracts from 1, without
+    /// the rounding of that subtraction).
+    pub fn uncovered_within(&self, footprints: &[[[f64; 2]; 4]], budget: &Budget) -> Result<f64, Cancelled> {
         budget.check()?;
         let area = self.cover.area();
         if footprints.is_empty() || area <= 0.0 {
-            return Ok(0.0);
+            return Ok(1.0);
         }
-        let uncovered = self.cover.uncovered(&self.local_quads(footprints), || budget.check())?;
-        Ok((1.0 - uncovered / area).clamp(0.0, 1.0))
+        Ok(self.cover.uncovered(&self.local_quads(footprints), || budget.check())? / area)
     }
 
     /// The coverage rate by geo's general boolean operations: the union of

@@ -126,6 +126,33 @@ impl ConvexCover {
         ConvexCover { pieces, area }
     }
 
+    /// The part of the ROI inside the box `lo..hi` (each piece clipped by
+    /// the box's four sides): where a local change of footprints can leave
+    /// the ROI uncovered, when everything outside the box stays covered.
+    pub fn clipped(&self, lo: [f64; 2], hi: [f64; 2]) -> ConvexCover {
+        let sides = [[lo, [hi[0], lo[1]]], [[hi[0], lo[1]], hi], [hi, [lo[0], hi[1]]], [[lo[0], hi[1]], lo]];
+        let (mut inside, mut outside) = (Vec::new(), Vec::new());
+        let mut pieces = Vec::new();
+        for piece in &self.pieces {
+            if piece.hi[0] < lo[0] || piece.lo[0] > hi[0] || piece.hi[1] < lo[1] || piece.lo[1] > hi[1] {
+                continue;
+            }
+            let mut pts = piece.pts.clone();
+            for [a, b] in sides {
+                split(&pts, a, b, &mut inside, &mut outside);
+                std::mem::swap(&mut pts, &mut inside);
+                if pts.len() < 3 {
+                    break;
+                }
+            }
+            if pts.len() >= 3 && area(&pts) > 0.0 {
+                pieces.push(Piece::new(pts, piece.sign));
+            }
+        }
+        let area = pieces.iter().map(Piece::signed_area).sum();
+        ConvexCover { pieces, area }
+    }
+
     /// The pieces, counter-clockwise, with their signs.
     pub fn pieces(&self) -> Vec<(Vec<[f64; 2]>, f64)> {
         self.pieces.iter().map(|p| (p.pts.clone(), p.sign)).collect()

@@ -318,8 +318,8 @@ pub struct PlanRequest {
     /// Whether cells carry their ground footprints.
     #[serde(default)]
     pub include_footprints: bool,
-    /// Seed of the stochastic method `pso` (ignored by the others); the
-    /// same seed gives the same answer. Default 0.
+    /// Seed of `pso`'s swarm and of `fewest_cells`' tie-breaking (ignored
+    /// by the others); the same seed gives the same answer. Default 0.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0, example = 7)]
     pub seed: Option<u64>,

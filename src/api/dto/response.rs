@@ -71,6 +71,14 @@ pub struct MetricsDto {
     pub cell_count: usize,
     /// Covered fraction of the ROI by exact clipping.
     pub coverage_rate: f64,
+    /// A proven lower bound on the cell count of any plan that covers the
+    /// ROI completely (`fewest_cells`; absent where it was not computed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_count_lower_bound: Option<usize>,
+    /// True when `cell_count` meets `cell_count_lower_bound`: no complete
+    /// plan has fewer cells.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell_count_optimal: Option<bool>,
     /// Path length in degrees, when a path was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path_length_deg: Option<f64>,
@@ -160,6 +168,8 @@ impl PlanResponse {
             metrics: MetricsDto {
                 cell_count: p.coverage.cells.len(),
                 coverage_rate: finite("coverage rate", p.coverage_rate)?,
+                cell_count_lower_bound: p.cell_count_lower_bound,
+                cell_count_optimal: p.cell_count_lower_bound.map(|b| b >= p.coverage.cells.len()),
                 path_length_deg: path.as_ref().map(|p| p.length_deg),
                 coverage_time_us,
                 path_time_us: path.as_ref().map(|_| path_time_us),

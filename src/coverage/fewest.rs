@@ -1,0 +1,444 @@
+//! `fewest_cells`: complete coverage with fewer cells than AHG, by
+//! remove-and-repair from AHG's plan, and a proven lower bound on the cell
+//! count of any complete plan.
+//!
+//! The search starts from AHG's cells (a proven cover) and never leaves
+//! complete coverage: it removes one cell, and if that opens a gap it moves
+//! the removed cell's neighbours by a compass search on their pitch and
+//! roll, minimising the exact uncovered area ([`RoiClipper::uncovered_within`],
+//! half-plane clipping of the ROI's convex pieces). A removal is kept only
+//! when the gap closes completely, so every intermediate plan is a
+//! certified cover. The search runs on footprints shrunk by [`SHRINK`]
+//! about their centre, so the answer's real footprints overlap by that
+//! margin instead of meeting edge to edge (an outside check with another
+//! clipper does not see rounding gaps); the answer is checked once more on
+//! its real footprints.
+//!
+//! Bounded by [`FewestOptions::max_evaluations`] (deterministic) and
+//! [`FewestOptions::time_budget`] (a safety net): when either ends, the best
+//! certified plan so far is the answer, at worst AHG's own.
+//!
+//! The lower bound ([`cell_count_lower_bound`]) counts solid angle: seen
+//! from the platform a ground point at distance `ρ` from the nadir point
+//! subtends `h / (h² + ρ²)^{3/2}` steradians per square metre, so a stare
+//! sees at most the sensor's solid angle `Ω = 4 asin(sin(θ_x/2) sin(θ_y/2))`
+//! of the ROI, whatever its orientation, and a complete plan needs at
+//! least `Ω(ROI) / Ω` stares.
+
+use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, cell_problem};
+use crate::budget::Budget;
+use crate::geometry::{ConvexCover, Orientation, Roi, RoiClipper};
+use std::time::{Duration, Instant};
+
+/// Relative shrink of the footprints the search covers with: the answer's
+/// footprints overlap by about this fraction of their size (a millimetre
+/// on a kilometre footprint).
+pub const SHRINK: f64 = 1e-6;
+
+/// Smallest compass step, as a fraction of the first one.
+const MIN_STEP: f64 = 1.0 / 64.0;
+const PAD: f64 = 1.0;
+
+/// Tunables of [`Method::FewestCells`](super::Method::FewestCells).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FewestOptions {
+    /// Breaks ties between equally good removals (the search is otherwise
+    /// deterministic).
+    pub seed: u64,
+    /// Exact uncovered-area evaluations in all (each a few microseconds).
+    pub max_evaluations: usize,
+    /// Wall-clock cap of the search.
+    pub time_budget: Duration,
+}
+
+impl Default for FewestOptions {
+    fn default() -> Self {
+        FewestOptions { seed: 0, max_evaluations: 6000, time_budget: Duration::from_secs(1) }
+    }
+}
+
+type Quad = [[f64; 2]; 4];
+
+fn shrunk(q: Quad) -> Quad {
+    let c = [(q[0][0] + q[1][0] + q[2][0] + q[3][0]) / 4.0, (q[0][1] + q[1][1] + q[2][1] + q[3][1]) / 4.0];
+    q.map(|p| [c[0] + (p[0] - c[0]) * (1.0 - SHRINK), c[1] + (p[1] - c[1]) * (1.0 - SHRINK)])
+}
+
+fn bbox(q: &Quad) -> ([f64; 2], [f64; 2]) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in q {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
+/// A cheap deterministic mix of the seed and an index, for tie-breaking.
+fn mix(seed: u64, i: usize) -> u64 {
+    let mut z = seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+struct Search<'a> {
+    scene: &'a Scene,
+    clipper: RoiClipper<'a>,
+    /// The ROI's convex pieces, in the clipper's local coordinates (as are
+    /// the search's footprints).
+    cover: ConvexCover,
+    /// Each cell's pitch and roll stay within AHG's own cells' range.
+    lo: [f64; 2],
+    hi: [f64; 2],
+    evaluations: usize,
+    opts: FewestOptions,
+    deadline: Instant,
+    budget: &'a Budget,
+}
+
+impl Search<'_> {
+    fn spent(&self) -> bool {
+        self.evaluations >= self.opts.max_evaluations || Instant::now() >= self.deadline
+    }
+
+    /// The area of `part` (a part of the ROI's cover) left uncovered by
+    /// `quads`.
+    fn uncovered(&mut self, part: &ConvexCover, quads: &[Quad]) -> Result<f64, PlanError> {
+        self.evaluations += 1;
+        let budget = self.budget;
+        Ok(part.uncovered(quads, || budget.check())?)
+    }
+
+    /// The shrunk footprint of `o` in local coordinates, if `o` may be a
+    /// cell of the answer.
+    fn quad(&self, o: Orientation) -> Option<Quad> {
+        let inside = (self.lo[0]..=self.hi[0]).contains(&o.pitch) && (self.lo[1]..=self.hi[1]).contains(&o.roll);
+        if !inside || cell_problem(self.scene, o).is_some() {
+            return None;
+        }
+        let q = self.scene.platform().footprint(self.scene.camera(), o)?;
+        Some(shrunk(self.clipper.local_quads(&[q])[0]))
+    }
+
+    /// Close the gap `gap` left in `cells`/`quads` by moving the cells
+    /// `movable`: a compass search (±step in pitch and in roll, first
+    /// improvement, the step halved when no move helps). True when the gap
+    /// closed; `cells`/`quads` then hold the moved cells.
+    fn repair(
+        &mut self,
+        part: &ConvexCover,
+        cells: &mut [Cell],
+        quads: &mut [Quad],
+        movable: &[usize],
+        mut gap: f64,
+        step0: [f64; 2],
+    ) -> Result<bool, PlanError> {
+        let mut scale = 1.0;
+        while scale >= MIN_STEP {
+            let mut moved = false;
+            for &j in movable {
+                for (dp, dr) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+                    if self.spent() {
+                        return Ok(false);
+                    }
+                    let o = cells[j].orientation;
+                    let to = Orientation { pitch: o.pitch + dp * step0[0] * scale, roll: o.roll + dr * step0[1] * scale };
+                    let Some(q) = self.quad(to) else { continue };
+                    let before = std::mem::replace(&mut quads[j], q);
+                    let u = self.uncovered(part, quads)?;
+                    if u < gap {
+                        gap = u;
+                        cells[j].orientation = to;
+                        moved = true;
+                        if gap == 0.0 {
+                            return Ok(true);
+                        }
+                    } else {
+                        quads[j] = before;
+                    }
+                }
+            }
+            if !moved {
+                scale /= 2.0;
+            }
+        }
+        Ok(false)
+    }
+}
+
+/// Plan `scene` with as few cells as the bounded search finds, never more
+/// than AHG's and always covering completely.
+pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
+    let ahg = calipers(scene, opts, Strides::Adaptive)?;
+    let n = ahg.cells.len();
+    if n <= 1 {
+        return Ok(ahg);
+    }
+    let start = Instant::now();
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for c in &ahg.cells {
+        lo = [lo[0].min(c.orientation.pitch), lo[1].min(c.orientation.roll)];
+        hi = [hi[0].max(c.orientation.pitch), hi[1].max(c.orientation.roll)];
+    }
+    let clipper = RoiClipper::new(scene.roi());
+    let cover = clipper.convex_cover().clone();
+    let mut search = Search {
+        scene,
+        clipper,
+        cover,
+        lo,
+        hi,
+        evaluations: 0,
+        opts: opts.fewest,
+        deadline: start + opts.fewest.time_budget,
+        budget: &opts.budget,
+    };
+    let mut cells = ahg.cells.clone();
+    let Some(mut quads) = cells.iter().map(|c| search.quad(c.orientation)).collect::<Option<Vec<Quad>>>() else {
+        return Ok(ahg);
+    };
+    // AHG's cover is exact to its margin of 1e-10 rad; shrunk by SHRINK it
+    // may not be complete. Then there is nothing to start from.
+    let whole = search.cover.clone();
+    if search.uncovered(&whole, &quads)? != 0.0 {
+        return Ok(ahg);
+    }
+    // The first compass step: a quarter of the field of view.
+    let step0 = [scene.camera().fov_pitch() / 4.0, scene.camera().fov_roll() / 4.0];
+    'outer: while cells.len() > 1 && !search.spent() {
+        // Try first the removals that open the smallest gaps. A gap can
+        // only open inside the removed footprint.
+        let mut order = Vec::with_capacity(cells.len());
+        for i in 0..cells.len() {
+            let (lo, hi) = bbox(&quads[i]);
+            let part = search.cover.clipped(lo, hi);
+            let rest: Vec<Quad> = quads.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, q)| *q).collect();
+            order.push((search.uncovered(&part, &rest)?, mix(opts.fewest.seed, i), i));
+        }
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(gap, _, i) in &order {
+            if search.spent() {
+                break 'outer;
+            }
+            let mut trial_cells = cells.clone();
+            let mut trial_quads = quads.clone();
+            let removed = trial_quads.remove(i);
+            trial_cells.remove(i);
+            let closed = gap == 0.0 || {
+                // The removed footprint's neighbours (boxes meeting its box
+                // widened by PAD of its size) are the cells that may move.
+                let (rlo, rhi) = bbox(&removed);
+                let pad = [(rhi[0] - rlo[0]) * PAD, (rhi[1] - rlo[1]) * PAD];
+                let movable: Vec<usize> = (0..trial_quads.len())
+                    .filter(|&k| {
+                        let (qlo, qhi) = bbox(&trial_quads[k]);
+                        qhi[0] >= rlo[0] - pad[0] && qlo[0] <= rhi[0] + pad[0] && qhi[1] >= rlo[1] - pad[1] && qlo[1] <= rhi[1] + pad[1]
+                    })
+                    .collect();
+                // Only where the removed and the moving cells were can the
+                // ROI come uncovered: the other cells stay put.
+                let (mut lo, mut hi) = (rlo, rhi);
+                for &k in &movable {
+                    let (qlo, qhi) = bbox(&trial_quads[k]);
+                    lo = [lo[0].min(qlo[0]), lo[1].min(qlo[1])];
+                    hi = [hi[0].max(qhi[0]), hi[1].max(qhi[1])];
+                }
+                let part = search.cover.clipped(lo, hi);
+                let gap = search.uncovered(&part, &trial_quads)?;
+                gap == 0.0 || search.repair(&part, &mut trial_cells, &mut trial_quads, &movable, gap, step0)?
+            };
+            if closed {
+                cells = trial_cells;
+                quads = trial_quads;
+                continue 'outer;
+            }
+        }
+        break;
+    }
+    if cells.len() == n {
+        return Ok(ahg);
+    }
+    // The certificate on the real footprints (they contain the shrunk ones),
+    // by the same routine as the answer's coverage rate.
+    let real: Vec<Quad> = cells.iter().filter_map(|c| scene.platform().footprint(scene.camera(), c.orientation)).collect();
+    if real.len() != cells.len() || search.clipper.uncovered_within(&real, &opts.budget)? != 0.0 {
+        return Ok(ahg);
+    }
+    Ok(zoned(cells))
+}
+
+/// Cells in zone order (zones renumbered without gaps), west to east.
+fn zoned(mut cells: Vec<Cell>) -> Coverage {
+    cells.sort_by(|a, b| a.zone.cmp(&b.zone).then(a.orientation.roll.total_cmp(&b.orientation.roll)));
+    let mut zones = 0;
+    let mut last = None;
+    for c in &mut cells {
+        if last != Some(c.zone) {
+            last = Some(c.zone);
+            zones += 1;
+        }
+        c.zone = zones - 1;
+    }
+    Coverage { cells, zones }
+}
+
+/// Triangles at most this many times smaller than the ROI's extent in the
+/// solid-angle integral of [`cell_count_lower_bound`].
+const BOUND_SUBDIVISION: f64 = 32.0;
+
+/// A proven lower bound on the number of stares of any plan that covers
+/// the ROI of `scene` completely: the larger of [`solid_angle_bound`] and
+/// [`packing_bound`]. `None` when the ROI is too large to integrate
+/// cheaply (over 20 000 triangles).
+pub fn cell_count_lower_bound(scene: &Scene) -> Option<usize> {
+    Some(solid_angle_bound(scene)?.max(packing_bound(scene)))
+}
+
+/// Candidate points of the packing bound, at most.
+const PACKING_CANDIDATES: usize = 4000;
+
+/// Points of the ROI's boundary whose lines of sight are pairwise further
+/// apart than any two rays of one stare can be (the angle between opposite
+/// sensor corners, `2 atan(√(l_x² + l_y²) / 2f)`): no stare sees two of
+/// them, so a complete plan needs one stare for each. Picked greedily,
+/// farthest first, from points along the boundary rings.
+fn packing_bound(scene: &Scene) -> usize {
+    let cam = scene.camera();
+    let diagonal = 2.0 * (cam.width().hypot(cam.height()) / (2.0 * cam.focal_length)).atan() * (1.0 + 1e-9);
+    let h = scene.platform().altitude;
+    let nadir = scene.platform().position;
+    let rings: Vec<Vec<[f64; 2]>> = match scene.roi() {
+        Roi::Circle { center, radius } => {
+            // Points on a slightly smaller circle lie inside the disk.
+            let r = radius * (1.0 - 1e-9);
+            vec![
+                (0..256)
+                    .map(|k| std::f64::consts::TAU * k as f64 / 256.0)
+                    .map(|a| [center[0] + r * a.cos(), center[1] + r * a.sin()])
+                    .collect(),
+            ]
+        }
+        Roi::Polygon { vertices } => vec![vertices.clone()],
+        Roi::Region(region) => region.rings().map(<[_]>::to_vec).collect(),
+    };
+    let perimeter: f64 = rings.iter().flat_map(|r| (0..r.len()).map(move |k| dist_between(r[k], r[(k + 1) % r.len()]))).sum();
+    // Along the boundary a quarter of the diagonal's ground length at the
+    // nadir point (a lower bound on its length anywhere) apart, or coarser
+    // to stay within the candidate cap.
+    let step = (h * diagonal.tan() / 4.0).max(perimeter / PACKING_CANDIDATES as f64);
+    let mut points = Vec::new();
+    for r in &rings {
+        for k in 0..r.len() {
+            let (a, b) = (r[k], r[(k + 1) % r.len()]);
+            let m = (dist_between(a, b) / step).floor() as usize;
+            points.extend((0..=m).map(|j| {
+                let t = j as f64 / (m + 1) as f64;
+                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            }));
+        }
+    }
+    let ray = |p: [f64; 2]| {
+        let v = [p[0] - nadir[0], p[1] - nadir[1], -h];
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        [v[0] / n, v[1] / n, v[2] / n]
+    };
+    let rays: Vec<[f64; 3]> = points.into_iter().map(ray).collect();
+    let angle = |a: &[f64; 3], b: &[f64; 3]| {
+        let c = [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+        (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt().atan2(a[0] * b[0] + a[1] * b[1] + a[2] * b[2])
+    };
+    let Some(first) = rays.first() else { return 1 };
+    let mut nearest: Vec<f64> = rays.iter().map(|r| angle(r, first)).collect();
+    let mut chosen = 1;
+    loop {
+        let (far, &gap) = nearest.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).expect("rays exist");
+        if gap <= diagonal {
+            return chosen;
+        }
+        chosen += 1;
+        let r = rays[far];
+        for (n, q) in nearest.iter_mut().zip(&rays) {
+            *n = n.min(angle(q, &r));
+        }
+    }
+}
+
+/// The solid angle the ROI subtends at the platform, bounded from below
+/// over a triangulation, over the sensor's: a stare sees at most the
+/// sensor's solid angle of the ROI. `None` over 20 000 triangles.
+fn solid_angle_bound(scene: &Scene) -> Option<usize> {
+    let h = scene.platform().altitude;
+    let nadir = scene.platform().position;
+    let cam = scene.camera();
+    let sensor = 4.0 * ((cam.fov_roll() / 2.0).sin() * (cam.fov_pitch() / 2.0).sin()).asin();
+    // Triangles of the ROI with their signs: a circle by its inscribed
+    // polygon (inside the true circle), other ROIs by their convex pieces.
+    let mut triangles: Vec<([[f64; 2]; 3], f64)> = Vec::new();
+    match scene.roi() {
+        Roi::Circle { center, radius } => {
+            // 128 sides lose 4e-4 of the circle's area to the bound.
+            let n = 128;
+            let p = |k: usize| {
+                let a = std::f64::consts::TAU * k as f64 / n as f64;
+                [center[0] + radius * a.cos(), center[1] + radius * a.sin()]
+            };
+            triangles.extend((0..n).map(|k| ([*center, p(k), p(k + 1)], 1.0)));
+        }
+        roi => {
+            let clipper = RoiClipper::new(roi);
+            let (o, s) = (clipper.origin(), clipper.scale());
+            for (piece, sign) in clipper.pieces() {
+                let w = |p: [f64; 2]| [o[0] + p[0] * s, o[1] + p[1] * s];
+                for k in 1..piece.len().saturating_sub(1) {
+                    triangles.push(([w(piece[0]), w(piece[k]), w(piece[k + 1])], sign));
+                }
+            }
+        }
+    }
+    if triangles.len() > 20_000 {
+        return None;
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for (t, _) in &triangles {
+        for p in t {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+    }
+    let fine = (hi[0] - lo[0]).max(hi[1] - lo[1]) / BOUND_SUBDIVISION;
+    // Solid angle per square metre at ground distance ρ from the nadir point.
+    let density = |rho: f64| h / (h * h + rho * rho).powf(1.5);
+    let dist = |p: [f64; 2]| (p[0] - nadir[0]).hypot(p[1] - nadir[1]);
+    let mut omega = 0.0;
+    let mut stack = Vec::new();
+    for (t, sign) in triangles {
+        stack.push((t, 0));
+        while let Some((t, depth)) = stack.pop() {
+            let diameter = (0..3).map(|k| dist_between(t[k], t[(k + 1) % 3])).fold(0.0, f64::max);
+            if diameter > fine && depth < 6 {
+                let m = |a: [f64; 2], b: [f64; 2]| [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
+                let (ab, bc, ca) = (m(t[0], t[1]), m(t[1], t[2]), m(t[2], t[0]));
+                stack.extend([[t[0], ab, ca], [ab, t[1], bc], [ca, bc, t[2]], [ab, bc, ca]].map(|t| (t, depth + 1)));
+                continue;
+            }
+            let area = ((t[1][0] - t[0][0]) * (t[2][1] - t[0][1]) - (t[2][0] - t[0][0]) * (t[1][1] - t[0][1])).abs() / 2.0;
+            // The density falls with distance: its least on a triangle is
+            // at the farthest vertex; its most, for a hole's triangle, at
+            // the nearest point (taken as the nadir point itself when the
+            // nearest vertex is within the triangle's size of it).
+            let far = t.iter().map(|&p| dist(p)).fold(0.0, f64::max);
+            let near = (t.iter().map(|&p| dist(p)).fold(f64::INFINITY, f64::min) - diameter).max(0.0);
+            omega += if sign > 0.0 { area * density(far) } else { -area * density(near) };
+        }
+    }
+    let bound = (omega * (1.0 - 1e-9) / sensor).ceil();
+    (bound.is_finite() && bound >= 1.0).then_some(bound as usize).or(Some(1))
+}
+
+fn dist_between(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
