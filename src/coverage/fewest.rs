@@ -2,8 +2,10 @@
 //! remove-and-repair from AHG's plan, and a proven lower bound on the cell
 //! count of any complete plan.
 //!
-//! The search starts from AHG's cells (a proven cover) and never leaves
-//! complete coverage: it removes one cell, and if that opens a gap it moves
+//! The search starts from AHG's cells (a proven cover), and again from
+//! AHG's cells for the body turned half a turn (the zone stack anchored at
+//! the ROI's other end), and never leaves complete coverage: it removes one
+//! cell, and if that opens a gap it moves
 //! the removed cell's neighbours by a compass search on their pitch and
 //! roll, minimising the exact uncovered area ([`RoiClipper::uncovered_within`],
 //! half-plane clipping of the ROI's convex pieces). A removal is kept only
@@ -18,14 +20,16 @@
 //! [`FewestOptions::time_budget`] (a safety net): when either ends, the best
 //! certified plan so far is the answer, at worst AHG's own.
 //!
-//! The lower bound ([`cell_count_lower_bound`]) counts solid angle: seen
-//! from the platform a ground point at distance `ρ` from the nadir point
-//! subtends `h / (h² + ρ²)^{3/2}` steradians per square metre, so a stare
-//! sees at most the sensor's solid angle `Ω = 4 asin(sin(θ_x/2) sin(θ_y/2))`
-//! of the ROI, whatever its orientation, and a complete plan needs at
-//! least `Ω(ROI) / Ω` stares.
+//! The lower bound ([`cell_count_lower_bound`]) is the larger of two. Solid
+//! angle: seen from the platform a ground point at distance `ρ` from the
+//! nadir point subtends `h / (h² + ρ²)^{3/2}` steradians per square metre,
+//! so a stare sees at most the sensor's solid angle
+//! `Ω = 4 asin(sin(θ_x/2) sin(θ_y/2))` of the ROI, whatever its
+//! orientation, and a complete plan needs at least `Ω(ROI) / Ω` stares.
+//! Packing: boundary points whose lines of sight are pairwise further apart
+//! than the sensor's diagonal angle need one stare each.
 
-use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, cell_problem};
+use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, cell_problem, check_cells};
 use crate::budget::Budget;
 use crate::geometry::{ConvexCover, Orientation, Roi, RoiClipper};
 use std::time::{Duration, Instant};
@@ -94,6 +98,8 @@ struct Search<'a> {
     lo: [f64; 2],
     hi: [f64; 2],
     evaluations: usize,
+    /// Where the current descent stops.
+    limit: usize,
     opts: FewestOptions,
     deadline: Instant,
     budget: &'a Budget,
@@ -101,7 +107,7 @@ struct Search<'a> {
 
 impl Search<'_> {
     fn spent(&self) -> bool {
-        self.evaluations >= self.opts.max_evaluations || Instant::now() >= self.deadline
+        self.evaluations >= self.limit || Instant::now() >= self.deadline
     }
 
     /// The area of `part` (a part of the ROI's cover) left uncovered by
@@ -177,10 +183,32 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     if n <= 1 {
         return Ok(ahg);
     }
+    // A second start: AHG seen with the body turned half a turn, its zone
+    // stack anchored at the other end of the ROI. Turning the frame by π
+    // about the vertical maps orientation (p, r) to (−p, −r) and the
+    // sensor's corners onto themselves, so its cells are a cover here too.
+    let mut turned = *scene.platform();
+    turned.heading += std::f64::consts::PI;
+    let mirrored = scene
+        .seen_from(*scene.camera(), turned)
+        .and_then(|s| calipers(&s, opts, Strides::Adaptive))
+        .ok()
+        .map(|c| Coverage {
+            cells: c
+                .cells
+                .iter()
+                .map(|k| Cell {
+                    orientation: Orientation { pitch: -k.orientation.pitch, roll: -k.orientation.roll },
+                    zone: c.zones - 1 - k.zone,
+                })
+                .collect(),
+            zones: c.zones,
+        })
+        .filter(|m| m.cells.len() <= n && check_cells(scene, m).is_ok());
     let start = Instant::now();
     let mut lo = [f64::INFINITY; 2];
     let mut hi = [f64::NEG_INFINITY; 2];
-    for c in &ahg.cells {
+    for c in ahg.cells.iter().chain(mirrored.iter().flat_map(|m| &m.cells)) {
         lo = [lo[0].min(c.orientation.pitch), lo[1].min(c.orientation.roll)];
         hi = [hi[0].max(c.orientation.pitch), hi[1].max(c.orientation.roll)];
     }
@@ -193,75 +221,24 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         lo,
         hi,
         evaluations: 0,
+        limit: 0,
         opts: opts.fewest,
         deadline: start + opts.fewest.time_budget,
         budget: &opts.budget,
     };
-    let mut cells = ahg.cells.clone();
-    let Some(mut quads) = cells.iter().map(|c| search.quad(c.orientation)).collect::<Option<Vec<Quad>>>() else {
-        return Ok(ahg);
-    };
-    // AHG's cover is exact to its margin of 1e-10 rad; shrunk by SHRINK it
-    // may not be complete. Then there is nothing to start from.
-    let whole = search.cover.clone();
-    if search.uncovered(&whole, &quads)? != 0.0 {
-        return Ok(ahg);
-    }
-    // The first compass step: a quarter of the field of view.
-    let step0 = [scene.camera().fov_pitch() / 4.0, scene.camera().fov_roll() / 4.0];
-    'outer: while cells.len() > 1 && !search.spent() {
-        // Try first the removals that open the smallest gaps. A gap can
-        // only open inside the removed footprint.
-        let mut order = Vec::with_capacity(cells.len());
-        for i in 0..cells.len() {
-            let (lo, hi) = bbox(&quads[i]);
-            let part = search.cover.clipped(lo, hi);
-            let rest: Vec<Quad> = quads.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, q)| *q).collect();
-            order.push((search.uncovered(&part, &rest)?, mix(opts.fewest.seed, i), i));
+    let starts: Vec<&Coverage> = std::iter::once(&ahg).chain(mirrored.as_ref()).collect();
+    let mut best: Option<Vec<Cell>> = None;
+    for (k, start) in starts.iter().enumerate() {
+        // An even share of what is left for each start.
+        let left = opts.fewest.max_evaluations.saturating_sub(search.evaluations);
+        search.limit = search.evaluations + left / (starts.len() - k);
+        if let Some(cells) = search.descend(&start.cells)?
+            && cells.len() < best.as_ref().map_or(n, Vec::len)
+        {
+            best = Some(cells);
         }
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for &(gap, _, i) in &order {
-            if search.spent() {
-                break 'outer;
-            }
-            let mut trial_cells = cells.clone();
-            let mut trial_quads = quads.clone();
-            let removed = trial_quads.remove(i);
-            trial_cells.remove(i);
-            let closed = gap == 0.0 || {
-                // The removed footprint's neighbours (boxes meeting its box
-                // widened by PAD of its size) are the cells that may move.
-                let (rlo, rhi) = bbox(&removed);
-                let pad = [(rhi[0] - rlo[0]) * PAD, (rhi[1] - rlo[1]) * PAD];
-                let movable: Vec<usize> = (0..trial_quads.len())
-                    .filter(|&k| {
-                        let (qlo, qhi) = bbox(&trial_quads[k]);
-                        qhi[0] >= rlo[0] - pad[0] && qlo[0] <= rhi[0] + pad[0] && qhi[1] >= rlo[1] - pad[1] && qlo[1] <= rhi[1] + pad[1]
-                    })
-                    .collect();
-                // Only where the removed and the moving cells were can the
-                // ROI come uncovered: the other cells stay put.
-                let (mut lo, mut hi) = (rlo, rhi);
-                for &k in &movable {
-                    let (qlo, qhi) = bbox(&trial_quads[k]);
-                    lo = [lo[0].min(qlo[0]), lo[1].min(qlo[1])];
-                    hi = [hi[0].max(qhi[0]), hi[1].max(qhi[1])];
-                }
-                let part = search.cover.clipped(lo, hi);
-                let gap = search.uncovered(&part, &trial_quads)?;
-                gap == 0.0 || search.repair(&part, &mut trial_cells, &mut trial_quads, &movable, gap, step0)?
-            };
-            if closed {
-                cells = trial_cells;
-                quads = trial_quads;
-                continue 'outer;
-            }
-        }
-        break;
     }
-    if cells.len() == n {
-        return Ok(ahg);
-    }
+    let Some(cells) = best else { return Ok(ahg) };
     // The certificate on the real footprints (they contain the shrunk ones),
     // by the same routine as the answer's coverage rate.
     let real: Vec<Quad> = cells.iter().filter_map(|c| scene.platform().footprint(scene.camera(), c.orientation)).collect();
@@ -269,6 +246,78 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         return Ok(ahg);
     }
     Ok(zoned(cells))
+}
+
+impl Search<'_> {
+    /// Remove cells from the cover `start` while the neighbours' moves
+    /// close the gaps; `None` when `start` does not cover with shrunk
+    /// footprints (there is then nothing to start from).
+    fn descend(&mut self, start: &[Cell]) -> Result<Option<Vec<Cell>>, PlanError> {
+        let mut cells = start.to_vec();
+        let Some(mut quads) = cells.iter().map(|c| self.quad(c.orientation)).collect::<Option<Vec<Quad>>>() else {
+            return Ok(None);
+        };
+        // AHG's cover is exact to its margin of 1e-10 rad: shrunk by
+        // SHRINK it may not be complete.
+        let whole = self.cover.clone();
+        if self.uncovered(&whole, &quads)? != 0.0 {
+            return Ok(None);
+        }
+        // The first compass step: a quarter of the field of view.
+        let cam = self.scene.camera();
+        let step0 = [cam.fov_pitch() / 4.0, cam.fov_roll() / 4.0];
+        'outer: while cells.len() > 1 && !self.spent() {
+            // Try first the removals that open the smallest gaps. A gap can
+            // only open inside the removed footprint.
+            let mut order = Vec::with_capacity(cells.len());
+            for i in 0..cells.len() {
+                let (lo, hi) = bbox(&quads[i]);
+                let part = self.cover.clipped(lo, hi);
+                let rest: Vec<Quad> = quads.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, q)| *q).collect();
+                order.push((self.uncovered(&part, &rest)?, mix(self.opts.seed, i), i));
+            }
+            order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            for &(gap, _, i) in &order {
+                if self.spent() {
+                    break 'outer;
+                }
+                let mut trial_cells = cells.clone();
+                let mut trial_quads = quads.clone();
+                let removed = trial_quads.remove(i);
+                trial_cells.remove(i);
+                let closed = gap == 0.0 || {
+                    // The removed footprint's neighbours (boxes meeting its box
+                    // widened by PAD of its size) are the cells that may move.
+                    let (rlo, rhi) = bbox(&removed);
+                    let pad = [(rhi[0] - rlo[0]) * PAD, (rhi[1] - rlo[1]) * PAD];
+                    let movable: Vec<usize> = (0..trial_quads.len())
+                        .filter(|&k| {
+                            let (qlo, qhi) = bbox(&trial_quads[k]);
+                            qhi[0] >= rlo[0] - pad[0] && qlo[0] <= rhi[0] + pad[0] && qhi[1] >= rlo[1] - pad[1] && qlo[1] <= rhi[1] + pad[1]
+                        })
+                        .collect();
+                    // Only where the removed and the moving cells were can the
+                    // ROI come uncovered: the other cells stay put.
+                    let (mut lo, mut hi) = (rlo, rhi);
+                    for &k in &movable {
+                        let (qlo, qhi) = bbox(&trial_quads[k]);
+                        lo = [lo[0].min(qlo[0]), lo[1].min(qlo[1])];
+                        hi = [hi[0].max(qhi[0]), hi[1].max(qhi[1])];
+                    }
+                    let part = self.cover.clipped(lo, hi);
+                    let gap = self.uncovered(&part, &trial_quads)?;
+                    gap == 0.0 || self.repair(&part, &mut trial_cells, &mut trial_quads, &movable, gap, step0)?
+                };
+                if closed {
+                    cells = trial_cells;
+                    quads = trial_quads;
+                    continue 'outer;
+                }
+            }
+            break;
+        }
+        Ok(Some(cells))
+    }
 }
 
 /// Cells in zone order (zones renumbered without gaps), west to east.
