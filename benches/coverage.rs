@@ -2,7 +2,8 @@
 //! camera, h = 5000 m, heading 20°, 6..=15 AHG cells, seed 1, 20 per group
 //! and type). One iteration validates the scene (including the meridional
 //! caliper) and plans one ROI, cycling through the 200 ROIs of a type. PSO
-//! takes tenths of a second per ROI, so it gets criterion's smallest sample.
+//! takes tenths of a second per ROI and `fewest_cells` tens of
+//! milliseconds, so they get criterion's smallest sample.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -29,7 +30,7 @@ fn bench(c: &mut Criterion) {
     let opts = PlanOptions::default();
     let mut g = c.benchmark_group("coverage");
     for method in Method::ALL {
-        if method == Method::Pso {
+        if matches!(method, Method::Pso | Method::FewestCells) {
             g.sample_size(10);
         }
         for (kind, rois) in &sets {

@@ -1,8 +1,9 @@
 //! The reproduction's region table (beyond the paper): AHG on concave
 //! regions, regions with holes and several parts, against AHG on the
-//! region's convex hull and against the parts planned alone.
+//! region's convex hull and against the parts planned alone; and
+//! `fewest_cells` on the same regions against AHG and the lower bound.
 
-use crate::coverage::{Method, PlanOptions, plan};
+use crate::coverage::{Method, PlanOptions, cell_count_lower_bound, plan};
 use crate::dataset::regions::{Family, generate};
 use crate::dataset::table1_scene;
 use crate::geometry::{Roi, RoiShape};
@@ -24,6 +25,14 @@ pub struct RegionResult {
     pub coverage_rate: f64,
     /// Planning time, microseconds.
     pub time_us: f64,
+    /// `fewest_cells`' cells.
+    pub fewest_cells: usize,
+    /// `fewest_cells`' coverage rate by exact clipping.
+    pub fewest_coverage_rate: f64,
+    /// `fewest_cells`' planning time, milliseconds.
+    pub fewest_ms: f64,
+    /// The proven lower bound on any complete plan's cells.
+    pub lower_bound: Option<usize>,
 }
 
 fn cells_of(shape: &RoiShape, opts: &PlanOptions) -> Option<usize> {
@@ -50,7 +59,21 @@ pub fn measure(family: Family, shape: &RoiShape, opts: &PlanOptions) -> Option<R
         }
         _ => (cov.cells.len(), cov.cells.len()),
     };
-    Some(RegionResult { family, cells: cov.cells.len(), hull_cells, parts_cells, coverage_rate, time_us })
+    let t = std::time::Instant::now();
+    let fewest = plan(Method::FewestCells, &scene, opts).ok()?;
+    let fewest_ms = t.elapsed().as_secs_f64() * 1e3;
+    Some(RegionResult {
+        family,
+        cells: cov.cells.len(),
+        hull_cells,
+        parts_cells,
+        coverage_rate,
+        time_us,
+        fewest_cells: fewest.cells.len(),
+        fewest_coverage_rate: crate::metrics::coverage_rate(&scene, &fewest),
+        fewest_ms,
+        lower_bound: cell_count_lower_bound(&scene),
+    })
 }
 
 /// Every family's regions from `seed`, measured.
@@ -70,19 +93,20 @@ pub fn table(results: &[RegionResult], command: &str) -> String {
     let _ = writeln!(
         out,
         "AHG generalised to regions (`coverage::region`) on generated regions in the Table 1 scene (`dataset::regions`), \
-against AHG on each region's convex hull and the parts planned alone. CR by exact clipping. Produced by `{command}`.\n"
+against AHG on each region's convex hull and the parts planned alone, and `fewest_cells` against AHG and the proven lower bound LB. \
+CR by exact clipping. Produced by `{command}`.\n"
     );
     let _ = writeln!(
         out,
-        "| family | regions | mean cells | mean hull cells | mean × hull | worst × hull | × parts alone | min CR | median time |"
+        "| family | regions | mean cells | mean hull cells | mean × hull | worst × hull | × parts alone | min CR | median time | fewest × AHG | fewest min CR | LB × AHG | fewest median |"
     );
-    let _ = writeln!(out, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    let _ = writeln!(out, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     let mut row = |name: &str, rs: &[&RegionResult]| {
         let n = rs.len().max(1) as f64;
         let ratio = |r: &&RegionResult| r.cells as f64 / r.hull_cells as f64;
         let _ = writeln!(
             out,
-            "| {name} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.10} | {:.1} µs |",
+            "| {name} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.10} | {:.1} µs | {:.3} | {:.10} | {:.3} | {:.1} ms |",
             rs.len(),
             rs.iter().map(|r| r.cells as f64).sum::<f64>() / n,
             rs.iter().map(|r| r.hull_cells as f64).sum::<f64>() / n,
@@ -91,6 +115,10 @@ against AHG on each region's convex hull and the parts planned alone. CR by exac
             rs.iter().map(|r| r.cells as f64).sum::<f64>() / rs.iter().map(|r| r.parts_cells as f64).sum::<f64>().max(1.0),
             rs.iter().map(|r| r.coverage_rate).fold(1.0, f64::min),
             median(rs.iter().map(|r| r.time_us).collect()),
+            rs.iter().map(|r| r.fewest_cells as f64 / r.cells as f64).sum::<f64>() / n,
+            rs.iter().map(|r| r.fewest_coverage_rate).fold(1.0, f64::min),
+            rs.iter().map(|r| r.lower_bound.map_or(f64::NAN, |b| b as f64) / r.cells as f64).sum::<f64>() / n,
+            median(rs.iter().map(|r| r.fewest_ms).collect()),
         );
     };
     for f in Family::ALL {
