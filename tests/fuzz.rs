@@ -149,7 +149,7 @@ const METHODS: [&str; 16] = [
     "flood_fill",
     "pso",
     "sidewinder",
-    "ahg",
+    "fewest_cells",
     "grid_fill",
     "AHG",
 ];

@@ -339,6 +339,9 @@ fn zoned(mut cells: Vec<Cell>) -> Coverage {
 /// solid-angle integral of [`cell_count_lower_bound`].
 const BOUND_SUBDIVISION: f64 = 32.0;
 
+/// Most triangles the solid-angle integral splits the ROI into.
+const BOUND_TRIANGLES: usize = 1 << 18;
+
 /// A proven lower bound on the number of stares of any plan that covers
 /// the ROI of `scene` completely: the larger of [`solid_angle_bound`] and
 /// [`packing_bound`]. `None` when the ROI is too large to integrate
@@ -451,6 +454,12 @@ fn solid_angle_bound(scene: &Scene) -> Option<usize> {
     if triangles.len() > 20_000 {
         return None;
     }
+    // Split no deeper than keeps the work within BOUND_TRIANGLES (each
+    // level quadruples a triangle), whatever the ROI's vertex count.
+    let mut max_depth = 0;
+    while max_depth < 6 && triangles.len() << (2 * (max_depth + 1)) <= BOUND_TRIANGLES {
+        max_depth += 1;
+    }
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for (t, _) in &triangles {
         for p in t {
@@ -468,7 +477,7 @@ fn solid_angle_bound(scene: &Scene) -> Option<usize> {
         stack.push((t, 0));
         while let Some((t, depth)) = stack.pop() {
             let diameter = (0..3).map(|k| dist_between(t[k], t[(k + 1) % 3])).fold(0.0, f64::max);
-            if diameter > fine && depth < 6 {
+            if diameter > fine && depth < max_depth {
                 let m = |a: [f64; 2], b: [f64; 2]| [(a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0];
                 let (ab, bc, ca) = (m(t[0], t[1]), m(t[1], t[2]), m(t[2], t[0]));
                 stack.extend([[t[0], ab, ca], [ab, t[1], bc], [ca, bc, t[2]], [ab, bc, ca]].map(|t| (t, depth + 1)));
