@@ -80,7 +80,8 @@ fn the_same_seed_gives_the_same_plan() {
 fn an_evaluation_budget_of_nothing_answers_ahg() {
     let s = &generate(6, 1).unwrap()[3];
     let sc = table1_scene(&s.roi).unwrap();
-    let opts = PlanOptions { fewest: FewestOptions { max_evaluations: 0, ..FewestOptions::default() }, ..PlanOptions::default() };
+    let none = FewestOptions { max_evaluations: 0, lattice_evaluations: 0, ..FewestOptions::default() };
+    let opts = PlanOptions { fewest: none, ..PlanOptions::default() };
     assert_eq!(plan(Method::FewestCells, &sc, &opts).unwrap(), plan(Method::Ahg, &sc, &opts).unwrap());
 }
 

@@ -68,14 +68,14 @@ fn bounds<'a>(pts: impl Iterator<Item = &'a [f64; 2]>) -> ([f64; 2], [f64; 2]) {
 }
 
 /// Whether `p` is inside (or on) the counter-clockwise convex polygon `ring`.
-fn convex_contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
+pub(crate) fn convex_contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
     (0..ring.len()).all(|k| {
         let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
         (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
     })
 }
 
-fn roi_contains(roi: &Roi, p: [f64; 2]) -> bool {
+pub(crate) fn roi_contains(roi: &Roi, p: [f64; 2]) -> bool {
     match roi {
         Roi::Circle { center, radius } => (p[0] - center[0]).hypot(p[1] - center[1]) <= *radius,
         Roi::Polygon { vertices } => convex_contains(vertices, p),
