@@ -1,0 +1,209 @@
+//! The global step of `fewest_cells`: a cover of one cell fewer over a
+//! lattice of orientations on a point sample of the ROI (weighted local
+//! search for unicost set cover), then the exact repair of the slivers
+//! between the sample points.
+
+use super::{Quad, Search, bbox, dist_between, mix};
+use crate::coverage::{Cell, PlanError};
+use crate::geometry::{Orientation, Roi};
+
+/// Swaps of the lattice step's weighted local search.
+const LATTICE_STEPS: usize = 2000;
+
+/// Most orientation × point tests of one lattice step (tens of
+/// milliseconds); larger ROIs skip the step.
+const LATTICE_WORK: usize = 20_000_000;
+
+impl Search<'_> {
+    /// A cover of `m` cells: a weighted local search for `m` orientations of
+    /// a lattice (spacing ⅛ field of view over the cells' range widened by
+    /// half a field of view) that cover a point sample of the ROI, started
+    /// from the lattice points nearest `cells` with one dropped; then the
+    /// exact repair of the slivers between the points, every cell movable.
+    pub(super) fn lattice_cover(&mut self, cells: &[Cell], m: usize) -> Result<Option<Vec<Cell>>, PlanError> {
+        let cam = self.scene.camera();
+        let fov = [cam.fov_pitch(), cam.fov_roll()];
+        let (o, k) = (self.clipper.origin(), 1.0 / self.clipper.scale());
+        let local = |p: [f64; 2]| [(p[0] - o[0]) * k, (p[1] - o[1]) * k];
+        // The point sample: a grid a twelfth of the smallest footprint's
+        // shorter side apart, and the boundary at the same spacing.
+        let quads: Vec<Quad> = cells.iter().filter_map(|c| self.quad(c.orientation)).collect();
+        let side = quads
+            .iter()
+            .map(|q| (0..4).map(|e| dist_between(q[e], q[(e + 1) % 4])).fold(f64::INFINITY, f64::min))
+            .fold(f64::INFINITY, f64::min);
+        let spacing = side / 10.0;
+        let roi = self.scene.roi();
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let rings: Vec<Vec<[f64; 2]>> = match roi {
+            Roi::Circle { center, radius } => {
+                let n = ((std::f64::consts::TAU * radius * k / spacing).ceil() as usize).clamp(64, 4096);
+                vec![
+                    (0..n)
+                        .map(|j| std::f64::consts::TAU * j as f64 / n as f64)
+                        .map(|a| local([center[0] + radius * a.cos(), center[1] + radius * a.sin()]))
+                        .collect(),
+                ]
+            }
+            Roi::Polygon { vertices } => vec![vertices.iter().map(|&p| local(p)).collect()],
+            Roi::Region(r) => r.rings().map(|ring| ring.iter().map(|&p| local(p)).collect()).collect(),
+        };
+        let mut points: Vec<[f64; 2]> = Vec::new();
+        for ring in &rings {
+            for j in 0..ring.len() {
+                let (a, b) = (ring[j], ring[(j + 1) % ring.len()]);
+                lo = [lo[0].min(a[0]), lo[1].min(a[1])];
+                hi = [hi[0].max(a[0]), hi[1].max(a[1])];
+                let steps = (dist_between(a, b) / spacing).ceil().max(1.0) as usize;
+                points.extend((0..steps).map(|t| {
+                    let t = t as f64 / steps as f64;
+                    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+                }));
+            }
+        }
+        let world = |p: [f64; 2]| [p[0] / k + o[0], p[1] / k + o[1]];
+        let (nx, ny) = (((hi[0] - lo[0]) / spacing).ceil() as usize, ((hi[1] - lo[1]) / spacing).ceil() as usize);
+        if nx * ny > 40_000 {
+            return Ok(None);
+        }
+        for ix in 0..=nx {
+            for iy in 0..=ny {
+                let p = [lo[0] + ix as f64 * spacing, lo[1] + iy as f64 * spacing];
+                if crate::coverage::pso::roi_contains(roi, world(p)) {
+                    points.push(p);
+                }
+            }
+        }
+        // The lattice and what each of its orientations covers.
+        let step = [fov[0] / 8.0, fov[1] / 8.0];
+        let (plo, phi) = ([self.lo[0] - fov[0] / 2.0, self.lo[1] - fov[1] / 2.0], [self.hi[0] + fov[0] / 2.0, self.hi[1] + fov[1] / 2.0]);
+        let (mp, mr) = (((phi[0] - plo[0]) / step[0]).ceil() as usize, ((phi[1] - plo[1]) / step[1]).ceil() as usize);
+        // What it costs to list every orientation's points, bounded.
+        if (mp + 1) * (mr + 1) * points.len() > LATTICE_WORK {
+            return Ok(None);
+        }
+        let (box_lo, box_hi) = (self.lo, self.hi);
+        (self.lo, self.hi) = (plo, phi);
+        let mut sets: Vec<(Orientation, Vec<u32>)> = Vec::new();
+        let mut of_point: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
+        for ip in 0..=mp {
+            for ir in 0..=mr {
+                let orientation = Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] };
+                let Some(q) = self.quad(orientation) else { continue };
+                let (qlo, qhi) = bbox(&q);
+                let inside: Vec<u32> = (0..points.len() as u32)
+                    .filter(|&i| {
+                        let p = points[i as usize];
+                        p[0] >= qlo[0] && p[0] <= qhi[0] && p[1] >= qlo[1] && p[1] <= qhi[1] && crate::coverage::pso::convex_contains(&q, p)
+                    })
+                    .collect();
+                if !inside.is_empty() {
+                    for &i in &inside {
+                        of_point[i as usize].push(sets.len() as u32);
+                    }
+                    sets.push((orientation, inside));
+                }
+            }
+        }
+        if sets.is_empty() || of_point.iter().any(Vec::is_empty) {
+            (self.lo, self.hi) = (box_lo, box_hi);
+            return Ok(None);
+        }
+        // Start: the lattice orientation nearest each cell, the cell whose
+        // points are best covered by the others dropped.
+        let nearest = |o: Orientation| {
+            let ip = ((o.pitch - plo[0]) / step[0]).round().clamp(0.0, mp as f64);
+            let ir = ((o.roll - plo[1]) / step[1]).round().clamp(0.0, mr as f64);
+            let want = Orientation { pitch: plo[0] + ip * step[0], roll: plo[1] + ir * step[1] };
+            (0..sets.len()).min_by(|&a, &b| {
+                let d = |s: usize| (sets[s].0.pitch - want.pitch).abs() + (sets[s].0.roll - want.roll).abs();
+                d(a).total_cmp(&d(b))
+            })
+        };
+        let mut chosen: Vec<usize> = cells.iter().filter_map(|c| nearest(c.orientation)).collect();
+        let mut count = vec![0u32; points.len()];
+        for &s in &chosen {
+            for &i in &sets[s].1 {
+                count[i as usize] += 1;
+            }
+        }
+        let mut weight = vec![1u64; points.len()];
+        let loss = |s: usize, count: &[u32], weight: &[u64]| {
+            sets[s].1.iter().filter(|&&i| count[i as usize] == 1).map(|&i| weight[i as usize]).sum::<u64>()
+        };
+        let mut rng = self.opts.seed ^ 0x0005_DEEC_E66D;
+        let mut next = || {
+            rng = mix(rng, 1);
+            rng
+        };
+        let mut found = false;
+        for round in 0..LATTICE_STEPS {
+            if round % 100 == 99 {
+                self.budget.check()?;
+            }
+            while chosen.len() > m {
+                let (j, _) = chosen.iter().enumerate().min_by_key(|&(_, &s)| loss(s, &count, &weight)).expect("chosen is not empty");
+                for &i in &sets[chosen[j]].1 {
+                    count[i as usize] -= 1;
+                }
+                chosen.swap_remove(j);
+            }
+            let uncovered: Vec<usize> = (0..points.len()).filter(|&i| count[i] == 0).collect();
+            if uncovered.is_empty() {
+                found = true;
+                break;
+            }
+            // Swap: out goes the cheapest chosen set, in the set best
+            // covering a random uncovered point by the weights.
+            let (j, _) = chosen.iter().enumerate().min_by_key(|&(_, &s)| loss(s, &count, &weight)).expect("chosen is not empty");
+            for &i in &sets[chosen[j]].1 {
+                count[i as usize] -= 1;
+            }
+            let removed = chosen.swap_remove(j);
+            let p = uncovered[(next() % uncovered.len() as u64) as usize];
+            let gain = |s: usize| sets[s].1.iter().filter(|&&i| count[i as usize] == 0).map(|&i| weight[i as usize]).sum::<u64>();
+            let add = of_point[p].iter().map(|&s| s as usize).filter(|&s| s != removed).max_by_key(|&s| gain(s)).unwrap_or(removed);
+            for &i in &sets[add].1 {
+                count[i as usize] += 1;
+            }
+            chosen.push(add);
+            // What is left uncovered: of the points uncovered before the
+            // swap, and of those only the removed set covered.
+            for i in uncovered.iter().copied().chain(sets[removed].1.iter().map(|&i| i as usize)) {
+                if count[i] == 0 {
+                    weight[i] += 1;
+                }
+            }
+        }
+        (self.lo, self.hi) = (box_lo, box_hi);
+        if !found {
+            return Ok(None);
+        }
+        // The exact repair: every cell may move (within the lattice's box).
+        let (saved_lo, saved_hi) = (self.lo, self.hi);
+        (self.lo, self.hi) = (plo, phi);
+        let mut trial: Vec<Cell> = chosen.iter().map(|&s| Cell { orientation: sets[s].0, zone: 0 }).collect();
+        let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation)).collect::<Option<Vec<Quad>>>() else {
+            (self.lo, self.hi) = (saved_lo, saved_hi);
+            return Ok(None);
+        };
+        let whole = self.cover.clone();
+        let gap = self.uncovered(&whole, &trial_quads)?;
+        let all: Vec<usize> = (0..trial.len()).collect();
+        let closed = gap == 0.0 || self.repair(&whole, &mut trial, &mut trial_quads, &all, gap, [fov[0] / 16.0, fov[1] / 16.0])?;
+        (self.lo, self.hi) = (saved_lo, saved_hi);
+        if !closed {
+            return Ok(None);
+        }
+        // Zones: rows of cells less than half a field of view apart in pitch.
+        trial.sort_by(|a, b| a.orientation.pitch.total_cmp(&b.orientation.pitch));
+        let mut zone = 0;
+        for j in 1..trial.len() {
+            if trial[j].orientation.pitch - trial[j - 1].orientation.pitch > fov[0] / 2.0 {
+                zone += 1;
+            }
+            trial[j].zone = zone;
+        }
+        Ok(Some(trial))
+    }
+}
