@@ -20,14 +20,14 @@ impl Search<'_> {
     /// half a field of view) that cover a point sample of the ROI, started
     /// from the lattice points nearest `cells` with one dropped; then the
     /// exact repair of the slivers between the points, every cell movable.
-    pub(super) fn lattice_cover(&mut self, cells: &[Cell], m: usize) -> Result<Option<Vec<Cell>>, PlanError> {
+    pub(super) fn lattice_cover(&self, cells: &[Cell], m: usize) -> Result<Option<Vec<Cell>>, PlanError> {
         let cam = self.scene.camera();
         let fov = [cam.fov_pitch(), cam.fov_roll()];
         let (o, k) = (self.clipper.origin(), 1.0 / self.clipper.scale());
         let local = |p: [f64; 2]| [(p[0] - o[0]) * k, (p[1] - o[1]) * k];
         // The point sample: a grid a twelfth of the smallest footprint's
         // shorter side apart, and the boundary at the same spacing.
-        let quads: Vec<Quad> = cells.iter().filter_map(|c| self.quad(c.orientation)).collect();
+        let quads: Vec<Quad> = cells.iter().filter_map(|c| self.quad(c.orientation, &self.near)).collect();
         let side = quads
             .iter()
             .map(|q| (0..4).map(|e| dist_between(q[e], q[(e + 1) % 4])).fold(f64::INFINITY, f64::min))
@@ -76,20 +76,19 @@ impl Search<'_> {
         }
         // The lattice and what each of its orientations covers.
         let step = [fov[0] / 8.0, fov[1] / 8.0];
-        let (plo, phi) = ([self.lo[0] - fov[0] / 2.0, self.lo[1] - fov[1] / 2.0], [self.hi[0] + fov[0] / 2.0, self.hi[1] + fov[1] / 2.0]);
+        let wide = self.near.widened([fov[0] / 2.0, fov[1] / 2.0]);
+        let (plo, phi) = (wide.lo, wide.hi);
         let (mp, mr) = (((phi[0] - plo[0]) / step[0]).ceil() as usize, ((phi[1] - plo[1]) / step[1]).ceil() as usize);
         // What it costs to list every orientation's points, bounded.
         if (mp + 1) * (mr + 1) * points.len() > LATTICE_WORK {
             return Ok(None);
         }
-        let (box_lo, box_hi) = (self.lo, self.hi);
-        (self.lo, self.hi) = (plo, phi);
         let mut sets: Vec<(Orientation, Vec<u32>)> = Vec::new();
         let mut of_point: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
         for ip in 0..=mp {
             for ir in 0..=mr {
                 let orientation = Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] };
-                let Some(q) = self.quad(orientation) else { continue };
+                let Some(q) = self.quad(orientation, &wide) else { continue };
                 let (qlo, qhi) = bbox(&q);
                 let inside: Vec<u32> = (0..points.len() as u32)
                     .filter(|&i| {
@@ -106,7 +105,6 @@ impl Search<'_> {
             }
         }
         if sets.is_empty() || of_point.iter().any(Vec::is_empty) {
-            (self.lo, self.hi) = (box_lo, box_hi);
             return Ok(None);
         }
         // Start: the lattice orientation nearest each cell, the cell whose
@@ -175,23 +173,18 @@ impl Search<'_> {
                 }
             }
         }
-        (self.lo, self.hi) = (box_lo, box_hi);
         if !found {
             return Ok(None);
         }
         // The exact repair: every cell may move (within the lattice's box).
-        let (saved_lo, saved_hi) = (self.lo, self.hi);
-        (self.lo, self.hi) = (plo, phi);
         let mut trial: Vec<Cell> = chosen.iter().map(|&s| Cell { orientation: sets[s].0, zone: 0 }).collect();
-        let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation)).collect::<Option<Vec<Quad>>>() else {
-            (self.lo, self.hi) = (saved_lo, saved_hi);
+        let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation, &wide)).collect::<Option<Vec<Quad>>>() else {
             return Ok(None);
         };
-        let whole = self.cover.clone();
-        let gap = self.uncovered(&whole, &trial_quads)?;
+        let whole = self.cover();
+        let gap = self.uncovered(whole, &trial_quads)?;
         let all: Vec<usize> = (0..trial.len()).collect();
-        let closed = gap == 0.0 || self.repair(&whole, &mut trial, &mut trial_quads, &all, gap, [fov[0] / 16.0, fov[1] / 16.0])?;
-        (self.lo, self.hi) = (saved_lo, saved_hi);
+        let closed = gap == 0.0 || self.repair(&wide, whole, &mut trial, &mut trial_quads, &all, gap, [fov[0] / 16.0, fov[1] / 16.0])?;
         if !closed {
             return Ok(None);
         }

@@ -109,16 +109,43 @@ fn mix(seed: u64, i: usize) -> u64 {
     z ^ (z >> 31)
 }
 
-struct Search<'a> {
-    scene: &'a Scene,
-    clipper: RoiClipper<'a>,
-    /// The ROI's convex pieces, in the clipper's local coordinates (as are
-    /// the search's footprints).
-    cover: ConvexCover,
-    /// Each cell's pitch and roll stay within AHG's own cells' range.
+/// A box of pitch and roll that cells may take.
+#[derive(Debug, Clone, Copy)]
+struct Range {
     lo: [f64; 2],
     hi: [f64; 2],
-    evaluations: usize,
+}
+
+impl Range {
+    /// The pitch and roll range of `cells`.
+    fn of<'a>(cells: impl Iterator<Item = &'a Cell>) -> Range {
+        let mut r = Range { lo: [f64::INFINITY; 2], hi: [f64::NEG_INFINITY; 2] };
+        for c in cells {
+            r.lo = [r.lo[0].min(c.orientation.pitch), r.lo[1].min(c.orientation.roll)];
+            r.hi = [r.hi[0].max(c.orientation.pitch), r.hi[1].max(c.orientation.roll)];
+        }
+        r
+    }
+
+    /// Wider by `by` (pitch, roll) on every side.
+    fn widened(self, by: [f64; 2]) -> Range {
+        Range { lo: [self.lo[0] - by[0], self.lo[1] - by[1]], hi: [self.hi[0] + by[0], self.hi[1] + by[1]] }
+    }
+
+    fn contains(&self, o: Orientation) -> bool {
+        (self.lo[0]..=self.hi[0]).contains(&o.pitch) && (self.lo[1]..=self.hi[1]).contains(&o.roll)
+    }
+}
+
+struct Search<'a> {
+    scene: &'a Scene,
+    /// The ROI's convex pieces ([`RoiClipper::convex_cover`]); the
+    /// search's footprints are in its local coordinates.
+    clipper: RoiClipper<'a>,
+    /// The descents keep each cell's pitch and roll within the range of
+    /// the AHG plans they start from.
+    near: Range,
+    evaluations: std::cell::Cell<usize>,
     /// Where the current descent stops.
     limit: usize,
     opts: FewestOptions,
@@ -128,22 +155,25 @@ struct Search<'a> {
 
 impl Search<'_> {
     fn spent(&self) -> bool {
-        self.evaluations >= self.limit || Instant::now() >= self.deadline
+        self.evaluations.get() >= self.limit || Instant::now() >= self.deadline
+    }
+
+    /// The ROI's convex pieces.
+    fn cover(&self) -> &ConvexCover {
+        self.clipper.convex_cover()
     }
 
     /// The area of `part` (a part of the ROI's cover) left uncovered by
     /// `quads`.
-    fn uncovered(&mut self, part: &ConvexCover, quads: &[Quad]) -> Result<f64, PlanError> {
-        self.evaluations += 1;
-        let budget = self.budget;
-        Ok(part.uncovered(quads, || budget.check())?)
+    fn uncovered(&self, part: &ConvexCover, quads: &[Quad]) -> Result<f64, PlanError> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        Ok(part.uncovered(quads, || self.budget.check())?)
     }
 
-    /// The shrunk footprint of `o` in local coordinates, if `o` may be a
-    /// cell of the answer.
-    fn quad(&self, o: Orientation) -> Option<Quad> {
-        let inside = (self.lo[0]..=self.hi[0]).contains(&o.pitch) && (self.lo[1]..=self.hi[1]).contains(&o.roll);
-        if !inside || cell_problem(self.scene, o).is_some() {
+    /// The shrunk footprint of `o` in local coordinates, if `o` is inside
+    /// `range` and may be a cell of the answer.
+    fn quad(&self, o: Orientation, range: &Range) -> Option<Quad> {
+        if !range.contains(o) || cell_problem(self.scene, o).is_some() {
             return None;
         }
         let q = self.scene.platform().footprint(self.scene.camera(), o)?;
@@ -151,11 +181,13 @@ impl Search<'_> {
     }
 
     /// Close the gap `gap` left in `cells`/`quads` by moving the cells
-    /// `movable`: a compass search (±step in pitch and in roll, first
-    /// improvement, the step halved when no move helps). True when the gap
-    /// closed; `cells`/`quads` then hold the moved cells.
+    /// `movable` within `range`: a compass search (±step in pitch and in
+    /// roll, first improvement, the step halved when no move helps). True
+    /// when the gap closed; `cells`/`quads` then hold the moved cells.
+    #[allow(clippy::too_many_arguments)]
     fn repair(
-        &mut self,
+        &self,
+        range: &Range,
         part: &ConvexCover,
         cells: &mut [Cell],
         quads: &mut [Quad],
@@ -173,7 +205,7 @@ impl Search<'_> {
                     }
                     let o = cells[j].orientation;
                     let to = Orientation { pitch: o.pitch + dp * step0[0] * scale, roll: o.roll + dr * step0[1] * scale };
-                    let Some(q) = self.quad(to) else { continue };
+                    let Some(q) = self.quad(to, range) else { continue };
                     let before = std::mem::replace(&mut quads[j], q);
                     let u = self.uncovered(part, quads)?;
                     if u < gap {
@@ -227,21 +259,11 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         })
         .filter(|m| m.cells.len() <= n && check_cells(scene, m).is_ok());
     let start = Instant::now();
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for c in ahg.cells.iter().chain(mirrored.iter().flat_map(|m| &m.cells)) {
-        lo = [lo[0].min(c.orientation.pitch), lo[1].min(c.orientation.roll)];
-        hi = [hi[0].max(c.orientation.pitch), hi[1].max(c.orientation.roll)];
-    }
-    let clipper = RoiClipper::new(scene.roi());
-    let cover = clipper.convex_cover().clone();
     let mut search = Search {
         scene,
-        clipper,
-        cover,
-        lo,
-        hi,
-        evaluations: 0,
+        clipper: RoiClipper::new(scene.roi()),
+        near: Range::of(ahg.cells.iter().chain(mirrored.iter().flat_map(|m| &m.cells))),
+        evaluations: std::cell::Cell::new(0),
         limit: 0,
         opts: opts.fewest,
         deadline: start + opts.fewest.time_budget,
@@ -251,8 +273,8 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     let mut best: Option<Vec<Cell>> = None;
     for (k, start) in starts.iter().enumerate() {
         // An even share of what is left for each start.
-        let left = opts.fewest.max_evaluations.saturating_sub(search.evaluations);
-        search.limit = search.evaluations + left / (starts.len() - k);
+        let done = search.evaluations.get();
+        search.limit = done + opts.fewest.max_evaluations.saturating_sub(done) / (starts.len() - k);
         if let Some(cells) = search.descend(&start.cells)?
             && cells.len() < best.as_ref().map_or(n, Vec::len)
         {
@@ -263,15 +285,14 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     // orientations on a point sample, then the exact repair; again while it
     // succeeds and evaluations are left.
     search.limit = opts.fewest.max_evaluations + opts.fewest.lattice_evaluations;
-    if let Some(mut cells) = best.clone().or_else(|| Some(ahg.cells.clone())) {
-        while cells.len() > 1 && !search.spent() {
-            match search.lattice_cover(&cells, cells.len() - 1)? {
-                Some(fewer) => {
-                    cells = fewer;
-                    best = Some(cells.clone());
-                }
-                None => break,
-            }
+    while !search.spent() {
+        let cells = best.as_ref().unwrap_or(&ahg.cells);
+        if cells.len() <= 1 {
+            break;
+        }
+        match search.lattice_cover(cells, cells.len() - 1)? {
+            Some(fewer) => best = Some(fewer),
+            None => break,
         }
     }
     let Some(cells) = best else { return Ok(ahg) };
@@ -288,15 +309,14 @@ impl Search<'_> {
     /// Remove cells from the cover `start` while the neighbours' moves
     /// close the gaps; `None` when `start` does not cover with shrunk
     /// footprints (there is then nothing to start from).
-    fn descend(&mut self, start: &[Cell]) -> Result<Option<Vec<Cell>>, PlanError> {
+    fn descend(&self, start: &[Cell]) -> Result<Option<Vec<Cell>>, PlanError> {
         let mut cells = start.to_vec();
-        let Some(mut quads) = cells.iter().map(|c| self.quad(c.orientation)).collect::<Option<Vec<Quad>>>() else {
+        let Some(mut quads) = cells.iter().map(|c| self.quad(c.orientation, &self.near)).collect::<Option<Vec<Quad>>>() else {
             return Ok(None);
         };
         // AHG's cover is exact to its margin of 1e-10 rad: shrunk by
         // SHRINK it may not be complete.
-        let whole = self.cover.clone();
-        if self.uncovered(&whole, &quads)? != 0.0 {
+        if self.uncovered(self.cover(), &quads)? != 0.0 {
             return Ok(None);
         }
         // The first compass step: a quarter of the field of view.
@@ -308,7 +328,7 @@ impl Search<'_> {
             let mut order = Vec::with_capacity(cells.len());
             for i in 0..cells.len() {
                 let (lo, hi) = bbox(&quads[i]);
-                let part = self.cover.clipped(lo, hi);
+                let part = self.cover().clipped(lo, hi);
                 let rest: Vec<Quad> = quads.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, q)| *q).collect();
                 order.push((self.uncovered(&part, &rest)?, mix(self.opts.seed, i), i));
             }
@@ -340,9 +360,9 @@ impl Search<'_> {
                         lo = [lo[0].min(qlo[0]), lo[1].min(qlo[1])];
                         hi = [hi[0].max(qhi[0]), hi[1].max(qhi[1])];
                     }
-                    let part = self.cover.clipped(lo, hi);
+                    let part = self.cover().clipped(lo, hi);
                     let gap = self.uncovered(&part, &trial_quads)?;
-                    gap == 0.0 || self.repair(&part, &mut trial_cells, &mut trial_quads, &movable, gap, step0)?
+                    gap == 0.0 || self.repair(&self.near, &part, &mut trial_cells, &mut trial_quads, &movable, gap, step0)?
                 };
                 if closed {
                     cells = trial_cells;
