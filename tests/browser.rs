@@ -99,11 +99,8 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
             .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
     }
     client.perform_actions(mouse).await.map_err(e)?;
-    client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
-    client.wait().at_most(Duration::from_secs(20)).for_element(Locator::Css("#picture .footprint")).await.map_err(e)?;
-
     // The request the page sent, and what the API answers for it.
-    let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
+    let (req, answer) = plan_and_compare(client, base).await?;
     let verts = req["roi"]["vertices_m"].as_array().expect("a polygon was drawn");
     assert_eq!(verts.len(), 3);
     for (v, w) in verts.iter().zip(wanted) {
@@ -113,12 +110,7 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
             "{v} vs {w:?}"
         );
     }
-    let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
     let cells = answer["cells"].as_array().expect("a plan").len();
-    let shown = client.find_all(Locator::Css("#picture .footprint")).await.map_err(e)?.len();
-    assert_eq!(shown, cells, "footprints on the page vs cells in the API's answer");
-    let count = client.find(Locator::Id("cell-count")).await.map_err(e)?.text().await.map_err(e)?;
-    assert_eq!(count, cells.to_string());
     assert!(cells >= 3);
 
     let metrics = client.find(Locator::Id("metrics")).await.map_err(e)?.text().await.map_err(e)?;
@@ -149,20 +141,8 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
     assert_eq!(req["roi"]["type"], "multipolygon", "{req}");
     assert_eq!(req["roi"]["polygons"].as_array().map(Vec::len), Some(2), "{req}");
-    client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
-    let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
-    let cells = answer["cells"].as_array().expect("a plan of two parts").len();
+    let (_, answer) = plan_and_compare(client, base).await?;
     assert_eq!(answer["metrics"]["coverage_rate"], 1.0, "{answer}");
-    let mut shown = 0;
-    for _ in 0..100 {
-        let text = client.find(Locator::Id("cell-count")).await.map_err(e)?.text().await.map_err(e)?;
-        shown = client.find_all(Locator::Css("#picture .footprint")).await.map_err(e)?.len();
-        if text == cells.to_string() && shown == cells {
-            break;
-        }
-        tokio::time::sleep(Duration::from_millis(100)).await;
-    }
-    assert_eq!(shown, cells, "footprints of the two-part plan on the page");
 
     // A circle by centre and rim, then a pasted GeoJSON polygon: the page
     // again shows exactly the API's cells for the request it sent.
@@ -176,7 +156,7 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
         .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
         .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
     client.perform_actions(rim).await.map_err(e)?;
-    let req = plan_and_compare(client, base).await?;
+    let (req, _) = plan_and_compare(client, base).await?;
     assert_eq!(req["roi"]["type"], "circle");
     assert!((req["roi"]["radius_m"].as_f64().unwrap() - 900.0).abs() < 3.0 * m_per_px, "{}", req["roi"]);
 
@@ -187,12 +167,11 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     {
         client.find(Locator::Id(id)).await.map_err(e)?.send_keys(value).await.map_err(e)?;
     }
-    let req = plan_and_compare(client, base).await?;
+    let (req, answer) = plan_and_compare(client, base).await?;
     let pair = |v: &Value| v.as_array().map(|a| a.iter().filter_map(Value::as_f64).collect::<Vec<_>>());
     assert_eq!(pair(&req["profile"]["gimbal"]["max_rate_deg_s"]), Some(vec![60.0, 60.0]));
     assert_eq!(pair(&req["platform"]["velocity_m_s"]), Some(vec![30.0, 40.0]));
-    let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
-    let scan = client.find(Locator::Id("scan-time")).await.map_err(e)?.text().await.map_err(e)?;
+    let scan = shown(client).await?.scan_time;
     assert_eq!(scan, format!("{:.3} s", answer["metrics"]["scan_time_s"].as_f64().unwrap()));
     assert_eq!(client.find_all(Locator::Css("#picture #track")).await.map_err(e)?.len(), 1);
 
@@ -200,7 +179,7 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     client.find(Locator::Id("lat")).await.map_err(e)?.send_keys("46.017").await.map_err(e)?;
     let ring = r#"{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [[[7.735, 46.008], [7.768, 46.010], [7.762, 46.030], [7.735, 46.008]]]}}"#;
     client.find(Locator::Id("geojson")).await.map_err(e)?.send_keys(ring).await.map_err(e)?;
-    let req = plan_and_compare(client, base).await?;
+    let (req, _) = plan_and_compare(client, base).await?;
     assert_eq!(req["roi"]["type"], "geojson");
     assert_eq!(req["platform"]["position_wgs84"], json!([7.75, 46.017]));
     // With a geodetic platform the page offers the scan as a mission file.
@@ -216,26 +195,45 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// Press Plan, wait for the answer, and check that the page shows as many
-/// footprints as the API gives for the request the page built.
-async fn plan_and_compare(client: &Client, base: &str) -> Result<Value, String> {
+/// What the page shows of its last plan, read in one script so that no
+/// element can be replaced between finding it and reading it (the page
+/// rebuilds its picture and metrics on every answer).
+struct Shown {
+    status: String,
+    cell_count: String,
+    footprints: usize,
+    scan_time: String,
+}
+
+async fn shown(client: &Client) -> Result<Shown, String> {
+    let script = "const t = (id) => { const x = document.getElementById(id); return x ? x.textContent : ''; };
+        return [t('status'), t('cell-count'), document.querySelectorAll('#picture .footprint').length, t('scan-time')];";
+    let v = client.execute(script, vec![]).await.map_err(|x| x.to_string())?;
+    let text = |i: usize| v[i].as_str().unwrap_or_default().to_string();
+    Ok(Shown { status: text(0), cell_count: text(1), footprints: v[2].as_u64().unwrap_or_default() as usize, scan_time: text(3) })
+}
+
+/// Press Plan, wait until the page reports the answer to that press (the
+/// status is cleared first, so an earlier answer cannot pass for it), and
+/// check that the page shows as many footprints as the API gives for the
+/// request the page built. Returns that request and the API's answer.
+async fn plan_and_compare(client: &Client, base: &str) -> Result<(Value, Value), String> {
     let e = |x: fantoccini::error::CmdError| x.to_string();
     client.execute("document.getElementById('status').textContent = '';", vec![]).await.map_err(e)?;
     client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
-    let mut status = String::new();
-    for _ in 0..100 {
-        status = client.find(Locator::Id("status")).await.map_err(e)?.text().await.map_err(e)?;
-        if status.contains("stares") || status.contains(':') {
+    let mut page = shown(client).await?;
+    for _ in 0..200 {
+        if page.status.contains("stares") || page.status.contains(':') {
             break;
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
+        page = shown(client).await?;
     }
-    assert!(status.contains("stares"), "the page reported {status:?}");
+    assert!(page.status.contains("stares"), "the page reported {:?}", page.status);
     let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
     let answer: Value = reqwest::Client::new().post(format!("{base}/v1/plans")).json(&req).send().await.unwrap().json().await.unwrap();
     let cells = answer["cells"].as_array().unwrap_or_else(|| panic!("no plan: {answer}")).len();
-    let shown = client.find_all(Locator::Css("#picture .footprint")).await.map_err(e)?.len();
-    assert_eq!(shown, cells, "footprints on the page vs cells in the API's answer for {req}");
-    assert_eq!(client.find(Locator::Id("cell-count")).await.map_err(e)?.text().await.map_err(e)?, cells.to_string());
-    Ok(req)
+    assert_eq!(page.footprints, cells, "footprints on the page vs cells in the API's answer for {req}");
+    assert_eq!(page.cell_count, cells.to_string());
+    Ok((req, answer))
 }
