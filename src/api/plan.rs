@@ -17,6 +17,9 @@ use crate::geometry::{FieldError, LocalPlane};
 use crate::path::{self, Chebyshev, Path, PathKind, PathMetric, Schedule, Timing, TourOptions};
 use std::time::Instant;
 
+mod cost;
+pub use cost::{CHEAP_CELLS, CHEAP_VERTICES, Cost, QUICK_CELLS, QUICK_VERTICES, prepare_quick};
+
 /// Limits of planning that are configuration, not request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
@@ -36,23 +39,6 @@ impl Default for Limits {
         Limits { max_cells: p.max_cells, pso: p.pso, fewest: p.fewest, tour: TourOptions::default() }
     }
 }
-
-/// How much work a prepared plan is, for choosing its lane.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Cost {
-    /// A grid method on at most [`CHEAP_CELLS`] estimated cells of a region
-    /// of at most [`CHEAP_VERTICES`] vertices: tens to hundreds of microseconds.
-    Cheap,
-    /// Anything else: a baseline that searches or clips per cell, or a big plan.
-    Expensive,
-}
-
-/// Largest estimated cell count of a [`Cost::Cheap`] plan.
-pub const CHEAP_CELLS: usize = 200;
-
-/// Most vertices of a region in a [`Cost::Cheap`] plan: every zone of every
-/// stack tried walks all the rings, and the coverage rate clips them.
-pub const CHEAP_VERTICES: usize = 500;
 
 /// Where a request's profile comes from.
 #[derive(Debug, Clone, Copy)]
@@ -227,6 +213,13 @@ fn rename(e: coverage::PlanError, req: &PlanRequest) -> ApiError {
 /// beyond the horizon, the gimbal limits or the resolution disk, a plan
 /// over the cell cap.
 pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<Prepared, ApiError> {
+    let mut prepared = validate(req, profile, limits)?;
+    prepared.estimate(limits.max_cells).map_err(|e| rename(e, req))?;
+    Ok(prepared)
+}
+
+/// Everything [`prepare`] checks but the estimate: values, profile, scene.
+fn validate(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<Prepared, ApiError> {
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
     let format = req.format.unwrap_or(OutputFormat::Json);
@@ -273,14 +266,6 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
         opts.pso.seed = seed;
         opts.fewest.seed = seed;
     }
-    // The estimate is AHG's plan: for a static AHG request it is the plan
-    // itself, kept for `run` rather than made twice.
-    let (estimate, ahg) = if req.method == Method::Ahg && velocity.is_none() {
-        let cov = coverage::plan(Method::Ahg, &scene, &opts).map_err(|e| rename(e, req))?;
-        (cov.cells.len(), Some(cov))
-    } else {
-        (coverage::estimate(req.method, &scene, &opts).map_err(|e| rename(e, req))?, None)
-    };
     Ok(Prepared {
         method: req.method,
         path: req.path,
@@ -294,27 +279,30 @@ pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<
         plane,
         opts,
         tour: limits.tour,
-        estimate,
-        ahg,
+        estimate: 0,
+        ahg: None,
         start,
     })
 }
 
 impl Prepared {
-    /// How expensive planning this will be.
-    pub fn cost(&self) -> Cost {
-        let grid = matches!(self.method, Method::Ahg | Method::GridDco | Method::ShgFill | Method::GridFill);
-        let vertices = match self.scene.roi() {
-            crate::geometry::Roi::Region(r) => r.rings().map(<[_]>::len).sum(),
-            _ => 0,
-        };
-        if grid && self.estimate <= CHEAP_CELLS && vertices <= CHEAP_VERTICES && self.velocity.is_none() {
-            Cost::Cheap
+    /// Estimate the work by AHG's plan, refusing plans of more than
+    /// `max_cells`: for a static AHG request the estimate is the plan
+    /// itself, kept for [`Prepared::run`] rather than made twice.
+    fn estimate(&mut self, max_cells: usize) -> Result<(), coverage::PlanError> {
+        let opts = PlanOptions { max_cells, ..self.opts.clone() };
+        if self.method == Method::Ahg && self.velocity.is_none() {
+            let cov = coverage::plan(Method::Ahg, &self.scene, &opts)?;
+            self.estimate = cov.cells.len();
+            self.ahg = Some(cov);
         } else {
-            Cost::Expensive
+            self.estimate = coverage::estimate(self.method, &self.scene, &opts)?;
         }
+        Ok(())
     }
+}
 
+impl Prepared {
     /// Plan, solve the path and measure the coverage, giving up with a 504
     /// when `budget` runs out.
     pub fn run(self, budget: &Budget) -> Result<Planned, ApiError> {

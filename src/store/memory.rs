@@ -44,6 +44,10 @@ impl ProfileStore for MemoryStore {
         Ok(self.lock().iter().find(|r| r.id == id).cloned())
     }
 
+    fn try_get(&self, id: &str) -> Option<Result<Option<ProfileRecord>, StoreError>> {
+        Some(self.get(id))
+    }
+
     fn replace(&self, id: &str, name: &str, body: &str, if_match: Option<u64>) -> Result<ProfileRecord, StoreError> {
         let mut recs = self.lock();
         let i = recs.iter().position(|r| r.id == id).ok_or(StoreError::NotFound)?;

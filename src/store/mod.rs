@@ -54,7 +54,7 @@ pub enum StoreError {
 }
 
 /// Profile persistence. Calls block (SQLite does I/O): the HTTP layer runs
-/// them off the async reactor.
+/// them off the async reactor, all but [`ProfileStore::try_get`].
 pub trait ProfileStore: Send + Sync + 'static {
     /// Store a new profile.
     fn create(&self, name: &str, body: &str) -> Result<ProfileRecord, StoreError>;
@@ -62,6 +62,14 @@ pub trait ProfileStore: Send + Sync + 'static {
     fn list(&self) -> Result<Vec<ProfileRecord>, StoreError>;
     /// One profile, if it exists.
     fn get(&self, id: &str) -> Result<Option<ProfileRecord>, StoreError>;
+    /// [`ProfileStore::get`] when the store can answer at once, without
+    /// waiting on the network or on another caller; `None` otherwise (the
+    /// default), and the caller uses `get` off the reactor. Planning by a
+    /// stored profile reads it on every request, and a thread hand-off
+    /// costs more than a local read.
+    fn try_get(&self, _id: &str) -> Option<Result<Option<ProfileRecord>, StoreError>> {
+        None
+    }
     /// Replace a profile's name and body; with `if_match`, only at that version.
     fn replace(&self, id: &str, name: &str, body: &str, if_match: Option<u64>) -> Result<ProfileRecord, StoreError>;
     /// Delete a profile; with `if_match`, only at that version.

@@ -81,7 +81,8 @@ fn is_unique_violation(e: &rusqlite::Error) -> bool {
 }
 
 fn current(conn: &Connection, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
-    conn.query_row(&format!("SELECT {COLUMNS} FROM profiles WHERE id = ?1"), params![id], row).optional().map_err(unavailable)
+    let mut st = conn.prepare_cached(&format!("SELECT {COLUMNS} FROM profiles WHERE id = ?1")).map_err(unavailable)?;
+    st.query_row(params![id], row).optional().map_err(unavailable)
 }
 
 impl ProfileStore for SqliteStore {
@@ -106,6 +107,18 @@ impl ProfileStore for SqliteStore {
 
     fn get(&self, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
         current(&self.lock(), id)
+    }
+
+    /// A read of one row by key from the page cache, when no other call of
+    /// this process holds the connection (a write's fsync would): in WAL
+    /// mode readers do not wait for writers.
+    fn try_get(&self, id: &str) -> Option<Result<Option<ProfileRecord>, StoreError>> {
+        let conn = match self.conn.try_lock() {
+            Ok(c) => c,
+            Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => return None,
+        };
+        Some(current(&conn, id))
     }
 
     fn replace(&self, id: &str, name: &str, body: &str, if_match: Option<u64>) -> Result<ProfileRecord, StoreError> {

@@ -5,8 +5,9 @@ use super::profiles::load;
 use super::state::{AppState, Lane};
 use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse, Profile};
 use crate::api::error::{ApiError, Problem};
-use crate::api::plan::{Cost, Planned, Prepared, ProfileSource, prepare, profile_source};
+use crate::api::plan::{Cost, Planned, Prepared, ProfileSource, prepare, prepare_quick, profile_source};
 use crate::api::{Rendered, Shape, parse_value, render};
+use crate::budget::Budget;
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -33,11 +34,20 @@ impl AppState {
         self.metrics.plan(p.method.name(), p.coverage.cells.len(), (p.coverage_time_us + p.path_time_us) * 1e-6);
     }
 
-    /// Plan one request in the lane its cost calls for: validation and the
-    /// estimate run in the interactive lane; a cheap plan finishes there,
-    /// an expensive one moves to the expensive lane.
+    /// Plan one request where its cost calls for: a quick plan on this
+    /// worker thread; otherwise validation and the estimate run in the
+    /// interactive lane, a cheap plan finishes there, an expensive one moves
+    /// to the expensive lane.
     async fn planned(&self, req: PlanRequest, profile: Profile) -> Result<Planned, ApiError> {
         let limits = self.cfg.limits;
+        // A quick plan cannot be abandoned halfway (no await inside), but it
+        // ends within microseconds, and it still stops at the deadline.
+        if let Some(prepared) = prepare_quick(&req, &profile, &limits) {
+            let budget = Budget::until(std::time::Instant::now() + self.cfg.plan_deadline);
+            let planned = prepared?.run(&budget)?;
+            self.record(&planned);
+            return Ok(planned);
+        }
         let step = self
             .plan(Lane::Interactive, move |budget| {
                 let prepared = prepare(&req, &profile, &limits)?;

@@ -70,7 +70,10 @@ pub fn stored(r: &ProfileRecord) -> Result<StoredProfile, ApiError> {
 /// The stored profile `id`, or a 404 naming `field`.
 pub async fn load(state: &AppState, id: &str, field: &str) -> Result<StoredProfile, ApiError> {
     let key = id.to_string();
-    let rec = state.store(move |s| s.get(&key)).await?;
+    let rec = match state.try_store(|s| s.try_get(id)) {
+        Some(rec) => rec?,
+        None => state.store(move |s| s.get(&key)).await?,
+    };
     let rec = rec.ok_or_else(|| ApiError::NotFound(format!("no stored profile with id {id:?} ({field})")))?;
     stored(&rec)
 }

@@ -46,12 +46,20 @@ impl AppState {
         let r = tokio::task::spawn_blocking(move || f(store.as_ref()))
             .await
             .map_err(|e| ApiError::Internal(format!("a store worker failed: {e}")))?;
-        r.map_err(|e| {
-            if matches!(e, StoreError::Unavailable(_)) {
-                self.metrics.store_error();
-            }
-            ApiError::from(e)
-        })
+        r.map_err(|e| self.store_error(e))
+    }
+
+    /// Store work `f` that answers at once or not at all (`None`): on the
+    /// reactor, counting unreachable-store errors like [`AppState::store`].
+    pub(super) fn try_store<T>(&self, f: impl FnOnce(&dyn ProfileStore) -> Option<Result<T, StoreError>>) -> Option<Result<T, ApiError>> {
+        f(self.store.as_ref()).map(|r| r.map_err(|e| self.store_error(e)))
+    }
+
+    fn store_error(&self, e: StoreError) -> ApiError {
+        if matches!(e, StoreError::Unavailable(_)) {
+            self.metrics.store_error();
+        }
+        ApiError::from(e)
     }
 
     /// Run planner work `f` on a blocking thread in `lane`, within the plan

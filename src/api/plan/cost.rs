@@ -1,0 +1,95 @@
+//! How much work a plan is, and so where the service makes it: on the
+//! request's own worker thread (quick), in the interactive planner lane
+//! (cheap) or in the expensive lane.
+
+use super::{Prepared, rename, validate};
+use crate::api::dto::{PlanRequest, Profile, RoiDto};
+use crate::api::error::ApiError;
+use crate::api::plan::Limits;
+use crate::coverage::{Method, PlanError};
+use crate::geometry::Roi;
+
+/// How much work a prepared plan is, for choosing its lane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cost {
+    /// A grid method on at most [`CHEAP_CELLS`] estimated cells of a region
+    /// of at most [`CHEAP_VERTICES`] vertices: tens to hundreds of microseconds.
+    Cheap,
+    /// Anything else: a baseline that searches or clips per cell, or a big plan.
+    Expensive,
+}
+
+/// Largest estimated cell count of a [`Cost::Cheap`] plan.
+pub const CHEAP_CELLS: usize = 200;
+
+/// Most vertices of a region in a [`Cost::Cheap`] plan: every zone of every
+/// stack tried walks all the rings, and the coverage rate clips them.
+pub const CHEAP_VERTICES: usize = 500;
+
+/// Most cells of a quick plan ([`prepare_quick`]): the exact tour's range,
+/// where a whole plan answer is tens of microseconds.
+pub const QUICK_CELLS: usize = 16;
+
+/// Most vertices of a quick plan's region (a circle counts as none): its
+/// validation and clipping stay within microseconds.
+pub const QUICK_VERTICES: usize = 64;
+
+fn grid(method: Method) -> bool {
+    matches!(method, Method::Ahg | Method::GridDco | Method::ShgFill | Method::GridFill)
+}
+
+impl Prepared {
+    /// How expensive planning this will be.
+    pub fn cost(&self) -> Cost {
+        let vertices = match self.scene.roi() {
+            Roi::Region(r) => r.rings().map(<[_]>::len).sum(),
+            _ => 0,
+        };
+        if grid(self.method) && self.estimate <= CHEAP_CELLS && vertices <= CHEAP_VERTICES && self.velocity.is_none() {
+            Cost::Cheap
+        } else {
+            Cost::Expensive
+        }
+    }
+}
+
+/// Vertices of the ROI as the request gives it, `None` for GeoJSON (its
+/// coordinates are read only by validation).
+fn vertex_count(roi: &RoiDto) -> Option<usize> {
+    let rings = |outer: &[[f64; 2]], holes: &[Vec<[f64; 2]>]| outer.len() + holes.iter().map(Vec::len).sum::<usize>();
+    match roi {
+        RoiDto::Circle { .. } => Some(0),
+        RoiDto::Polygon { vertices_m, holes_m } => Some(rings(vertices_m, holes_m)),
+        RoiDto::Multipolygon { polygons } => Some(polygons.iter().map(|p| rings(&p.vertices_m, &p.holes_m)).sum()),
+        RoiDto::Geojson { .. } => None,
+    }
+}
+
+/// [`super::prepare`] for a request that is small on its face (a grid
+/// method, a static platform, at most [`QUICK_VERTICES`] vertices) and
+/// turns out to plan within [`QUICK_CELLS`] cells; `None` for anything
+/// else, which goes through [`super::prepare`] in a planner lane.
+///
+/// Handing a plan of tens of microseconds to a planner thread and back
+/// costs more than making it (two thread wake-ups and context switches on
+/// a loaded 2-core machine), so the service makes quick plans on the
+/// request's own worker thread. What that thread can be held for is
+/// bounded before any planning: the vertex cap bounds validation, and the
+/// estimate stops at the cell cap, so a request that is not quick costs
+/// only an AHG attempt of at most `QUICK_CELLS` cells before it moves to a
+/// lane. Validation refusals are final here as in a lane.
+pub fn prepare_quick(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Option<Result<Prepared, ApiError>> {
+    let still = req.platform.velocity_m_s.is_none_or(|v| v == [0.0, 0.0]);
+    if !grid(req.method) || !still || vertex_count(&req.roi).is_none_or(|n| n > QUICK_VERTICES) {
+        return None;
+    }
+    let mut prepared = match validate(req, profile, limits) {
+        Ok(p) => p,
+        Err(e) => return Some(Err(e)),
+    };
+    match prepared.estimate(QUICK_CELLS.min(limits.max_cells)) {
+        Ok(()) => (prepared.cost() == Cost::Cheap).then_some(Ok(prepared)),
+        Err(PlanError::TooManyCells { .. }) => None,
+        Err(e) => Some(Err(rename(e, req))),
+    }
+}

@@ -1,0 +1,120 @@
+//! Quick plans, which the service makes on the request's own worker thread,
+//! are exactly the plans a planner lane makes, refuse exactly what the lane
+//! refuses, and are only ever the small ones (`prepare_quick`).
+
+use serde_json::{Value, json};
+use stepstare::api::dto::RoiDto;
+use stepstare::api::plan::{Limits, Planned, QUICK_CELLS, QUICK_VERTICES, prepare, prepare_quick};
+use stepstare::api::{PlanRequest, parse_value};
+use stepstare::budget::Budget;
+use stepstare::geometry::{Roi, RoiShape};
+
+fn request(roi: Value, extra: Value) -> PlanRequest {
+    let mut req = json!({
+        "profile": {"camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480}, "resolution_threshold_m": 2.0},
+        "platform": {"altitude_m": 5000.0, "heading_deg": 20.0},
+        "roi": roi, "path": "tour"
+    });
+    for (k, v) in extra.as_object().unwrap() {
+        req[k] = v.clone();
+    }
+    parse_value(req).unwrap()
+}
+
+fn roi_json(roi: &RoiShape) -> Value {
+    serde_json::to_value(RoiDto::from_domain(roi)).unwrap()
+}
+
+fn lane(req: &PlanRequest) -> Result<Planned, String> {
+    let profile = req.profile.clone().unwrap();
+    prepare(req, &profile, &Limits::default()).and_then(|p| p.run(&Budget::unlimited())).map_err(|e| format!("{e:?}"))
+}
+
+fn quick(req: &PlanRequest) -> Option<Result<Planned, String>> {
+    let profile = req.profile.clone().unwrap();
+    prepare_quick(req, &profile, &Limits::default()).map(|p| p.and_then(|p| p.run(&Budget::unlimited())).map_err(|e| format!("{e:?}")))
+}
+
+fn same(a: &Planned, b: &Planned) {
+    assert_eq!(a.coverage.cells, b.coverage.cells);
+    assert_eq!(a.footprints, b.footprints);
+    assert_eq!(a.coverage_rate, b.coverage_rate);
+    let (pa, pb) = (a.path.as_ref().unwrap(), b.path.as_ref().unwrap());
+    assert_eq!((&pa.order, pa.length, pa.optimal), (&pb.order, pb.length, pb.optimal));
+}
+
+#[test]
+fn quick_plans_are_the_lane_plans_and_only_small_plans_are_quick() {
+    let paper = stepstare::dataset::generate(5, 2).unwrap().into_iter().map(|s| s.roi);
+    let regions = stepstare::dataset::regions::generate(8, 4).into_iter().map(|(_, r)| r);
+    let (mut quick_n, mut lane_n) = (0, 0);
+    for roi in paper.chain(regions) {
+        let req = request(roi_json(&roi), json!({}));
+        let Ok(by_lane) = lane(&req) else { continue };
+        let vertices: usize = match by_lane.scene.roi() {
+            Roi::Region(r) => r.rings().map(<[_]>::len).sum(),
+            _ => 0,
+        };
+        match quick(&req) {
+            Some(q) => {
+                let q = q.expect("a quick plan where the lane plans");
+                same(&q, &by_lane);
+                assert!(q.coverage.cells.len() <= QUICK_CELLS && vertices <= QUICK_VERTICES);
+                quick_n += 1;
+            }
+            None => {
+                assert!(by_lane.coverage.cells.len() > QUICK_CELLS || vertices > QUICK_VERTICES, "{roi:?} was small but not quick");
+                lane_n += 1;
+            }
+        }
+    }
+    // Every paper-sized ROI (6..=15 cells) is quick; some regions are not.
+    assert!(quick_n >= 40, "{quick_n} quick plans");
+    assert!(lane_n >= 3, "{lane_n} plans left to the lanes");
+    // A disk of many cells is left to the lanes after an AHG attempt.
+    let big = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 3000.0}), json!({}));
+    assert!(lane(&big).unwrap().coverage.cells.len() > QUICK_CELLS);
+    assert!(quick(&big).is_none());
+}
+
+#[test]
+fn quick_refusals_are_the_lane_refusals() {
+    let refused = [
+        // Beyond the resolution disk.
+        (json!({"type": "circle", "center_m": [40000.0, 0.0], "radius_m": 900.0}), json!({})),
+        // A self-crossing polygon.
+        (json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [1000.0, 1000.0], [1000.0, 0.0], [0.0, 1000.0]]}), json!({})),
+        // A boustrophedon path is fine, a seed out of range is not.
+        (json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 900.0}), json!({"seed": u64::MAX})),
+        // More cells than the service's cap.
+        (json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 1.0e308}), json!({})),
+    ];
+    for (roi, extra) in refused {
+        let req = request(roi, extra);
+        let by_lane = lane(&req).expect_err("the lane refuses");
+        if let Some(q) = quick(&req) {
+            assert_eq!(q.expect_err("the quick path refuses"), by_lane);
+        }
+    }
+}
+
+#[test]
+fn what_is_never_quick() {
+    let disk = json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0});
+    assert!(quick(&request(disk.clone(), json!({}))).is_some_and(|p| p.is_ok()));
+    // Methods that search, a moving platform, GeoJSON, many vertices.
+    for method in ["pso", "flood_fill", "sidewinder", "fewest_cells"] {
+        assert!(quick(&request(disk.clone(), json!({"method": method}))).is_none(), "{method}");
+    }
+    assert!(quick(&request(disk, json!({"platform": {"altitude_m": 5000.0, "velocity_m_s": [30.0, 0.0]}}))).is_none());
+    let n = QUICK_VERTICES + 1;
+    let ring: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            [1000.0 + 600.0 * a.cos(), 600.0 * a.sin()]
+        })
+        .collect();
+    assert!(quick(&request(json!({"type": "polygon", "vertices_m": ring}), json!({}))).is_none());
+    let geo = json!({"type": "geojson", "geometry": {"type": "Polygon", "coordinates": [[[7.74, 46.01], [7.76, 46.01], [7.75, 46.02], [7.74, 46.01]]]}});
+    assert!(quick(&request(geo, json!({"platform": {"altitude_m": 5000.0, "position_wgs84": [7.75, 46.015]}}))).is_none());
+}
