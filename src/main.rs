@@ -6,6 +6,12 @@
 
 mod cli;
 
+// A plan answer makes hundreds of small allocations (cells, footprints,
+// clipped pieces, JSON): mimalloc cut the load test's CPU per plan by about
+// a fifth against glibc's malloc (docs/performance.md).
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clap::{Parser, Subcommand};
 use cli::serve::ServeArgs;
 use std::process::ExitCode;
