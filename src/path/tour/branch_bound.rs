@@ -2,6 +2,9 @@
 
 use super::{Budget, Cancelled, CostMatrix, one_tree};
 
+/// Subgradient iterations of the root penalties.
+const ROOT_ITERATIONS: usize = 100;
+
 struct Bnb<'a> {
     c: &'a CostMatrix,
     full: u32,
@@ -124,7 +127,11 @@ impl Bnb<'_> {
 /// become much tighter.
 pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, budget: &Budget) -> Result<Option<Vec<usize>>, Cancelled> {
     let n = c.len();
-    let (_, pi) = one_tree::penalties(c, len, 30, None, budget)?;
+    // Subgradient steps are O(n²) each, search nodes are many: on the AHG
+    // plans of `dataset::generate(1, 10)` (200 paper-sized ROIs), 100 steps
+    // instead of 30 cut the nodes of the hardest 15-cell plan from 200 000
+    // to 33 000 and the mean tour time by a third, the median unchanged.
+    let (_, pi) = one_tree::penalties(c, len, ROOT_ITERATIONS, None, budget)?;
     let mut v = vec![0.0; n * n];
     for i in 0..n {
         for j in 0..n {

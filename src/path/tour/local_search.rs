@@ -91,10 +91,17 @@ pub(super) fn tour(
         order.push(next);
         cur = next;
     }
+    let seed = seed.filter(|s| is_permutation(s, n));
+    // Without kicks (the exact range, where branch and bound only needs a
+    // good incumbent) one local search from the shorter start is enough.
+    let order = match seed {
+        Some(s) if !perturb && path_length(c, s, true) < path_length(c, &order, true) => s.to_vec(),
+        _ => order,
+    };
     let mut t = Tour::new(order);
     improve(c, &nbrs, &mut t, budget)?;
     let mut best_len = path_length(c, &t.order, true);
-    if let Some(seed) = seed.filter(|s| is_permutation(s, n)) {
+    if let Some(seed) = seed.filter(|_| perturb) {
         let mut st = Tour::new(seed.to_vec());
         improve(c, &nbrs, &mut st, budget)?;
         let len = path_length(c, &st.order, true);
