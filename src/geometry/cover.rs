@@ -14,6 +14,7 @@
 //! operations (geo) stay the test oracle.
 
 use super::input::signed_area as area;
+use std::borrow::Cow;
 
 /// Pieces whose area is below this fraction of the ROI's are dropped as
 /// rounding: a split along a footprint edge that passes through a vertex
@@ -22,6 +23,19 @@ const SLIVER: f64 = 1e-13;
 
 /// Pieces of more vertices than this are cut into an inner polygon and caps.
 const LARGE: usize = 64;
+
+/// The bounding box of `pts`, lower and upper corners.
+fn bbox(pts: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in pts {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
 
 #[derive(Debug, Clone)]
 struct Piece {
@@ -41,14 +55,7 @@ impl Piece {
     }
 
     fn with_area(pts: Vec<[f64; 2]>, sign: f64, area: f64) -> Self {
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for p in &pts {
-            for k in 0..2 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
+        let (lo, hi) = bbox(&pts);
         Piece { pts, lo, hi, sign, area }
     }
 
@@ -168,8 +175,13 @@ impl ConvexCover {
     /// computation with its error.
     pub fn uncovered<E>(&self, quads: &[[[f64; 2]; 4]], mut check: impl FnMut() -> Result<(), E>) -> Result<f64, E> {
         let sliver = SLIVER * self.area;
-        let mut pieces = self.pieces.clone();
-        let mut next: Vec<Piece> = Vec::with_capacity(pieces.len());
+        // The ROI's own pieces are borrowed until a footprint cuts them, and
+        // the point buffers of covered pieces are reused: a plan's coverage
+        // rate is a few microseconds, where allocations would be a third.
+        let mut pieces: Vec<Work<'_>> = self.pieces.iter().map(Work::of).collect();
+        let mut next: Vec<Work<'_>> = Vec::with_capacity(pieces.len());
+        let mut pool: Vec<Vec<[f64; 2]>> = Vec::new();
+        let fresh = |pool: &mut Vec<Vec<[f64; 2]>>| pool.pop().unwrap_or_else(|| Vec::with_capacity(64));
         let (mut inside, mut outside) = (Vec::with_capacity(64), Vec::with_capacity(64));
         for (k, quad) in quads.iter().enumerate() {
             if k % 64 == 63 {
@@ -179,15 +191,9 @@ impl ConvexCover {
             if area(&q) < 0.0 {
                 q.reverse();
             }
-            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-            for p in &q {
-                for i in 0..2 {
-                    lo[i] = lo[i].min(p[i]);
-                    hi[i] = hi[i].max(p[i]);
-                }
-            }
+            let (lo, hi) = bbox(&q);
             next.clear();
-            for piece in pieces.drain(..) {
+            'pieces: for piece in pieces.drain(..) {
                 if piece.hi[0] < lo[0] || piece.lo[0] > hi[0] || piece.hi[1] < lo[1] || piece.lo[1] > hi[1] {
                     next.push(piece);
                     continue;
@@ -205,7 +211,7 @@ impl ConvexCover {
                     let (mut any_in, mut any_out) = (corners.iter().any(|&c| c > 0.0), corners.iter().any(|&c| c < 0.0));
                     if any_in && any_out {
                         (any_in, any_out) = (false, false);
-                        for &p in &rest.pts {
+                        for &p in rest.pts.iter() {
                             let v = side(p);
                             any_in |= v > 0.0;
                             any_out |= v < 0.0;
@@ -215,23 +221,33 @@ impl ConvexCover {
                         continue;
                     }
                     if !any_in {
-                        next.push(if cut { Piece::with_area(rest.pts, rest.sign, rest.area) } else { rest });
-                        break;
+                        if cut {
+                            rest.fit();
+                        }
+                        next.push(rest);
+                        continue 'pieces;
                     }
                     split(&rest.pts, a, b, &mut inside, &mut outside);
                     let out_area = if outside.len() >= 3 { area(&outside) } else { 0.0 };
                     let in_area = rest.area - out_area;
                     if out_area > sliver {
-                        next.push(Piece::with_area(outside.clone(), rest.sign, out_area));
+                        let pts = std::mem::replace(&mut outside, fresh(&mut pool));
+                        next.push(Work::new(Cow::Owned(pts), rest.sign, out_area));
                     }
                     if inside.len() < 3 || in_area <= sliver {
-                        break;
+                        rest.recycle(&mut pool);
+                        continue 'pieces;
                     }
-                    std::mem::swap(&mut rest.pts, &mut inside);
+                    let spare = if matches!(rest.pts, Cow::Owned(_)) { Vec::new() } else { fresh(&mut pool) };
+                    let old = std::mem::replace(&mut rest.pts, Cow::Owned(std::mem::replace(&mut inside, spare)));
+                    if let Cow::Owned(v) = old {
+                        inside = v;
+                    }
                     rest.area = in_area;
                     cut = true;
                 }
                 // What is inside every edge is covered.
+                rest.recycle(&mut pool);
             }
             std::mem::swap(&mut pieces, &mut next);
             if pieces.is_empty() {
@@ -239,8 +255,41 @@ impl ConvexCover {
             }
         }
         // Uncovered hole pieces cancel the outer pieces over them up to rounding.
-        let left = pieces.iter().map(Piece::signed_area).sum::<f64>();
+        let left = pieces.iter().map(|p| p.sign * p.area).sum::<f64>();
         Ok(if left <= sliver { 0.0 } else { left })
+    }
+}
+
+/// A piece while footprints are subtracted: the ROI's own points until a
+/// footprint cuts it.
+struct Work<'a> {
+    pts: Cow<'a, [[f64; 2]]>,
+    lo: [f64; 2],
+    hi: [f64; 2],
+    sign: f64,
+    area: f64,
+}
+
+impl<'a> Work<'a> {
+    fn of(p: &'a Piece) -> Self {
+        Work { pts: Cow::Borrowed(&p.pts), lo: p.lo, hi: p.hi, sign: p.sign, area: p.area }
+    }
+
+    fn new(pts: Cow<'a, [[f64; 2]]>, sign: f64, area: f64) -> Self {
+        let mut w = Work { pts, lo: [0.0; 2], hi: [0.0; 2], sign, area };
+        w.fit();
+        w
+    }
+
+    /// Its bounding box, anew.
+    fn fit(&mut self) {
+        (self.lo, self.hi) = bbox(&self.pts);
+    }
+
+    fn recycle(self, pool: &mut Vec<Vec<[f64; 2]>>) {
+        if let Cow::Owned(v) = self.pts {
+            pool.push(v);
+        }
     }
 }
 
