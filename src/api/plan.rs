@@ -7,7 +7,8 @@
 //! the expensive part: [`prepare`] validates everything and estimates the
 //! work (microseconds, bounded by the cell cap), refusing what cannot be
 //! planned; [`Prepared::run`] plans, solves the path and measures the
-//! coverage under a [`Budget`].
+//! coverage under a [`Budget`]. [`prepare_quick`] is [`prepare`] for the
+//! plans small enough to make on the request's own thread (`cost.rs`).
 
 use super::dto::{OutputFormat, PathCost, PlanRequest, Pointing, Profile};
 use super::error::ApiError;
@@ -300,9 +301,7 @@ impl Prepared {
         }
         Ok(())
     }
-}
 
-impl Prepared {
     /// Plan, solve the path and measure the coverage, giving up with a 504
     /// when `budget` runs out.
     pub fn run(self, budget: &Budget) -> Result<Planned, ApiError> {

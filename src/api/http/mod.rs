@@ -1,5 +1,5 @@
-//! The HTTP service: a router per resource ([`profiles`], [`plans`],
-//! [`ops`]), merged here under one middleware stack, and the server loop.
+//! The HTTP service: a router per resource (`profiles`, `plans`,
+//! `ops`), merged here under one middleware stack, and the server loop.
 //! Handlers stay thin: extractors, one call, `?`.
 
 mod extract;

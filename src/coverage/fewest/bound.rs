@@ -14,8 +14,8 @@ const BOUND_SUBDIVISION: f64 = 32.0;
 const BOUND_TRIANGLES: usize = 1 << 18;
 
 /// A proven lower bound on the number of stares of any plan that covers
-/// the ROI of `scene` completely: the larger of [`solid_angle_bound`] and
-/// [`packing_bound`]. `None` when the ROI is too large to integrate
+/// the ROI of `scene` completely: the larger of `solid_angle_bound` and
+/// `packing_bound`. `None` when the ROI is too large to integrate
 /// cheaply (over 20 000 triangles).
 pub fn cell_count_lower_bound(scene: &Scene) -> Option<usize> {
     Some(solid_angle_bound(scene)?.max(packing_bound(scene)))
