@@ -286,3 +286,41 @@ async fn a_disconnected_client_cancels_its_job() {
     assert_eq!(r.status(), StatusCode::OK);
     assert!(start.elapsed() < Duration::from_secs(2), "{:?}", start.elapsed());
 }
+
+/// `--tour-kicks` reaches the planner: on a region beyond the exact tour's
+/// range where the kicks shorten the tour, a server started with
+/// `--tour-kicks 0` answers the library's unkicked tour, the default
+/// server the kicked one.
+#[tokio::test]
+async fn tour_kicks_flag_reaches_the_planner() {
+    use stepstare::budget::Budget;
+    use stepstare::coverage::{Method, PlanOptions, plan};
+    use stepstare::path::{Chebyshev, PathKind, TourOptions, solve};
+    let kicked_and_not = |cells: &[stepstare::coverage::Cell]| {
+        let len = |kicks| solve(PathKind::Tour, cells, &Chebyshev, &TourOptions { kicks, ..TourOptions::default() }, &Budget::unlimited());
+        (len(TourOptions::default().kicks).unwrap().unwrap().length, len(0).unwrap().unwrap().length)
+    };
+    let (roi, kicked, unkicked) = stepstare::dataset::regions::generate(20261215, 30)
+        .into_iter()
+        .find_map(|(_, roi)| {
+            let scene = stepstare::dataset::table1_scene(&roi).ok()?;
+            let cov = plan(Method::Ahg, &scene, &PlanOptions::default()).ok()?;
+            let (k, u) = kicked_and_not(&cov.cells);
+            (cov.cells.len() > 16 && cov.cells.len() <= 30 && u > k * (1.0 + 1e-9)).then_some((roi, k, u))
+        })
+        .expect("a region whose tour the kicks shorten");
+    let body = json!({
+        "profile": {"camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480}, "resolution_threshold_m": 2.0},
+        "platform": {"altitude_m": 5000.0, "heading_deg": 20.0},
+        "roi": serde_json::to_value(stepstare::api::dto::RoiDto::from_domain(&roi)).unwrap(), "path": "tour"
+    });
+    let client = reqwest::Client::new();
+    for (flags, want) in [(&[][..], kicked), (&["--tour-kicks", "0"][..], unkicked)] {
+        let (mut child, base) = common::start_binary_with("memory://", flags);
+        let answer: Value = client.post(format!("{base}/v1/plans")).json(&body).send().await.unwrap().json().await.unwrap();
+        let _ = child.kill();
+        let _ = child.wait();
+        let got = answer["path"]["length_deg"].as_f64().unwrap_or_else(|| panic!("{answer}")).to_radians();
+        assert!((got - want).abs() <= 1e-9 * want, "{flags:?}: {got} rad, want {want} rad");
+    }
+}

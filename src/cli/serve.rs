@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use stepstare::api::http::{AppState, ServiceConfig};
 use stepstare::api::plan::Limits;
 use stepstare::coverage::PlanOptions;
+use stepstare::path::TourOptions;
 
 /// Log line format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -46,6 +47,11 @@ pub struct ServeArgs {
     /// plans over 200 cells, batches), apart from the cheap ones.
     #[arg(long, env = "STEPSTARE_EXPENSIVE_THREADS", default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
     pub expensive_threads: u16,
+    /// Perturbation rounds of the heuristic tour of plans beyond the exact
+    /// range (16 cells): fewer answer faster with slightly longer tours
+    /// (each answer's `path.lower_bound_deg` shows the gap).
+    #[arg(long, env = "STEPSTARE_TOUR_KICKS", default_value_t = TourOptions::default().kicks)]
+    pub tour_kicks: usize,
     /// Comma-separated origins allowed by CORS (none by default).
     #[arg(long, env = "STEPSTARE_CORS_ORIGINS", value_delimiter = ',')]
     pub cors_origins: Vec<String>,
@@ -107,6 +113,7 @@ pub fn run(args: ServeArgs) -> ExitCode {
     let defaults = ServiceConfig::default();
     let timeout = std::time::Duration::from_millis(args.request_timeout_ms.max(1));
     let mut limits = Limits { max_cells: args.max_cells, ..Limits::default() };
+    limits.tour.kicks = args.tour_kicks;
     // PSO stops searching in time to answer with its best plan so far
     // rather than the deadline's 504.
     limits.pso.time_budget = limits.pso.time_budget.min(timeout.mul_f64(0.5));

@@ -84,9 +84,15 @@ impl TestApp {
 
 /// Start the real binary, read the address it reports.
 pub fn start_binary(db: &str) -> (std::process::Child, String) {
+    start_binary_with(db, &[])
+}
+
+/// [`start_binary`] with more `serve` flags.
+pub fn start_binary_with(db: &str, flags: &[&str]) -> (std::process::Child, String) {
     use std::io::{BufRead, BufReader};
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_stepstare"))
         .args(["serve", "--listen", "127.0.0.1:0", "--database", db])
+        .args(flags)
         .env("STEPSTARE_LOG_FORMAT", "text")
         .env("NO_COLOR", "1")
         .stderr(std::process::Stdio::piped())
