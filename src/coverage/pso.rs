@@ -17,7 +17,7 @@
 
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene};
 use crate::budget::Budget;
-use crate::geometry::{Orientation, Roi, RoiClipper};
+use crate::geometry::{Orientation, Roi, RoiClipper, bbox};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use std::time::{Duration, Instant};
@@ -59,12 +59,6 @@ fn halton(mut i: usize, base: usize) -> f64 {
         i /= base;
     }
     r
-}
-
-fn bounds<'a>(pts: impl Iterator<Item = &'a [f64; 2]>) -> ([f64; 2], [f64; 2]) {
-    pts.fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), v| {
-        ([lo[0].min(v[0]), lo[1].min(v[1])], [hi[0].max(v[0]), hi[1].max(v[1])])
-    })
 }
 
 /// Whether `p` is inside (or on) the counter-clockwise convex polygon `ring`.
@@ -236,8 +230,8 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
 fn halton_points(roi: &Roi) -> Vec<[f64; 2]> {
     let (min, max) = match roi {
         Roi::Circle { center, radius } => ([center[0] - radius, center[1] - radius], [center[0] + radius, center[1] + radius]),
-        Roi::Polygon { vertices } => bounds(vertices.iter()),
-        Roi::Region(r) => bounds(r.parts().iter().flat_map(|p| &p.outer)),
+        Roi::Polygon { vertices } => bbox(vertices),
+        Roi::Region(r) => bbox(r.parts().iter().flat_map(|p| &p.outer)),
     };
     let mut out = Vec::with_capacity(SAMPLES);
     let mut i = 1;

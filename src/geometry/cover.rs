@@ -13,7 +13,7 @@
 //! the pieces run out after a few footprints. The general boolean
 //! operations (geo) stay the test oracle.
 
-use super::input::signed_area as area;
+use super::input::{bbox, signed_area as area};
 use std::borrow::Cow;
 
 /// Pieces whose area is below this fraction of the ROI's are dropped as
@@ -23,19 +23,6 @@ const SLIVER: f64 = 1e-13;
 
 /// Pieces of more vertices than this are cut into an inner polygon and caps.
 const LARGE: usize = 64;
-
-/// The bounding box of `pts`, lower and upper corners.
-fn bbox(pts: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for p in pts {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    (lo, hi)
-}
 
 #[derive(Debug, Clone)]
 struct Piece {
@@ -283,7 +270,7 @@ impl<'a> Work<'a> {
 
     /// Its bounding box, anew.
     fn fit(&mut self) {
-        (self.lo, self.hi) = bbox(&self.pts);
+        (self.lo, self.hi) = bbox(self.pts.iter());
     }
 
     fn recycle(self, pool: &mut Vec<Vec<[f64; 2]>>) {

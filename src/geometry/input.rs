@@ -1,5 +1,6 @@
 //! What the validation of regions of interest shares: the field error,
-//! the coordinate bound, the relative tolerance and the ring area.
+//! the coordinate bound, the relative tolerance, the ring area and the
+//! bounding box.
 
 use serde::Serialize;
 
@@ -45,4 +46,12 @@ pub(crate) fn signed_area(v: &[[f64; 2]]) -> f64 {
         })
         .sum::<f64>()
         / 2.0
+}
+
+/// The bounding box of `pts`: lower and upper corners (infinite and
+/// inverted for no points).
+pub(crate) fn bbox<'a>(pts: impl IntoIterator<Item = &'a [f64; 2]>) -> ([f64; 2], [f64; 2]) {
+    pts.into_iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
+        ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
+    })
 }

@@ -22,8 +22,8 @@ pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi
 pub use cover::ConvexCover;
 pub(crate) use cover::split as split_by_line;
 pub use geodetic::{LocalPlane, check_lon_lat};
-pub(crate) use input::signed_area;
 pub use input::{FieldError, MAX_COORDINATE_M};
+pub(crate) use input::{bbox, signed_area};
 pub use region::{Part, PolygonShape, Region};
 pub use region_checks::MAX_REGION_VERTICES;
 pub use roi::{Roi, RoiShape, validate_roi};

@@ -4,7 +4,7 @@
 
 use super::dist_between;
 use crate::coverage::Scene;
-use crate::geometry::{Roi, RoiClipper};
+use crate::geometry::{Roi, RoiClipper, bbox};
 
 /// Triangles at most this many times smaller than the ROI's extent in the
 /// solid-angle integral of [`cell_count_lower_bound`].
@@ -131,13 +131,7 @@ fn solid_angle_bound(scene: &Scene) -> Option<usize> {
     while max_depth < 6 && triangles.len() << (2 * (max_depth + 1)) <= BOUND_TRIANGLES {
         max_depth += 1;
     }
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for (t, _) in &triangles {
-        for p in t {
-            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
-            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
-        }
-    }
+    let (lo, hi) = bbox(triangles.iter().flat_map(|(t, _)| t));
     let fine = (hi[0] - lo[0]).max(hi[1] - lo[1]) / BOUND_SUBDIVISION;
     // Solid angle per square metre at ground distance ρ from the nadir point.
     let density = |rho: f64| h / (h * h + rho * rho).powf(1.5);

@@ -3,9 +3,9 @@
 //! search for unicost set cover), then the exact repair of the slivers
 //! between the sample points.
 
-use super::{Quad, Search, bbox, dist_between, mix};
+use super::{Quad, Search, dist_between, mix};
 use crate::coverage::{Cell, PlanError};
-use crate::geometry::{Orientation, Roi};
+use crate::geometry::{Orientation, Roi, bbox};
 
 /// Swaps of the lattice step's weighted local search.
 const LATTICE_STEPS: usize = 2000;
@@ -25,7 +25,7 @@ impl Search<'_> {
         let fov = [cam.fov_pitch(), cam.fov_roll()];
         let (o, k) = (self.clipper.origin(), 1.0 / self.clipper.scale());
         let local = |p: [f64; 2]| [(p[0] - o[0]) * k, (p[1] - o[1]) * k];
-        // The point sample: a grid a twelfth of the smallest footprint's
+        // The point sample: a grid a tenth of the smallest footprint's
         // shorter side apart, and the boundary at the same spacing.
         let quads: Vec<Quad> = cells.iter().filter_map(|c| self.quad(c.orientation, &self.near)).collect();
         let side = quads
@@ -34,7 +34,6 @@ impl Search<'_> {
             .fold(f64::INFINITY, f64::min);
         let spacing = side / 10.0;
         let roi = self.scene.roi();
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         let rings: Vec<Vec<[f64; 2]>> = match roi {
             Roi::Circle { center, radius } => {
                 let n = ((std::f64::consts::TAU * radius * k / spacing).ceil() as usize).clamp(64, 4096);
@@ -52,8 +51,6 @@ impl Search<'_> {
         for ring in &rings {
             for j in 0..ring.len() {
                 let (a, b) = (ring[j], ring[(j + 1) % ring.len()]);
-                lo = [lo[0].min(a[0]), lo[1].min(a[1])];
-                hi = [hi[0].max(a[0]), hi[1].max(a[1])];
                 let steps = (dist_between(a, b) / spacing).ceil().max(1.0) as usize;
                 points.extend((0..steps).map(|t| {
                     let t = t as f64 / steps as f64;
@@ -61,6 +58,7 @@ impl Search<'_> {
                 }));
             }
         }
+        let (lo, hi) = bbox(rings.iter().flatten());
         let world = |p: [f64; 2]| [p[0] / k + o[0], p[1] / k + o[1]];
         let (nx, ny) = (((hi[0] - lo[0]) / spacing).ceil() as usize, ((hi[1] - lo[1]) / spacing).ceil() as usize);
         if nx * ny > 40_000 {

@@ -42,7 +42,7 @@
 
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, cell_problem, check_cells};
 use crate::budget::Budget;
-use crate::geometry::{ConvexCover, Orientation, RoiClipper};
+use crate::geometry::{ConvexCover, Orientation, RoiClipper, bbox};
 use std::time::{Duration, Instant};
 
 mod bound;
@@ -87,18 +87,6 @@ type Quad = [[f64; 2]; 4];
 fn shrunk(q: Quad) -> Quad {
     let c = [(q[0][0] + q[1][0] + q[2][0] + q[3][0]) / 4.0, (q[0][1] + q[1][1] + q[2][1] + q[3][1]) / 4.0];
     q.map(|p| [c[0] + (p[0] - c[0]) * (1.0 - SHRINK), c[1] + (p[1] - c[1]) * (1.0 - SHRINK)])
-}
-
-fn bbox(q: &Quad) -> ([f64; 2], [f64; 2]) {
-    let mut lo = [f64::INFINITY; 2];
-    let mut hi = [f64::NEG_INFINITY; 2];
-    for p in q {
-        for k in 0..2 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    (lo, hi)
 }
 
 /// A cheap deterministic mix of the seed and an index, for tie-breaking.
