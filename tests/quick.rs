@@ -4,7 +4,7 @@
 
 use serde_json::{Value, json};
 use stepstare::api::dto::RoiDto;
-use stepstare::api::plan::{Limits, Planned, QUICK_CELLS, QUICK_VERTICES, prepare, prepare_quick};
+use stepstare::api::plan::{Limits, Planned, QUICK_CELLS, QUICK_VERTICES, Quick, prepare, prepare_quick};
 use stepstare::api::{PlanRequest, parse_value};
 use stepstare::budget::Budget;
 use stepstare::geometry::{Roi, RoiShape};
@@ -30,9 +30,24 @@ fn lane(req: &PlanRequest) -> Result<Planned, String> {
     prepare(req, &profile, &Limits::default()).and_then(|p| p.run(&Budget::unlimited())).map_err(|e| format!("{e:?}"))
 }
 
+/// The quick plan or refusal; `None` when the request goes to a lane.
 fn quick(req: &PlanRequest) -> Option<Result<Planned, String>> {
     let profile = req.profile.clone().unwrap();
-    prepare_quick(req, &profile, &Limits::default()).map(|p| p.and_then(|p| p.run(&Budget::unlimited())).map_err(|e| format!("{e:?}")))
+    match prepare_quick(req, &profile, &Limits::default()) {
+        Ok(Quick::Ready(p)) => Some(p.run(&Budget::unlimited()).map_err(|e| format!("{e:?}"))),
+        Ok(_) => None,
+        Err(e) => Some(Err(format!("{e:?}"))),
+    }
+}
+
+/// The plan a lane makes of a request the quick path validated and left
+/// to it; `None` when the quick path did not validate it.
+fn finished_in_lane(req: &PlanRequest) -> Option<Planned> {
+    let profile = req.profile.clone().unwrap();
+    match prepare_quick(req, &profile, &Limits::default()).unwrap() {
+        Quick::Validated(p) => Some(p.estimated(req, &Limits::default()).unwrap().run(&Budget::unlimited()).unwrap()),
+        _ => None,
+    }
 }
 
 fn same(a: &Planned, b: &Planned) {
@@ -47,7 +62,7 @@ fn same(a: &Planned, b: &Planned) {
 fn quick_plans_are_the_lane_plans_and_only_small_plans_are_quick() {
     let paper = stepstare::dataset::generate(5, 2).unwrap().into_iter().map(|s| s.roi);
     let regions = stepstare::dataset::regions::generate(8, 4).into_iter().map(|(_, r)| r);
-    let (mut quick_n, mut lane_n) = (0, 0);
+    let (mut quick_n, mut lane_n, mut validated_n) = (0, 0, 0);
     for roi in paper.chain(regions) {
         let req = request(roi_json(&roi), json!({}));
         let Ok(by_lane) = lane(&req) else { continue };
@@ -64,6 +79,12 @@ fn quick_plans_are_the_lane_plans_and_only_small_plans_are_quick() {
             }
             None => {
                 assert!(by_lane.coverage.cells.len() > QUICK_CELLS || vertices > QUICK_VERTICES, "{roi:?} was small but not quick");
+                // Left to a lane after validation, it is planned as if the
+                // lane had prepared it.
+                if let Some(p) = finished_in_lane(&req) {
+                    same(&p, &by_lane);
+                    validated_n += 1;
+                }
                 lane_n += 1;
             }
         }
@@ -71,10 +92,12 @@ fn quick_plans_are_the_lane_plans_and_only_small_plans_are_quick() {
     // Every paper-sized ROI (6..=15 cells) is quick; some regions are not.
     assert!(quick_n >= 40, "{quick_n} quick plans");
     assert!(lane_n >= 3, "{lane_n} plans left to the lanes");
+    assert!(validated_n >= 1, "{validated_n} plans left to the lanes after validation");
     // A disk of many cells is left to the lanes after an AHG attempt.
     let big = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 3000.0}), json!({}));
     assert!(lane(&big).unwrap().coverage.cells.len() > QUICK_CELLS);
     assert!(quick(&big).is_none());
+    same(&finished_in_lane(&big).expect("validated by the quick path"), &lane(&big).unwrap());
 }
 
 #[test]

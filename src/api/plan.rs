@@ -19,7 +19,7 @@ use crate::path::{self, Chebyshev, Path, PathKind, PathMetric, Schedule, Timing,
 use std::time::Instant;
 
 mod cost;
-pub use cost::{CHEAP_CELLS, CHEAP_VERTICES, Cost, QUICK_CELLS, QUICK_VERTICES, prepare_quick};
+pub use cost::{CHEAP_CELLS, CHEAP_VERTICES, Cost, QUICK_CELLS, QUICK_VERTICES, Quick, prepare_quick};
 
 /// Limits of planning that are configuration, not request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -214,9 +214,7 @@ fn rename(e: coverage::PlanError, req: &PlanRequest) -> ApiError {
 /// beyond the horizon, the gimbal limits or the resolution disk, a plan
 /// over the cell cap.
 pub fn prepare(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<Prepared, ApiError> {
-    let mut prepared = validate(req, profile, limits)?;
-    prepared.estimate(limits.max_cells).map_err(|e| rename(e, req))?;
-    Ok(prepared)
+    validate(req, profile, limits)?.estimated(req, limits)
 }
 
 /// Everything [`prepare`] checks but the estimate: values, profile, scene.
@@ -287,6 +285,13 @@ fn validate(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<Pre
 }
 
 impl Prepared {
+    /// The validated `req` with [`prepare`]'s estimate under `limits`
+    /// (for a request [`prepare_quick`] validated and left to a lane).
+    pub fn estimated(mut self, req: &PlanRequest, limits: &Limits) -> Result<Prepared, ApiError> {
+        self.estimate(limits.max_cells).map_err(|e| rename(e, req))?;
+        Ok(self)
+    }
+
     /// Estimate the work by AHG's plan, refusing plans of more than
     /// `max_cells`: for a static AHG request the estimate is the plan
     /// itself, kept for [`Prepared::run`] rather than made twice.

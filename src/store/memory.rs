@@ -79,4 +79,13 @@ mod tests {
     fn behaves_like_a_store() {
         super::super::suite::run(&super::MemoryStore::default());
     }
+
+    #[test]
+    fn always_reads_at_once() {
+        use super::ProfileStore;
+        let s = super::MemoryStore::default();
+        let a = s.create("a", "{}").unwrap();
+        assert_eq!(s.try_get(&a.id), Some(Ok(Some(a))));
+        assert_eq!(s.try_get("missing"), Some(Ok(None)));
+    }
 }

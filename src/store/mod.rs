@@ -121,6 +121,10 @@ pub(crate) mod suite {
         assert_eq!(ids, vec![a.id.clone(), b.id.clone()]);
         assert_eq!(store.get(&a.id).unwrap(), Some(a.clone()));
         assert_eq!(store.get("missing").unwrap(), None);
+        // An answer at once, where the store gives one, is `get`'s.
+        let at_once = |id: &str| store.try_get(id).map(Result::unwrap);
+        assert!(at_once(&a.id).is_none_or(|r| r == Some(a.clone())));
+        assert!(at_once("missing").is_none_or(|r| r.is_none()));
         // Replace: version bumps, stale If-Match refused, renaming onto another name refused.
         let a2 = store.replace(&a.id, "a2", r#"{"x":2}"#, Some(1)).unwrap();
         assert_eq!((a2.version, a2.name.as_str(), a2.created_at.as_str()), (2, "a2", a.created_at.as_str()));
@@ -128,11 +132,13 @@ pub(crate) mod suite {
         assert_eq!(store.replace(&a.id, "b", "{}", None), Err(StoreError::DuplicateName("b".into())));
         assert_eq!(store.replace("missing", "z", "{}", None), Err(StoreError::NotFound));
         assert_eq!(store.get(&a.id).unwrap(), Some(a2.clone()));
+        assert!(at_once(&a.id).is_none_or(|r| r == Some(a2.clone())));
         // Delete.
         assert_eq!(store.delete(&a.id, Some(1)), Err(StoreError::VersionMismatch { current: 2 }));
         store.delete(&a.id, Some(2)).unwrap();
         assert_eq!(store.delete(&a.id, None), Err(StoreError::NotFound));
         assert_eq!(store.get(&a.id).unwrap(), None);
+        assert!(at_once(&a.id).is_none_or(|r| r.is_none()));
         // The freed name can be taken again.
         store.create("a2", "{}").unwrap();
         assert_eq!(store.list().unwrap().len(), 2);

@@ -163,6 +163,19 @@ mod tests {
         super::super::suite::run(&SqliteStore::open_in_memory().unwrap());
     }
 
+    /// A free connection answers at once; a held one sends the read off
+    /// the reactor.
+    #[test]
+    fn reads_at_once_unless_the_connection_is_held() {
+        let s = SqliteStore::open_in_memory().unwrap();
+        let a = s.create("a", "{}").unwrap();
+        assert_eq!(s.try_get(&a.id), Some(Ok(Some(a.clone()))));
+        let held = s.lock();
+        assert_eq!(s.try_get(&a.id), None);
+        drop(held);
+        assert_eq!(s.try_get("missing"), Some(Ok(None)));
+    }
+
     #[test]
     fn survives_reopening_and_migrates_once() {
         let dir = std::env::temp_dir().join(format!("stepstare-sqlite-{}", std::process::id()));

@@ -5,7 +5,7 @@ use super::profiles::load;
 use super::state::{AppState, Lane};
 use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse, Profile};
 use crate::api::error::{ApiError, Problem};
-use crate::api::plan::{Cost, Planned, Prepared, ProfileSource, prepare, prepare_quick, profile_source};
+use crate::api::plan::{Cost, Planned, Prepared, ProfileSource, Quick, prepare, prepare_quick, profile_source};
 use crate::api::{Rendered, Shape, parse_value, render};
 use crate::budget::Budget;
 use axum::extract::State;
@@ -40,17 +40,22 @@ impl AppState {
     /// to the expensive lane.
     async fn planned(&self, req: PlanRequest, profile: Profile) -> Result<Planned, ApiError> {
         let limits = self.cfg.limits;
-        // A quick plan cannot be abandoned halfway (no await inside), but it
-        // ends within microseconds, and it still stops at the deadline.
-        if let Some(prepared) = prepare_quick(&req, &profile, &limits) {
+        let quick = prepare_quick(&req, &profile, &limits)?;
+        if let Quick::Ready(prepared) = quick {
+            // It cannot be abandoned halfway (no await inside), but it ends
+            // within about a millisecond at worst (the exact tour of 16
+            // cells), and it still stops at the deadline.
             let budget = Budget::until(std::time::Instant::now() + self.cfg.plan_deadline);
-            let planned = prepared?.run(&budget)?;
+            let planned = prepared.run(&budget)?;
             self.record(&planned);
             return Ok(planned);
         }
         let step = self
             .plan(Lane::Interactive, move |budget| {
-                let prepared = prepare(&req, &profile, &limits)?;
+                let prepared = match quick {
+                    Quick::Validated(p) => p.estimated(&req, &limits)?,
+                    _ => prepare(&req, &profile, &limits)?,
+                };
                 match prepared.cost() {
                     Cost::Cheap => prepared.run(budget).map(|p| Step::Done(Box::new(p))),
                     Cost::Expensive => Ok(Step::Expensive(Box::new(prepared))),

@@ -69,11 +69,7 @@ pub fn stored(r: &ProfileRecord) -> Result<StoredProfile, ApiError> {
 
 /// The stored profile `id`, or a 404 naming `field`.
 pub async fn load(state: &AppState, id: &str, field: &str) -> Result<StoredProfile, ApiError> {
-    let key = id.to_string();
-    let rec = match state.try_store(|s| s.try_get(id)) {
-        Some(rec) => rec?,
-        None => state.store(move |s| s.get(&key)).await?,
-    };
+    let rec = state.profile_record(id).await?;
     let rec = rec.ok_or_else(|| ApiError::NotFound(format!("no stored profile with id {id:?} ({field})")))?;
     stored(&rec)
 }
@@ -113,8 +109,7 @@ async fn precondition(state: &AppState, id: &str, cond: &IfMatch) -> Result<Opti
     if *cond == IfMatch::Any {
         return Ok(None);
     }
-    let key = id.to_string();
-    let rec = state.store(move |s| s.get(&key)).await?.ok_or_else(|| not_found(id))?;
+    let rec = state.profile_record(id).await?.ok_or_else(|| not_found(id))?;
     if cond.matches(rec.version) {
         // The store re-checks the version atomically with the write.
         Ok(Some(rec.version))
@@ -174,8 +169,7 @@ async fn list_profiles(State(state): State<AppState>) -> Result<Response, ApiErr
     )
 )]
 async fn get_profile(State(state): State<AppState>, Path(id): Path<String>) -> Result<Response, ApiError> {
-    let key = id.clone();
-    let rec = state.store(move |s| s.get(&key)).await?.ok_or_else(|| not_found(&id))?;
+    let rec = state.profile_record(&id).await?.ok_or_else(|| not_found(&id))?;
     with_etag(StatusCode::OK, &rec)
 }
 

@@ -5,7 +5,7 @@ use super::ServiceConfig;
 use crate::api::error::ApiError;
 use crate::api::telemetry::Metrics;
 use crate::budget::Budget;
-use crate::store::{ProfileStore, StoreError};
+use crate::store::{ProfileRecord, ProfileStore, StoreError};
 use std::sync::Arc;
 use tokio::sync::Semaphore;
 
@@ -49,10 +49,17 @@ impl AppState {
         r.map_err(|e| self.store_error(e))
     }
 
-    /// Store work `f` that answers at once or not at all (`None`): on the
-    /// reactor, counting unreachable-store errors like [`AppState::store`].
-    pub(super) fn try_store<T>(&self, f: impl FnOnce(&dyn ProfileStore) -> Option<Result<T, StoreError>>) -> Option<Result<T, ApiError>> {
-        f(self.store.as_ref()).map(|r| r.map_err(|e| self.store_error(e)))
+    /// The stored profile record `id`: read at once where the store can
+    /// ([`ProfileStore::try_get`]), else off the reactor like every other
+    /// store call.
+    pub(super) async fn profile_record(&self, id: &str) -> Result<Option<ProfileRecord>, ApiError> {
+        match self.store.try_get(id) {
+            Some(r) => r.map_err(|e| self.store_error(e)),
+            None => {
+                let key = id.to_string();
+                self.store(move |s| s.get(&key)).await
+            }
+        }
     }
 
     fn store_error(&self, e: StoreError) -> ApiError {

@@ -65,10 +65,25 @@ fn vertex_count(roi: &RoiDto) -> Option<usize> {
     }
 }
 
+/// Where [`prepare_quick`] leaves a request.
+#[derive(Debug)]
+pub enum Quick {
+    /// Validated and estimated within [`QUICK_CELLS`]: plan it here.
+    Ready(Box<Prepared>),
+    /// Validated, small on its face, but over [`QUICK_CELLS`] cells: a lane
+    /// finishes it with [`Prepared::estimated`] (validation is not repeated).
+    Validated(Box<Prepared>),
+    /// Not small on its face (a searching method, a moving platform, many
+    /// vertices, GeoJSON): a lane prepares it with [`super::prepare`].
+    No,
+}
+
+// A quick plan is a cheap one: it never needs the lanes' choice.
+const _: () = assert!(QUICK_CELLS <= CHEAP_CELLS && QUICK_VERTICES <= CHEAP_VERTICES);
+
 /// [`super::prepare`] for a request that is small on its face (a grid
 /// method, a static platform, at most [`QUICK_VERTICES`] vertices) and
-/// turns out to plan within [`QUICK_CELLS`] cells; `None` for anything
-/// else, which goes through [`super::prepare`] in a planner lane.
+/// turns out to plan within [`QUICK_CELLS`] cells.
 ///
 /// Handing a plan of tens of microseconds to a planner thread and back
 /// costs more than making it (two thread wake-ups and context switches on
@@ -78,18 +93,15 @@ fn vertex_count(roi: &RoiDto) -> Option<usize> {
 /// estimate stops at the cell cap, so a request that is not quick costs
 /// only an AHG attempt of at most `QUICK_CELLS` cells before it moves to a
 /// lane. Validation refusals are final here as in a lane.
-pub fn prepare_quick(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Option<Result<Prepared, ApiError>> {
+pub fn prepare_quick(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<Quick, ApiError> {
     let still = req.platform.velocity_m_s.is_none_or(|v| v == [0.0, 0.0]);
     if !grid(req.method) || !still || vertex_count(&req.roi).is_none_or(|n| n > QUICK_VERTICES) {
-        return None;
+        return Ok(Quick::No);
     }
-    let mut prepared = match validate(req, profile, limits) {
-        Ok(p) => p,
-        Err(e) => return Some(Err(e)),
-    };
+    let mut prepared = Box::new(validate(req, profile, limits)?);
     match prepared.estimate(QUICK_CELLS.min(limits.max_cells)) {
-        Ok(()) => (prepared.cost() == Cost::Cheap).then_some(Ok(prepared)),
-        Err(PlanError::TooManyCells { .. }) => None,
-        Err(e) => Some(Err(rename(e, req))),
+        Ok(()) => Ok(Quick::Ready(prepared)),
+        Err(PlanError::TooManyCells { .. }) => Ok(Quick::Validated(prepared)),
+        Err(e) => Err(rename(e, req)),
     }
 }
