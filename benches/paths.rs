@@ -1,5 +1,6 @@
 //! Rotation paths on AHG plans: paper sizes (6–15 cells, grouped by cell
-//! count) and larger plans (about 50 and 200 cells).
+//! count), larger plans (about 50 and 200 cells), and the heuristic tour's
+//! kicks (`serve --tour-kicks`) on the load test's regions.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -96,5 +97,63 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The load test's region plans (`load/`: L/U/comb, holed and star
+/// regions of 6..=30 AHG cells, seed 20261215) beyond the exact range.
+fn load_test_regions() -> Vec<Vec<Cell>> {
+    use stepstare::dataset::regions::{Family, RegionSampler};
+    let mut sampler = RegionSampler::new(20261215);
+    let families = [Family::Lucomb, Family::Holes, Family::Star];
+    let (mut out, mut drawn, mut k) = (Vec::new(), 0, 0);
+    while drawn < 60 {
+        let roi = sampler.draw(families[k % families.len()]);
+        k += 1;
+        let Ok(sc) = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &roi) else { continue };
+        let Ok(cov) = plan(Method::Ahg, &sc, &PlanOptions::default()) else { continue };
+        if !(6..=30).contains(&cov.cells.len()) {
+            continue;
+        }
+        drawn += 1;
+        if cov.cells.len() > TourOptions::default().exact_max {
+            out.push(cov.cells);
+        }
+    }
+    out
+}
+
+/// Tour length against time for the heuristic's kicks: the total length
+/// over the load test's big regions (and its excess over 100 kicks), the
+/// mean gap to the Held–Karp bound, and criterion's time per tour.
+fn kicks(c: &mut Criterion) {
+    let regions = load_test_regions();
+    let total = |kicks: usize| {
+        let opts = TourOptions { kicks, ..TourOptions::default() };
+        let paths: Vec<_> =
+            regions.iter().map(|r| solve(PathKind::Tour, r, &Chebyshev, &opts, &Budget::unlimited()).unwrap().unwrap()).collect();
+        let length: f64 = paths.iter().map(|p| p.length).sum();
+        let gap = paths.iter().map(|p| p.length / p.lower_bound.unwrap() - 1.0).sum::<f64>() / paths.len() as f64;
+        (length, gap)
+    };
+    let (reference, _) = total(TourOptions::default().kicks);
+    let mut g = c.benchmark_group("kicks");
+    for kicks in [100, 50, 20, 0] {
+        let (length, gap) = total(kicks);
+        eprintln!(
+            "kicks {kicks}: {} regions over 16 cells, total tour {length:.4} rad ({:+.3} % against 100 kicks), mean gap to the bound {:.2} %",
+            regions.len(),
+            100.0 * (length / reference - 1.0),
+            100.0 * gap
+        );
+        let opts = TourOptions { kicks, ..TourOptions::default() };
+        let mut i = 0;
+        g.bench_function(BenchmarkId::from_parameter(kicks), |b| {
+            b.iter(|| {
+                i += 1;
+                black_box(solve(PathKind::Tour, &regions[i % regions.len()], &Chebyshev, &opts, &Budget::unlimited()))
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench, kicks);
 criterion_main!(benches);
