@@ -100,24 +100,9 @@ fn bench(c: &mut Criterion) {
 /// The load test's region plans (`load/`: L/U/comb, holed and star
 /// regions of 6..=30 AHG cells, seed 20261215) beyond the exact range.
 fn load_test_regions() -> Vec<Vec<Cell>> {
-    use stepstare::dataset::regions::{Family, RegionSampler};
-    let mut sampler = RegionSampler::new(20261215);
-    let families = [Family::Lucomb, Family::Holes, Family::Star];
-    let (mut out, mut drawn, mut k) = (Vec::new(), 0, 0);
-    while drawn < 60 {
-        let roi = sampler.draw(families[k % families.len()]);
-        k += 1;
-        let Ok(sc) = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &roi) else { continue };
-        let Ok(cov) = plan(Method::Ahg, &sc, &PlanOptions::default()) else { continue };
-        if !(6..=30).contains(&cov.cells.len()) {
-            continue;
-        }
-        drawn += 1;
-        if cov.cells.len() > TourOptions::default().exact_max {
-            out.push(cov.cells);
-        }
-    }
-    out
+    use stepstare::dataset::regions::{Family, with_ahg_cells};
+    let sample = with_ahg_cells(20261215, &[Family::Lucomb, Family::Holes, Family::Star], 60, 6..=30);
+    sample.into_iter().map(|(_, cov)| cov.cells).filter(|cells| cells.len() > TourOptions::default().exact_max).collect()
 }
 
 /// Tour length against time for the heuristic's kicks: the total length

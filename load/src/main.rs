@@ -96,22 +96,11 @@ fn plan_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
 /// Region plan requests (concave shapes and shapes with holes, 6..=30 AHG
 /// cells) for the stored profile.
 fn region_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
-    use stepstare::dataset::regions::{Family, RegionSampler};
-    let mut sampler = RegionSampler::new(20261215);
-    let families = [Family::Lucomb, Family::Holes, Family::Star];
-    let mut out = Vec::with_capacity(n);
-    let mut k = 0usize;
-    while out.len() < n {
-        let roi = sampler.draw(families[k % families.len()]);
-        k += 1;
-        let Ok(scene) = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), &roi) else { continue };
-        let Ok(cov) = plan(Method::Ahg, &scene, &PlanOptions::default()) else { continue };
-        if !(6..=30).contains(&cov.cells.len()) {
-            continue;
-        }
-        out.push(plan_body(profile_id, &roi));
-    }
-    out
+    use stepstare::dataset::regions::{Family, with_ahg_cells};
+    with_ahg_cells(20261215, &[Family::Lucomb, Family::Holes, Family::Star], n, 6..=30)
+        .iter()
+        .map(|(roi, _)| plan_body(profile_id, roi))
+        .collect()
 }
 
 async fn run(args: Args) -> Result<bool, String> {

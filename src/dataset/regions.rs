@@ -3,7 +3,7 @@
 //! Table 1 scene, every region valid and inside the resolution disk.
 
 use super::table1_scene;
-use crate::coverage::{Method, PlanOptions, plan};
+use crate::coverage::{Coverage, Method, PlanOptions, plan};
 use crate::geometry::{Camera, Platform, PolygonShape, RoiShape, resolution_radius, validate_roi};
 use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
@@ -263,4 +263,24 @@ fn comb(teeth: usize, base: f64) -> Ring {
 pub fn generate(seed: u64, per_family: usize) -> Vec<(Family, RoiShape)> {
     let mut s = RegionSampler::new(seed);
     Family::ALL.iter().flat_map(|&f| (0..per_family).map(move |_| f).collect::<Vec<_>>()).map(|f| (f, s.draw(f))).collect()
+}
+
+/// The first `n` regions drawn from `seed`, the `families` in turn, whose
+/// AHG plan in the Table 1 scene has a cell count within `cells`, each
+/// with that plan (the load test's region requests; its benchmark).
+pub fn with_ahg_cells(seed: u64, families: &[Family], n: usize, cells: std::ops::RangeInclusive<usize>) -> Vec<(RoiShape, Coverage)> {
+    let mut s = RegionSampler::new(seed);
+    let mut out = Vec::with_capacity(n);
+    for family in families.iter().cycle() {
+        if out.len() == n {
+            break;
+        }
+        let roi = s.draw(*family);
+        let Ok(scene) = table1_scene(&roi) else { continue };
+        let Ok(cov) = plan(Method::Ahg, &scene, &PlanOptions::default()) else { continue };
+        if cells.contains(&cov.cells.len()) {
+            out.push((roi, cov));
+        }
+    }
+    out
 }
