@@ -3,6 +3,7 @@
 //! search for unicost set cover), then the exact repair of the slivers
 //! between the sample points.
 
+use super::setcover::SetCover;
 use super::{Quad, Search, dist_between, mix};
 use crate::coverage::{Cell, PlanError};
 use crate::geometry::{Orientation, Roi, bbox};
@@ -81,7 +82,7 @@ impl Search<'_> {
         if (mp + 1) * (mr + 1) * points.len() > LATTICE_WORK {
             return Ok(None);
         }
-        let mut sets: Vec<(Orientation, Vec<u32>)> = Vec::new();
+        let (mut orientations, mut members): (Vec<Orientation>, Vec<Vec<u32>>) = (Vec::new(), Vec::new());
         let mut of_point: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
         for ip in 0..=mp {
             for ir in 0..=mr {
@@ -96,13 +97,14 @@ impl Search<'_> {
                     .collect();
                 if !inside.is_empty() {
                     for &i in &inside {
-                        of_point[i as usize].push(sets.len() as u32);
+                        of_point[i as usize].push(members.len() as u32);
                     }
-                    sets.push((orientation, inside));
+                    orientations.push(orientation);
+                    members.push(inside);
                 }
             }
         }
-        if sets.is_empty() || of_point.iter().any(Vec::is_empty) {
+        if members.is_empty() || of_point.iter().any(Vec::is_empty) {
             return Ok(None);
         }
         // Start: the lattice orientation nearest each cell, the cell whose
@@ -111,71 +113,26 @@ impl Search<'_> {
             let ip = ((o.pitch - plo[0]) / step[0]).round().clamp(0.0, mp as f64);
             let ir = ((o.roll - plo[1]) / step[1]).round().clamp(0.0, mr as f64);
             let want = Orientation { pitch: plo[0] + ip * step[0], roll: plo[1] + ir * step[1] };
-            (0..sets.len()).min_by(|&a, &b| {
-                let d = |s: usize| (sets[s].0.pitch - want.pitch).abs() + (sets[s].0.roll - want.roll).abs();
+            (0..orientations.len()).min_by(|&a, &b| {
+                let d = |s: usize| (orientations[s].pitch - want.pitch).abs() + (orientations[s].roll - want.roll).abs();
                 d(a).total_cmp(&d(b))
             })
         };
-        let mut chosen: Vec<usize> = cells.iter().filter_map(|c| nearest(c.orientation)).collect();
-        let mut count = vec![0u32; points.len()];
-        for &s in &chosen {
-            for &i in &sets[s].1 {
-                count[i as usize] += 1;
-            }
+        let mut cover = SetCover::new(&members, &of_point);
+        for s in cells.iter().filter_map(|c| nearest(c.orientation)) {
+            cover.add(s);
         }
-        let mut weight = vec![1u64; points.len()];
-        let loss = |s: usize, count: &[u32], weight: &[u64]| {
-            sets[s].1.iter().filter(|&&i| count[i as usize] == 1).map(|&i| weight[i as usize]).sum::<u64>()
-        };
         let mut rng = self.opts.seed ^ 0x0005_DEEC_E66D;
-        let mut next = || {
+        let next = || {
             rng = mix(rng, 1);
             rng
         };
-        let mut found = false;
-        for round in 0..LATTICE_STEPS {
-            if round % 100 == 99 {
-                self.budget.check()?;
-            }
-            while chosen.len() > m {
-                let (j, _) = chosen.iter().enumerate().min_by_key(|&(_, &s)| loss(s, &count, &weight)).expect("chosen is not empty");
-                for &i in &sets[chosen[j]].1 {
-                    count[i as usize] -= 1;
-                }
-                chosen.swap_remove(j);
-            }
-            let uncovered: Vec<usize> = (0..points.len()).filter(|&i| count[i] == 0).collect();
-            if uncovered.is_empty() {
-                found = true;
-                break;
-            }
-            // Swap: out goes the cheapest chosen set, in the set best
-            // covering a random uncovered point by the weights.
-            let (j, _) = chosen.iter().enumerate().min_by_key(|&(_, &s)| loss(s, &count, &weight)).expect("chosen is not empty");
-            for &i in &sets[chosen[j]].1 {
-                count[i as usize] -= 1;
-            }
-            let removed = chosen.swap_remove(j);
-            let p = uncovered[(next() % uncovered.len() as u64) as usize];
-            let gain = |s: usize| sets[s].1.iter().filter(|&&i| count[i as usize] == 0).map(|&i| weight[i as usize]).sum::<u64>();
-            let add = of_point[p].iter().map(|&s| s as usize).filter(|&s| s != removed).max_by_key(|&s| gain(s)).unwrap_or(removed);
-            for &i in &sets[add].1 {
-                count[i as usize] += 1;
-            }
-            chosen.push(add);
-            // What is left uncovered: of the points uncovered before the
-            // swap, and of those only the removed set covered.
-            for i in uncovered.iter().copied().chain(sets[removed].1.iter().map(|&i| i as usize)) {
-                if count[i] == 0 {
-                    weight[i] += 1;
-                }
-            }
-        }
-        if !found {
+        if !cover.search(m, LATTICE_STEPS, next, self.budget)? {
             return Ok(None);
         }
+        let chosen = cover.chosen();
         // The exact repair: every cell may move (within the lattice's box).
-        let mut trial: Vec<Cell> = chosen.iter().map(|&s| Cell { orientation: sets[s].0, zone: 0 }).collect();
+        let mut trial: Vec<Cell> = chosen.iter().map(|&s| Cell { orientation: orientations[s], zone: 0 }).collect();
         let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation, &wide)).collect::<Option<Vec<Quad>>>() else {
             return Ok(None);
         };

@@ -47,6 +47,7 @@ use std::time::{Duration, Instant};
 
 mod bound;
 mod lattice;
+mod setcover;
 
 pub use bound::cell_count_lower_bound;
 
