@@ -85,6 +85,9 @@ pub(crate) fn split(pts: &[[f64; 2]], a: [f64; 2], b: [f64; 2], inside: &mut Vec
 pub struct ConvexCover {
     pieces: Vec<Piece>,
     area: f64,
+    /// Pieces of at most this area are rounding: [`SLIVER`] of the ROI's
+    /// area, or of the area a [`remainder`](Self::remainder) was left from.
+    sliver: f64,
 }
 
 impl ConvexCover {
@@ -116,8 +119,8 @@ impl ConvexCover {
             }
         }
         let pieces = out;
-        let area = pieces.iter().map(Piece::signed_area).sum();
-        ConvexCover { pieces, area }
+        let area: f64 = pieces.iter().map(Piece::signed_area).sum();
+        ConvexCover { pieces, area, sliver: SLIVER * area }
     }
 
     /// The part of the ROI inside the box `lo..hi` (each piece clipped by
@@ -143,8 +146,34 @@ impl ConvexCover {
                 pieces.push(Piece::new(pts, piece.sign));
             }
         }
-        let area = pieces.iter().map(Piece::signed_area).sum();
-        ConvexCover { pieces, area }
+        let area: f64 = pieces.iter().map(Piece::signed_area).sum();
+        ConvexCover { pieces, area, sliver: SLIVER * area }
+    }
+
+    /// What `quads` leave uncovered, as pieces: subtracting more footprints
+    /// from it gives the same uncovered area as subtracting all from
+    /// `self`, at the cost of the few pieces left. Rounding is judged
+    /// against `self`'s area.
+    pub fn remainder<E>(&self, quads: &[[[f64; 2]; 4]], check: impl FnMut() -> Result<(), E>) -> Result<ConvexCover, E> {
+        let left = self.left(quads, check)?;
+        let area: f64 = left.iter().map(|p| p.sign * p.area).sum();
+        let pieces = if area <= self.sliver {
+            Vec::new()
+        } else {
+            left.into_iter().map(|w| Piece { pts: w.pts.into_owned(), lo: w.lo, hi: w.hi, sign: w.sign, area: w.area }).collect()
+        };
+        Ok(ConvexCover { pieces, area: if area <= self.sliver { 0.0 } else { area }, sliver: self.sliver })
+    }
+
+    /// The box around the pieces, if any.
+    pub fn bounds(&self) -> Option<([f64; 2], [f64; 2])> {
+        let mut it = self.pieces.iter();
+        let first = it.next()?;
+        Some(
+            it.fold((first.lo, first.hi), |(lo, hi), p| {
+                ([lo[0].min(p.lo[0]), lo[1].min(p.lo[1])], [hi[0].max(p.hi[0]), hi[1].max(p.hi[1])])
+            }),
+        )
     }
 
     /// The pieces, counter-clockwise, with their signs.
@@ -160,8 +189,15 @@ impl ConvexCover {
     /// The area left uncovered by the convex quadrilaterals `quads` (either
     /// winding). `check` is asked every 64 footprints and stops the
     /// computation with its error.
-    pub fn uncovered<E>(&self, quads: &[[[f64; 2]; 4]], mut check: impl FnMut() -> Result<(), E>) -> Result<f64, E> {
-        let sliver = SLIVER * self.area;
+    pub fn uncovered<E>(&self, quads: &[[[f64; 2]; 4]], check: impl FnMut() -> Result<(), E>) -> Result<f64, E> {
+        // Uncovered hole pieces cancel the outer pieces over them up to rounding.
+        let left = self.left(quads, check)?.iter().map(|p| p.sign * p.area).sum::<f64>();
+        Ok(if left <= self.sliver { 0.0 } else { left })
+    }
+
+    /// The pieces `quads` leave uncovered (none when they cover).
+    fn left<E>(&self, quads: &[[[f64; 2]; 4]], mut check: impl FnMut() -> Result<(), E>) -> Result<Vec<Work<'_>>, E> {
+        let sliver = self.sliver;
         // The ROI's own pieces are borrowed until a footprint cuts them, and
         // the point buffers of covered pieces are reused: a plan's coverage
         // rate is a few microseconds, where allocations would be a third.
@@ -238,12 +274,10 @@ impl ConvexCover {
             }
             std::mem::swap(&mut pieces, &mut next);
             if pieces.is_empty() {
-                return Ok(0.0);
+                break;
             }
         }
-        // Uncovered hole pieces cancel the outer pieces over them up to rounding.
-        let left = pieces.iter().map(|p| p.sign * p.area).sum::<f64>();
-        Ok(if left <= sliver { 0.0 } else { left })
+        Ok(pieces)
     }
 }
 
@@ -305,5 +339,31 @@ mod tests {
         assert!((holed.area() - 3.0).abs() < 1e-12);
         let left = [[-1.0, -1.0], [1.0, -1.0], [1.0, 3.0], [-1.0, 3.0]];
         assert!((holed.uncovered(&[left], ok).unwrap() - 1.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_remainder_leaves_what_the_whole_leaves() {
+        // A 64-gon (cut into an inner polygon and caps) with a square hole,
+        // and footprints scattered over it: subtracting the last footprints
+        // from what the first left gives the whole's uncovered area.
+        let disk: Vec<[f64; 2]> =
+            (0..64).map(|k| std::f64::consts::TAU * k as f64 / 64.0).map(|a| [10.0 * a.cos(), 10.0 * a.sin()]).collect();
+        let hole = vec![[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]];
+        let cover = ConvexCover::new([(disk, 1.0), (hole, -1.0)]);
+        let ok = || Ok::<(), ()>(());
+        let quad = |x: f64, y: f64, w: f64| [[x, y], [x + w, y + 0.3], [x + w - 0.2, y + w], [x - 0.4, y + w - 0.1]];
+        let quads: Vec<_> = (0..40).map(|k| quad(-11.0 + (k % 7) as f64 * 3.3, -11.0 + (k / 7) as f64 * 3.6, 3.5)).collect();
+        for split in [0, 1, 10, 25, 39, 40] {
+            let rest = cover.remainder(&quads[..split], ok).unwrap();
+            let whole = cover.uncovered(&quads, ok).unwrap();
+            let parts = rest.uncovered(&quads[split..], ok).unwrap();
+            assert!((whole - parts).abs() <= 1e-9 * cover.area(), "split {split}: {whole} against {parts}");
+            assert!((rest.area() - cover.uncovered(&quads[..split], ok).unwrap()).abs() <= 1e-9 * cover.area());
+        }
+        // Everything covered: nothing remains, and nothing is uncovered after.
+        let all = [[-20.0, -20.0], [20.0, -20.0], [20.0, 20.0], [-20.0, 20.0]];
+        let none = cover.remainder(&[all], ok).unwrap();
+        assert_eq!((none.area(), none.bounds().is_none()), (0.0, true));
+        assert_eq!(none.uncovered(&quads, ok).unwrap(), 0.0);
     }
 }

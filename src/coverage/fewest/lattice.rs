@@ -3,13 +3,17 @@
 //! search for unicost set cover), then the exact repair of the slivers
 //! between the sample points.
 
-use super::setcover::SetCover;
+use super::setcover::{SetCover, essential_rows, members_of};
 use super::{Quad, Search, dist_between, mix};
 use crate::coverage::{Cell, PlanError};
 use crate::geometry::{Orientation, Roi, bbox};
 
 /// Swaps of the lattice step's weighted local search.
 const LATTICE_STEPS: usize = 2000;
+
+/// A lattice search that ends with at most this many of its essential
+/// points uncovered still goes to the exact repair.
+const NEAR_ROWS: usize = 8;
 
 /// Most orientation × point tests of one lattice step (tens of
 /// milliseconds); larger ROIs skip the step.
@@ -21,7 +25,8 @@ impl Search<'_> {
     /// half a field of view) that cover a point sample of the ROI, started
     /// from the lattice points nearest `cells` with one dropped; then the
     /// exact repair of the slivers between the points, every cell movable.
-    pub(super) fn lattice_cover(&self, cells: &[Cell], m: usize) -> Result<Option<Vec<Cell>>, PlanError> {
+    /// Each `attempt` shifts the lattice and draws other random points.
+    pub(super) fn lattice_cover(&self, cells: &[Cell], m: usize, attempt: usize) -> Result<Option<Vec<Cell>>, PlanError> {
         let cam = self.scene.camera();
         let fov = [cam.fov_pitch(), cam.fov_roll()];
         let (o, k) = (self.clipper.origin(), 1.0 / self.clipper.scale());
@@ -76,11 +81,24 @@ impl Search<'_> {
         // The lattice and what each of its orientations covers.
         let step = [fov[0] / 8.0, fov[1] / 8.0];
         let wide = self.near.widened([fov[0] / 2.0, fov[1] / 2.0]);
-        let (plo, phi) = (wide.lo, wide.hi);
+        // Each attempt shifts the lattice by another fraction of a step
+        // (the R2 low-discrepancy sequence: evenly spread for any count).
+        let phase = [(attempt as f64 * 0.754_877_666_25).fract(), (attempt as f64 * 0.569_840_290_99).fract()];
+        let phi = wide.hi;
+        let plo = [wide.lo[0] + phase[0] * step[0], wide.lo[1] + phase[1] * step[1]];
         let (mp, mr) = (((phi[0] - plo[0]) / step[0]).ceil() as usize, ((phi[1] - plo[1]) / step[1]).ceil() as usize);
         // What it costs to list every orientation's points, bounded.
         if (mp + 1) * (mr + 1) * points.len() > LATTICE_WORK {
             return Ok(None);
+        }
+        // The points in square buckets of four spacings, so that a
+        // footprint looks only at the buckets its box meets.
+        let size = 4.0 * spacing;
+        let (bx, by) = (((hi[0] - lo[0]) / size) as usize + 1, ((hi[1] - lo[1]) / size) as usize + 1);
+        let bucket = |v: f64, lo: f64, n: usize| (((v - lo) / size).floor().max(0.0) as usize).min(n - 1);
+        let mut buckets: Vec<Vec<u32>> = vec![Vec::new(); bx * by];
+        for (i, p) in points.iter().enumerate() {
+            buckets[bucket(p[1], lo[1], by) * bx + bucket(p[0], lo[0], bx)].push(i as u32);
         }
         let (mut orientations, mut members): (Vec<Orientation>, Vec<Vec<u32>>) = (Vec::new(), Vec::new());
         let mut of_point: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
@@ -89,12 +107,20 @@ impl Search<'_> {
                 let orientation = Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] };
                 let Some(q) = self.quad(orientation, &wide) else { continue };
                 let (qlo, qhi) = bbox(&q);
-                let inside: Vec<u32> = (0..points.len() as u32)
-                    .filter(|&i| {
-                        let p = points[i as usize];
-                        p[0] >= qlo[0] && p[0] <= qhi[0] && p[1] >= qlo[1] && p[1] <= qhi[1] && crate::coverage::pso::convex_contains(&q, p)
-                    })
-                    .collect();
+                let mut inside: Vec<u32> = Vec::new();
+                for cy in bucket(qlo[1], lo[1], by)..=bucket(qhi[1], lo[1], by) {
+                    for cx in bucket(qlo[0], lo[0], bx)..=bucket(qhi[0], lo[0], bx) {
+                        inside.extend(buckets[cy * bx + cx].iter().filter(|&&i| {
+                            let p = points[i as usize];
+                            p[0] >= qlo[0]
+                                && p[0] <= qhi[0]
+                                && p[1] >= qlo[1]
+                                && p[1] <= qhi[1]
+                                && crate::coverage::pso::convex_contains(&q, p)
+                        }));
+                    }
+                }
+                inside.sort_unstable();
                 if !inside.is_empty() {
                     for &i in &inside {
                         of_point[i as usize].push(members.len() as u32);
@@ -118,19 +144,30 @@ impl Search<'_> {
                 d(a).total_cmp(&d(b))
             })
         };
-        let mut cover = SetCover::new(&members, &of_point);
+        // Points whose sets include all of another point's need no cover
+        // of their own.
+        let rows = essential_rows(&of_point, members.len());
+        let reduced = members_of(&rows, members.len());
+        let mut cover = SetCover::new(&reduced, &rows);
         for s in cells.iter().filter_map(|c| nearest(c.orientation)) {
             cover.add(s);
         }
-        let mut rng = self.opts.seed ^ 0x0005_DEEC_E66D;
+        let mut rng = mix(self.opts.seed ^ 0x0005_DEEC_E66D, attempt);
         let next = || {
             rng = mix(rng, 1);
             rng
         };
-        if !cover.search(m, LATTICE_STEPS, next, self.budget)? {
-            return Ok(None);
-        }
-        let chosen = cover.chosen();
+        let found = cover.search(m, LATTICE_STEPS, next, self.budget)?;
+        // A search that came close is worth the exact repair too: the
+        // cells may move off the lattice.
+        let chosen: Vec<usize> = if found {
+            cover.chosen().to_vec()
+        } else {
+            match cover.closest() {
+                Some((c, open)) if open <= NEAR_ROWS => c.to_vec(),
+                _ => return Ok(None),
+            }
+        };
         // The exact repair: every cell may move (within the lattice's box).
         let mut trial: Vec<Cell> = chosen.iter().map(|&s| Cell { orientation: orientations[s], zone: 0 }).collect();
         let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation, &wide)).collect::<Option<Vec<Quad>>>() else {

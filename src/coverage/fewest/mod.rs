@@ -22,10 +22,14 @@
 //! the boundary included) by a weighted local search for unicost set cover
 //! (drop the chosen orientation whose points are least missed, add the one
 //! best covering a random uncovered point, raise the weights of what stays
-//! uncovered), started from the current cells; the slivers between the
-//! sample points are then closed by the same exact compass repair with
-//! every cell movable. A cover is kept only when the exact uncovered area
-//! is zero.
+//! uncovered), started from the current cells, over the sample's essential
+//! points only (a point whose orientations include all of another's is
+//! covered with it); the slivers between the sample points — or, when the
+//! search came within a few points of a cover, the gaps it left — are then
+//! closed by the same exact compass repair with every cell movable. A
+//! cover is kept only when the exact uncovered area is zero. A step that
+//! fails is tried again on a shifted lattice, up to [`LATTICE_ATTEMPTS`]
+//! in all.
 //!
 //! Bounded by [`FewestOptions::max_evaluations`] (deterministic) and
 //! [`FewestOptions::time_budget`] (a safety net): when either ends, the best
@@ -59,6 +63,10 @@ pub const SHRINK: f64 = 1e-6;
 /// Smallest compass step, as a fraction of the first one.
 const MIN_STEP: f64 = 1.0 / 64.0;
 
+/// Lattice steps, each on a shifted lattice, after one fails to find a
+/// cover of one cell fewer.
+const LATTICE_ATTEMPTS: usize = 6;
+
 /// A removed cell's neighbours: footprint boxes meeting its box widened by
 /// this fraction of its size.
 const PAD: f64 = 1.0;
@@ -69,7 +77,11 @@ pub struct FewestOptions {
     /// Breaks ties between equally good removals (the search is otherwise
     /// deterministic).
     pub seed: u64,
-    /// Exact uncovered-area evaluations in all (each a few microseconds).
+    /// Exact uncovered-area evaluations of the descents, in all: one per
+    /// removal weighed or tried, and in a repair one per cell and sweep
+    /// (what the other cells leave uncovered; the cell's four moves are
+    /// then each one footprint subtracted from those few pieces, not
+    /// counted).
     pub max_evaluations: usize,
     /// Exact evaluations for the lattice step's repairs, on top.
     pub lattice_evaluations: usize,
@@ -79,7 +91,7 @@ pub struct FewestOptions {
 
 impl Default for FewestOptions {
     fn default() -> Self {
-        FewestOptions { seed: 0, max_evaluations: 6000, lattice_evaluations: 4000, time_budget: Duration::from_secs(1) }
+        FewestOptions { seed: 0, max_evaluations: 1500, lattice_evaluations: 4000, time_budget: Duration::from_secs(1) }
     }
 }
 
@@ -185,9 +197,14 @@ impl Search<'_> {
         step0: [f64; 2],
     ) -> Result<bool, PlanError> {
         let mut scale = 1.0;
+        let mut others: Vec<Quad> = Vec::with_capacity(quads.len());
         while scale >= MIN_STEP {
             let mut moved = false;
             for &j in movable {
+                // What the other cells leave uncovered, once for the four
+                // moves of this cell: each move then subtracts one footprint
+                // from a few pieces.
+                let mut residual: Option<ConvexCover> = None;
                 for (dp, dr) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
                     if self.spent() {
                         return Ok(false);
@@ -195,17 +212,24 @@ impl Search<'_> {
                     let o = cells[j].orientation;
                     let to = Orientation { pitch: o.pitch + dp * step0[0] * scale, roll: o.roll + dr * step0[1] * scale };
                     let Some(q) = self.quad(to, range) else { continue };
-                    let before = std::mem::replace(&mut quads[j], q);
-                    let u = self.uncovered(part, quads)?;
+                    let rest = match &mut residual {
+                        Some(r) => r,
+                        None => {
+                            others.clear();
+                            others.extend(quads.iter().enumerate().filter(|&(k, _)| k != j).map(|(_, q)| *q));
+                            self.evaluations.set(self.evaluations.get() + 1);
+                            residual.insert(part.remainder(&others, || self.budget.check())?)
+                        }
+                    };
+                    let u = rest.uncovered(&[q], || Ok::<(), PlanError>(()))?;
                     if u < gap {
                         gap = u;
                         cells[j].orientation = to;
+                        quads[j] = q;
                         moved = true;
                         if gap == 0.0 {
                             return Ok(true);
                         }
-                    } else {
-                        quads[j] = before;
                     }
                 }
             }
@@ -274,13 +298,15 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     // orientations on a point sample, then the exact repair; again while it
     // succeeds and evaluations are left.
     search.limit = opts.fewest.max_evaluations + opts.fewest.lattice_evaluations;
+    let mut attempt = 0;
     while !search.spent() {
         let cells = best.as_ref().unwrap_or(&ahg.cells);
         if cells.len() <= 1 {
             break;
         }
-        match search.lattice_cover(cells, cells.len() - 1)? {
+        match search.lattice_cover(cells, cells.len() - 1, attempt)? {
             Some(fewer) => best = Some(fewer),
+            None if attempt + 1 < LATTICE_ATTEMPTS => attempt += 1,
             None => break,
         }
     }

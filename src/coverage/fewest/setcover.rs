@@ -31,6 +31,9 @@ pub(super) struct SetCover<'a> {
     uncovered: Vec<u32>,
     at: Vec<u32>,
     chosen: Vec<usize>,
+    /// The fewest rows left uncovered by `m` sets during the last search,
+    /// and those sets.
+    closest: Option<(usize, Vec<usize>)>,
 }
 
 const NOWHERE: u32 = u32::MAX;
@@ -50,6 +53,7 @@ impl<'a> SetCover<'a> {
             uncovered: (0..n as u32).collect(),
             at: (0..n as u32).collect(),
             chosen: Vec::new(),
+            closest: None,
         }
     }
 
@@ -118,6 +122,12 @@ impl<'a> SetCover<'a> {
         s
     }
 
+    /// Of the choices of `m` sets the last search made, the one that left
+    /// the fewest rows uncovered, and how many.
+    pub(super) fn closest(&self) -> Option<(&[usize], usize)> {
+        self.closest.as_ref().map(|(open, c)| (c.as_slice(), *open))
+    }
+
     /// Position in [`chosen`](Self::chosen) of the first chosen set that
     /// loses the least weight when removed.
     fn cheapest(&self) -> usize {
@@ -142,6 +152,7 @@ impl<'a> SetCover<'a> {
     /// just removed), and raises the weights of what stays uncovered. True
     /// when the chosen sets cover every point.
     pub(super) fn search(&mut self, m: usize, steps: usize, mut next: impl FnMut() -> u64, budget: &Budget) -> Result<bool, PlanError> {
+        self.closest = None;
         for round in 0..steps {
             if round % 100 == 99 {
                 budget.check()?;
@@ -159,10 +170,58 @@ impl<'a> SetCover<'a> {
             let add =
                 self.of_point[p].iter().map(|&s| s as usize).filter(|&s| s != removed).max_by_key(|&s| self.gain[s]).unwrap_or(removed);
             self.add(add);
+            if self.closest.as_ref().is_none_or(|(open, _)| self.uncovered.len() < *open) {
+                self.closest = Some((self.uncovered.len(), self.chosen.clone()));
+            }
             self.raise_uncovered();
         }
         Ok(false)
     }
+}
+
+/// The rows worth covering, for sets numbered below `sets`: one of each
+/// distinct list of sets (ascending), and none that holds all the sets of
+/// another (covering that one covers it). Each row is a point's sets.
+pub(super) fn essential_rows(rows: &[Vec<u32>], sets: usize) -> Vec<Vec<u32>> {
+    let mut rows: Vec<&Vec<u32>> = rows.iter().collect();
+    rows.sort_unstable();
+    rows.dedup();
+    let mut rows_of_set: Vec<Vec<u32>> = vec![Vec::new(); sets];
+    for (r, row) in rows.iter().enumerate() {
+        for &s in row.iter() {
+            rows_of_set[s as usize].push(r as u32);
+        }
+    }
+    // A strict subset dominates; the relation is a partial order, so every
+    // dropped row keeps a minimal one below it whatever the order.
+    let mut kept = vec![true; rows.len()];
+    for row in &rows {
+        let Some(&rarest) = row.iter().min_by_key(|&&s| rows_of_set[s as usize].len()) else { continue };
+        for &b in &rows_of_set[rarest as usize] {
+            let b = b as usize;
+            if kept[b] && rows[b].len() > row.len() && is_subset(row, rows[b]) {
+                kept[b] = false;
+            }
+        }
+    }
+    rows.into_iter().zip(kept).filter(|&(_, k)| k).map(|(r, _)| r.clone()).collect()
+}
+
+/// Whether ascending `a` is a subset of ascending `b`.
+fn is_subset(a: &[u32], b: &[u32]) -> bool {
+    let mut rest = b.iter();
+    a.iter().all(|x| rest.by_ref().find(|&y| y >= x) == Some(x))
+}
+
+/// Each set's rows, from each row's sets.
+pub(super) fn members_of(rows: &[Vec<u32>], sets: usize) -> Vec<Vec<u32>> {
+    let mut members = vec![Vec::new(); sets];
+    for (r, row) in rows.iter().enumerate() {
+        for &s in row {
+            members[s as usize].push(r as u32);
+        }
+    }
+    members
 }
 
 #[cfg(test)]
@@ -270,5 +329,27 @@ mod tests {
         chosen.sort();
         assert_eq!(chosen, vec![0, 10, 20]);
         assert!(!sc.search(2, 2000, &mut next, &Budget::unlimited()).unwrap());
+    }
+
+    #[test]
+    fn essential_rows_keep_what_a_cover_must_cover() {
+        for seed in 0..20 {
+            let (sets, of_point) = instance(seed, 10, 30);
+            let rows = essential_rows(&of_point, sets.len());
+            // Every point's row holds a kept row, and no kept row holds another.
+            for row in &of_point {
+                assert!(rows.iter().any(|r| is_subset(r, row)), "seed {seed}");
+            }
+            for (a, ra) in rows.iter().enumerate() {
+                for (b, rb) in rows.iter().enumerate() {
+                    assert!(a == b || !is_subset(ra, rb), "seed {seed}: {ra:?} in {rb:?}");
+                }
+            }
+            // So a choice covers the kept rows exactly when it covers every point.
+            for mask in 0u32..(1 << sets.len()) {
+                let covers = |rs: &[Vec<u32>]| rs.iter().all(|r| r.iter().any(|&s| mask & (1 << s) != 0));
+                assert_eq!(covers(&rows), covers(&of_point), "seed {seed}, choice {mask:b}");
+            }
+        }
     }
 }
