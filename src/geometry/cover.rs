@@ -165,17 +165,6 @@ impl ConvexCover {
         Ok(ConvexCover { pieces, area: if area <= self.sliver { 0.0 } else { area }, sliver: self.sliver })
     }
 
-    /// The box around the pieces, if any.
-    pub fn bounds(&self) -> Option<([f64; 2], [f64; 2])> {
-        let mut it = self.pieces.iter();
-        let first = it.next()?;
-        Some(
-            it.fold((first.lo, first.hi), |(lo, hi), p| {
-                ([lo[0].min(p.lo[0]), lo[1].min(p.lo[1])], [hi[0].max(p.hi[0]), hi[1].max(p.hi[1])])
-            }),
-        )
-    }
-
     /// The pieces, counter-clockwise, with their signs.
     pub fn pieces(&self) -> Vec<(Vec<[f64; 2]>, f64)> {
         self.pieces.iter().map(|p| (p.pts.clone(), p.sign)).collect()
@@ -363,7 +352,7 @@ mod tests {
         // Everything covered: nothing remains, and nothing is uncovered after.
         let all = [[-20.0, -20.0], [20.0, -20.0], [20.0, 20.0], [-20.0, 20.0]];
         let none = cover.remainder(&[all], ok).unwrap();
-        assert_eq!((none.area(), none.bounds().is_none()), (0.0, true));
+        assert_eq!((none.area(), none.pieces().len()), (0.0, 0));
         assert_eq!(none.uncovered(&quads, ok).unwrap(), 0.0);
     }
 }

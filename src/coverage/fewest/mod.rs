@@ -227,8 +227,14 @@ impl Search<'_> {
                         cells[j].orientation = to;
                         quads[j] = q;
                         moved = true;
+                        // The pieces were clipped in another order: a gap
+                        // closed is confirmed on the whole part, so a
+                        // sliver at the rounding threshold cannot pass.
                         if gap == 0.0 {
-                            return Ok(true);
+                            gap = self.uncovered(part, quads)?;
+                            if gap == 0.0 {
+                                return Ok(true);
+                            }
                         }
                     }
                 }

@@ -147,7 +147,7 @@ impl<'a> SetCover<'a> {
 
     /// Search for a cover by `m` sets from the chosen ones, at most `steps`
     /// swaps: while more than `m` are chosen the cheapest goes; then each
-    /// swap removes the cheapest and adds, among the sets covering a
+    /// swap removes the cheapest and adds, among the sets covering an
     /// uncovered point picked by `next`, the one of most gain (not the set
     /// just removed), and raises the weights of what stays uncovered. True
     /// when the chosen sets cover every point.
