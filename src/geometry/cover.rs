@@ -157,12 +157,11 @@ impl ConvexCover {
     pub fn remainder<E>(&self, quads: &[[[f64; 2]; 4]], check: impl FnMut() -> Result<(), E>) -> Result<ConvexCover, E> {
         let left = self.left(quads, check)?;
         let area: f64 = left.iter().map(|p| p.sign * p.area).sum();
-        let pieces = if area <= self.sliver {
-            Vec::new()
-        } else {
-            left.into_iter().map(|w| Piece { pts: w.pts.into_owned(), lo: w.lo, hi: w.hi, sign: w.sign, area: w.area }).collect()
-        };
-        Ok(ConvexCover { pieces, area: if area <= self.sliver { 0.0 } else { area }, sliver: self.sliver })
+        if area <= self.sliver {
+            return Ok(ConvexCover { pieces: Vec::new(), area: 0.0, sliver: self.sliver });
+        }
+        let pieces = left.into_iter().map(|w| Piece { pts: w.pts.into_owned(), lo: w.lo, hi: w.hi, sign: w.sign, area: w.area }).collect();
+        Ok(ConvexCover { pieces, area, sliver: self.sliver })
     }
 
     /// The pieces, counter-clockwise, with their signs.

@@ -100,37 +100,39 @@ impl Search<'_> {
         for (i, p) in points.iter().enumerate() {
             buckets[bucket(p[1], lo[1], by) * bx + bucket(p[0], lo[0], bx)].push(i as u32);
         }
-        let (mut orientations, mut members): (Vec<Orientation>, Vec<Vec<u32>>) = (Vec::new(), Vec::new());
+        // Each point's orientations, ascending; orientations that see no
+        // point are left out.
+        let mut orientations: Vec<Orientation> = Vec::new();
         let mut of_point: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
         for ip in 0..=mp {
             for ir in 0..=mr {
                 let orientation = Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] };
                 let Some(q) = self.quad(orientation, &wide) else { continue };
                 let (qlo, qhi) = bbox(&q);
-                let mut inside: Vec<u32> = Vec::new();
+                let id = orientations.len() as u32;
+                let mut seen = false;
                 for cy in bucket(qlo[1], lo[1], by)..=bucket(qhi[1], lo[1], by) {
                     for cx in bucket(qlo[0], lo[0], bx)..=bucket(qhi[0], lo[0], bx) {
-                        inside.extend(buckets[cy * bx + cx].iter().filter(|&&i| {
+                        for &i in &buckets[cy * bx + cx] {
                             let p = points[i as usize];
-                            p[0] >= qlo[0]
+                            if p[0] >= qlo[0]
                                 && p[0] <= qhi[0]
                                 && p[1] >= qlo[1]
                                 && p[1] <= qhi[1]
                                 && crate::coverage::pso::convex_contains(&q, p)
-                        }));
+                            {
+                                of_point[i as usize].push(id);
+                                seen = true;
+                            }
+                        }
                     }
                 }
-                inside.sort_unstable();
-                if !inside.is_empty() {
-                    for &i in &inside {
-                        of_point[i as usize].push(members.len() as u32);
-                    }
+                if seen {
                     orientations.push(orientation);
-                    members.push(inside);
                 }
             }
         }
-        if members.is_empty() || of_point.iter().any(Vec::is_empty) {
+        if orientations.is_empty() || of_point.iter().any(Vec::is_empty) {
             return Ok(None);
         }
         // Start: the lattice orientation nearest each cell, the cell whose
@@ -146,8 +148,8 @@ impl Search<'_> {
         };
         // Points whose sets include all of another point's need no cover
         // of their own.
-        let rows = essential_rows(&of_point, members.len());
-        let reduced = members_of(&rows, members.len());
+        let rows = essential_rows(&of_point, orientations.len());
+        let reduced = members_of(&rows, orientations.len());
         let mut cover = SetCover::new(&reduced, &rows);
         for s in cells.iter().filter_map(|c| nearest(c.orientation)) {
             cover.add(s);

@@ -171,6 +171,12 @@ impl Search<'_> {
         Ok(part.uncovered(quads, || self.budget.check())?)
     }
 
+    /// What `quads` leave uncovered of `part`, as pieces (one evaluation).
+    fn remainder(&self, part: &ConvexCover, quads: &[Quad]) -> Result<ConvexCover, PlanError> {
+        self.evaluations.set(self.evaluations.get() + 1);
+        Ok(part.remainder(quads, || self.budget.check())?)
+    }
+
     /// The shrunk footprint of `o` in local coordinates, if `o` is inside
     /// `range` and may be a cell of the answer.
     fn quad(&self, o: Orientation, range: &Range) -> Option<Quad> {
@@ -217,8 +223,7 @@ impl Search<'_> {
                         None => {
                             others.clear();
                             others.extend(quads.iter().enumerate().filter(|&(k, _)| k != j).map(|(_, q)| *q));
-                            self.evaluations.set(self.evaluations.get() + 1);
-                            residual.insert(part.remainder(&others, || self.budget.check())?)
+                            residual.insert(self.remainder(part, &others)?)
                         }
                     };
                     let u = rest.uncovered(&[q], || Ok::<(), PlanError>(()))?;

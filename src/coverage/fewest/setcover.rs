@@ -186,12 +186,7 @@ pub(super) fn essential_rows(rows: &[Vec<u32>], sets: usize) -> Vec<Vec<u32>> {
     let mut rows: Vec<&Vec<u32>> = rows.iter().collect();
     rows.sort_unstable();
     rows.dedup();
-    let mut rows_of_set: Vec<Vec<u32>> = vec![Vec::new(); sets];
-    for (r, row) in rows.iter().enumerate() {
-        for &s in row.iter() {
-            rows_of_set[s as usize].push(r as u32);
-        }
-    }
+    let rows_of_set = members_of(&rows, sets);
     // A strict subset dominates; the relation is a partial order, so every
     // dropped row keeps a minimal one below it whatever the order.
     let mut kept = vec![true; rows.len()];
@@ -214,10 +209,10 @@ fn is_subset(a: &[u32], b: &[u32]) -> bool {
 }
 
 /// Each set's rows, from each row's sets.
-pub(super) fn members_of(rows: &[Vec<u32>], sets: usize) -> Vec<Vec<u32>> {
+pub(super) fn members_of(rows: &[impl AsRef<[u32]>], sets: usize) -> Vec<Vec<u32>> {
     let mut members = vec![Vec::new(); sets];
     for (r, row) in rows.iter().enumerate() {
-        for &s in row {
+        for &s in row.as_ref() {
             members[s as usize].push(r as u32);
         }
     }
