@@ -169,7 +169,14 @@ impl ConvexCover {
         self.pieces.iter().map(|p| (p.pts.clone(), p.sign)).collect()
     }
 
-    /// The ROI's area.
+    /// Whether a piece's box meets the box `lo`–`hi` (no piece does when
+    /// nothing of the ROI lies in that box).
+    pub fn meets(&self, lo: [f64; 2], hi: [f64; 2]) -> bool {
+        self.pieces.iter().any(|p| p.hi[0] >= lo[0] && p.lo[0] <= hi[0] && p.hi[1] >= lo[1] && p.lo[1] <= hi[1])
+    }
+
+    /// The area of the pieces (for a [`remainder`](Self::remainder), what
+    /// is left uncovered: 0 within the rounding threshold).
     pub fn area(&self) -> f64 {
         self.area
     }

@@ -6,14 +6,28 @@
 use super::setcover::{SetCover, essential_rows, members_of};
 use super::{Quad, Search, dist_between, mix};
 use crate::coverage::{Cell, PlanError};
-use crate::geometry::{Orientation, Roi, bbox};
+use crate::geometry::{Orientation, Roi, bbox, signed_area};
 
 /// Swaps of the lattice step's weighted local search.
 const LATTICE_STEPS: usize = 2000;
 
+/// Swaps of the second search, over the lattice and the finer orientations
+/// around a near-cover.
+const FINE_STEPS: usize = 1000;
+
 /// A lattice search that ends with at most this many of its essential
-/// points uncovered still goes to the exact repair.
+/// points uncovered is searched again with finer orientations around its
+/// sets, and goes to the exact repair.
 const NEAR_ROWS: usize = 8;
+
+/// The finer orientations around a near-cover's: ±this many steps of
+/// 1/(2·FINE_RADIUS) lattice step in pitch and in roll, filling the
+/// lattice cell about each.
+const FINE_RADIUS: usize = 2;
+
+/// A near-cover goes to the exact repair only when it leaves less than this
+/// fraction of a footprint's mean area uncovered.
+const NEAR_GAP: f64 = 0.05;
 
 /// Most orientation × point tests of one lattice step (tens of
 /// milliseconds); larger ROIs skip the step.
@@ -104,32 +118,38 @@ impl Search<'_> {
         // point are left out.
         let mut orientations: Vec<Orientation> = Vec::new();
         let mut of_point: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
-        for ip in 0..=mp {
-            for ir in 0..=mr {
-                let orientation = Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] };
-                let Some(q) = self.quad(orientation, &wide) else { continue };
-                let (qlo, qhi) = bbox(&q);
-                let id = orientations.len() as u32;
-                let mut seen = false;
-                for cy in bucket(qlo[1], lo[1], by)..=bucket(qhi[1], lo[1], by) {
-                    for cx in bucket(qlo[0], lo[0], bx)..=bucket(qhi[0], lo[0], bx) {
-                        for &i in &buckets[cy * bx + cx] {
-                            let p = points[i as usize];
-                            if p[0] >= qlo[0]
-                                && p[0] <= qhi[0]
-                                && p[1] >= qlo[1]
-                                && p[1] <= qhi[1]
-                                && crate::coverage::pso::convex_contains(&q, p)
-                            {
-                                of_point[i as usize].push(id);
-                                seen = true;
-                            }
+        let add = |orientations: &mut Vec<Orientation>, of_point: &mut Vec<Vec<u32>>, orientation: Orientation| {
+            let Some(q) = self.quad(orientation, &wide) else { return };
+            let (qlo, qhi) = bbox(&q);
+            let id = orientations.len() as u32;
+            let mut seen = false;
+            for cy in bucket(qlo[1], lo[1], by)..=bucket(qhi[1], lo[1], by) {
+                for cx in bucket(qlo[0], lo[0], bx)..=bucket(qhi[0], lo[0], bx) {
+                    for &i in &buckets[cy * bx + cx] {
+                        let p = points[i as usize];
+                        if p[0] >= qlo[0]
+                            && p[0] <= qhi[0]
+                            && p[1] >= qlo[1]
+                            && p[1] <= qhi[1]
+                            && crate::coverage::pso::convex_contains(&q, p)
+                        {
+                            of_point[i as usize].push(id);
+                            seen = true;
                         }
                     }
                 }
-                if seen {
-                    orientations.push(orientation);
-                }
+            }
+            if seen {
+                orientations.push(orientation);
+            }
+        };
+        for ip in 0..=mp {
+            for ir in 0..=mr {
+                add(
+                    &mut orientations,
+                    &mut of_point,
+                    Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] },
+                );
             }
         }
         if orientations.is_empty() || of_point.iter().any(Vec::is_empty) {
@@ -159,26 +179,64 @@ impl Search<'_> {
             rng = mix(rng, 1);
             rng
         };
-        let found = cover.search(m, LATTICE_STEPS, next, self.budget)?;
-        // A search that came close is worth the exact repair too: the
-        // cells may move off the lattice.
-        let chosen: Vec<usize> = if found {
-            cover.chosen().to_vec()
-        } else {
-            match cover.closest() {
-                Some((c, open)) if open <= NEAR_ROWS => c.to_vec(),
-                _ => return Ok(None),
-            }
+        let mut found = cover.search(m, LATTICE_STEPS, next, self.budget)?;
+        // A search that came close is worth a second one, on the lattice
+        // and a finer one around its sets, started from them; then the
+        // exact repair, since the cells may move off the lattice too.
+        let (mut near, open) = match cover.closest() {
+            _ if found => (cover.chosen().to_vec(), 0),
+            Some((c, open)) if open <= NEAR_ROWS => (c.to_vec(), open),
+            _ => return Ok(None),
         };
+        if !found {
+            let fine = [step[0] / (2 * FINE_RADIUS) as f64, step[1] / (2 * FINE_RADIUS) as f64];
+            let r = FINE_RADIUS as i32;
+            for &s in &near {
+                let c = orientations[s];
+                for (i, j) in (-r..=r).flat_map(|i| (-r..=r).map(move |j| (i, j))).filter(|&ij| ij != (0, 0)) {
+                    add(
+                        &mut orientations,
+                        &mut of_point,
+                        Orientation { pitch: c.pitch + i as f64 * fine[0], roll: c.roll + j as f64 * fine[1] },
+                    );
+                }
+            }
+            let rows = essential_rows(&of_point, orientations.len());
+            let reduced = members_of(&rows, orientations.len());
+            let mut fine_cover = SetCover::new(&reduced, &rows);
+            for &s in &near {
+                fine_cover.add(s);
+            }
+            let mut rng = mix(self.opts.seed ^ 0x000F_1AE5, attempt * 8);
+            let next = || {
+                rng = mix(rng, 1);
+                rng
+            };
+            if fine_cover.search(m, FINE_STEPS, next, self.budget)? {
+                found = true;
+                near = fine_cover.chosen().to_vec();
+            } else if let Some((c, o)) = fine_cover.closest()
+                && o < open
+            {
+                near = c.to_vec();
+            }
+        }
         // The exact repair: every cell may move (within the lattice's box).
-        let mut trial: Vec<Cell> = chosen.iter().map(|&s| Cell { orientation: orientations[s], zone: 0 }).collect();
+        let mut trial: Vec<Cell> = near.iter().map(|&s| Cell { orientation: orientations[s], zone: 0 }).collect();
         let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation, &wide)).collect::<Option<Vec<Quad>>>() else {
             return Ok(None);
         };
         let whole = self.cover();
-        let gap = self.uncovered(whole, &trial_quads)?;
+        let gaps = self.remainder(whole, &trial_quads)?;
+        // Near-covers that leave much open are seldom closed (measured: of
+        // those closed, all but one left under 6 % of a footprint).
+        let footprint = trial_quads.iter().map(|q| signed_area(q).abs()).sum::<f64>() / trial_quads.len() as f64;
+        if !found && gaps.area() > NEAR_GAP * footprint {
+            return Ok(None);
+        }
         let all: Vec<usize> = (0..trial.len()).collect();
-        let closed = gap == 0.0 || self.repair(&wide, whole, &mut trial, &mut trial_quads, &all, gap, [fov[0] / 16.0, fov[1] / 16.0])?;
+        let closed =
+            gaps.area() == 0.0 || self.repair(&wide, whole, &mut trial, &mut trial_quads, &all, gaps, [fov[0] / 16.0, fov[1] / 16.0])?;
         if !closed {
             return Ok(None);
         }
