@@ -115,9 +115,10 @@ impl Search<'_> {
             buckets[bucket(p[1], lo[1], by) * bx + bucket(p[0], lo[0], bx)].push(i as u32);
         }
         // Each point's orientations, ascending; orientations that see no
-        // point are left out.
+        // point are left out. A point lies in about 8 × 8 footprints of the
+        // lattice, so its list starts with room for that many.
         let mut orientations: Vec<Orientation> = Vec::new();
-        let mut of_point: Vec<Vec<u32>> = vec![Vec::new(); points.len()];
+        let mut of_point: Vec<Vec<u32>> = (0..points.len()).map(|_| Vec::with_capacity(64)).collect();
         let add = |orientations: &mut Vec<Orientation>, of_point: &mut Vec<Vec<u32>>, orientation: Orientation| {
             let Some(q) = self.quad(orientation, &wide) else { return };
             let (qlo, qhi) = bbox(&q);
