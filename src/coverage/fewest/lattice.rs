@@ -1,7 +1,8 @@
 //! The global step of `fewest_cells`: a cover of one cell fewer over a
 //! lattice of orientations on a point sample of the ROI (weighted local
-//! search for unicost set cover), then the exact repair of the slivers
-//! between the sample points.
+//! search for unicost set cover, again with finer orientations around a
+//! near-cover), then the exact repair of the slivers between the sample
+//! points.
 
 use super::setcover::{SetCover, essential_rows, members_of};
 use super::{Quad, Search, dist_between, mix};
@@ -37,9 +38,12 @@ impl Search<'_> {
     /// A cover of `m` cells: a weighted local search for `m` orientations of
     /// a lattice (spacing ⅛ field of view over the cells' range widened by
     /// half a field of view) that cover a point sample of the ROI, started
-    /// from the lattice points nearest `cells` with one dropped; then the
-    /// exact repair of the slivers between the points, every cell movable.
-    /// Each `attempt` shifts the lattice and draws other random points.
+    /// from the lattice points nearest `cells` with one dropped; a search
+    /// that ends within [`NEAR_ROWS`] points of a cover runs again with
+    /// finer orientations around its sets; then the exact repair of the
+    /// slivers between the points (or of a near-cover's small gaps), every
+    /// cell movable. Each `attempt` shifts the lattice and draws other
+    /// random points.
     pub(super) fn lattice_cover(&self, cells: &[Cell], m: usize, attempt: usize) -> Result<Option<Vec<Cell>>, PlanError> {
         let cam = self.scene.camera();
         let fov = [cam.fov_pitch(), cam.fov_roll()];

@@ -24,9 +24,11 @@
 //! best covering a random uncovered point, raise the weights of what stays
 //! uncovered), started from the current cells, over the sample's essential
 //! points only (a point whose orientations include all of another's is
-//! covered with it); the slivers between the sample points — or, when the
-//! search came within a few points of a cover, the gaps it left — are then
-//! closed by the same exact compass repair with every cell movable. A
+//! covered with it); a search that came within a few points of a cover is
+//! searched again over the lattice and finer orientations around its own.
+//! The slivers between the sample points — or the small gaps a near-cover
+//! left — are then closed by the same exact compass repair with every cell
+//! movable. A
 //! cover is kept only when the exact uncovered area is zero. A step that
 //! fails is tried again on a shifted lattice, up to [`LATTICE_ATTEMPTS`]
 //! in all.
