@@ -1,0 +1,113 @@
+//! The exact repair of `fewest_cells`: a compass search on the cells'
+//! pitch and roll that closes a gap, clipping only where a move can change
+//! what is covered.
+
+use super::{Quad, Range, Search};
+use crate::coverage::{Cell, PlanError};
+use crate::geometry::{ConvexCover, Orientation, bbox};
+use std::f64::consts::FRAC_1_SQRT_2;
+
+/// Smallest compass step, as a fraction of the first one.
+const MIN_STEP: f64 = 1.0 / 64.0;
+
+/// The compass's moves in pitch and roll: the four axes and the four
+/// diagonals.
+const DIRECTIONS: [(f64, f64); 8] = [
+    (1.0, 0.0),
+    (-1.0, 0.0),
+    (0.0, 1.0),
+    (0.0, -1.0),
+    (FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+    (-FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+    (FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
+    (-FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
+];
+
+/// Whether the box of `q` meets the box `lo`–`hi`.
+fn meets(q: &Quad, lo: [f64; 2], hi: [f64; 2]) -> bool {
+    let (qlo, qhi) = bbox(q);
+    qhi[0] >= lo[0] && qlo[0] <= hi[0] && qhi[1] >= lo[1] && qlo[1] <= hi[1]
+}
+
+impl Search<'_> {
+    /// Close the gap `gaps` (what `quads` leave of `part`) by moving the
+    /// cells `movable` within `range`: a compass search (a step in pitch,
+    /// in roll and along the diagonals; each cell near the gap takes the
+    /// best of its moves if it shrinks the gap; the step halved when no
+    /// cell moves). True when the gap closed; `cells`/`quads` then hold the
+    /// moved cells.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn repair(
+        &self,
+        range: &Range,
+        part: &ConvexCover,
+        cells: &mut [Cell],
+        quads: &mut [Quad],
+        movable: &[usize],
+        mut gaps: ConvexCover,
+        step0: [f64; 2],
+    ) -> Result<bool, PlanError> {
+        let mut scale = 1.0;
+        let mut others: Vec<Quad> = Vec::with_capacity(quads.len());
+        // A cell can only shrink the gap where its moves meet one of its
+        // pieces.
+        while scale >= MIN_STEP && gaps.area() > 0.0 {
+            let mut moved = false;
+            for &j in movable {
+                if self.spent() {
+                    return Ok(false);
+                }
+                let o = cells[j].orientation;
+                let moves: Vec<(Orientation, Quad)> = DIRECTIONS
+                    .iter()
+                    .filter_map(|&(dp, dr)| {
+                        let to = Orientation { pitch: o.pitch + dp * step0[0] * scale, roll: o.roll + dr * step0[1] * scale };
+                        self.quad(to, range).map(|q| (to, q))
+                    })
+                    .collect();
+                // A move changes what is covered only inside the box of the
+                // footprint before and after it.
+                let (mut lo, mut hi) = bbox(&quads[j]);
+                for (_, q) in &moves {
+                    let (qlo, qhi) = bbox(q);
+                    lo = [lo[0].min(qlo[0]), lo[1].min(qlo[1])];
+                    hi = [hi[0].max(qhi[0]), hi[1].max(qhi[1])];
+                }
+                if moves.is_empty() || !gaps.meets(lo, hi) {
+                    continue;
+                }
+                // What the other cells leave of that box, once for all the
+                // cell's moves: each move then subtracts one footprint from a
+                // few pieces, and the gap changes by what it does there.
+                let local = part.clipped(lo, hi);
+                others.clear();
+                others.extend(quads.iter().enumerate().filter(|&(k, q)| k != j && meets(q, lo, hi)).map(|(_, q)| *q));
+                let rest = self.remainder(&local, &others)?;
+                let now = rest.uncovered(&[quads[j]], || Ok::<(), PlanError>(()))?;
+                let mut best: Option<(f64, Orientation, Quad)> = None;
+                for (to, q) in moves {
+                    let u = rest.uncovered(&[q], || Ok::<(), PlanError>(()))?;
+                    if u < best.map_or(now, |b| b.0) {
+                        best = Some((u, to, q));
+                    }
+                }
+                if let Some((_, to, q)) = best {
+                    cells[j].orientation = to;
+                    quads[j] = q;
+                    moved = true;
+                    // The gap anew, on the whole part: no drift from adding
+                    // local differences, and a sliver at the rounding
+                    // threshold cannot pass.
+                    gaps = self.remainder(part, quads)?;
+                    if gaps.area() == 0.0 {
+                        return Ok(true);
+                    }
+                }
+            }
+            if !moved {
+                scale /= 2.0;
+            }
+        }
+        Ok(false)
+    }
+}
