@@ -86,15 +86,12 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     assert!(status.contains("draw an ROI first"), "{status}");
 
     // Draw a triangle 1–2 km around the nadir by three clicks.
-    let canvas = client.find(Locator::Id("ground")).await.map_err(e)?;
-    let width = client.execute("return document.getElementById('ground').getBoundingClientRect().width;", vec![]).await.map_err(e)?;
-    // The canvas spans 12 km (HALF_M = 6000 m in the page's script).
-    let m_per_px = 12000.0 / width.as_f64().unwrap();
+    let (centre, m_per_px) = ground(client).await?;
     let wanted = [[-900.0, -600.0], [1500.0, -500.0], [1200.0, 1100.0]];
     let mut mouse = MouseActions::new("mouse".into());
     for [x, y] in wanted {
         mouse = mouse
-            .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: x / m_per_px, y: -y / m_per_px })
+            .then(aim(centre, m_per_px, x, y))
             .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
             .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
     }
@@ -120,24 +117,26 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
 
     // A hole inside the triangle, then a second part: the page sends a
     // polygon with holes, then a multipolygon, and shows the API's cells.
-    let click = |points: &[[f64; 2]], id: &str| {
+    let click = |centre: [f64; 2], points: &[[f64; 2]], id: &str| {
         let mut m = MouseActions::new(id.into());
-        for [x, y] in points {
+        for &[x, y] in points {
             m = m
-                .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: x / m_per_px, y: -y / m_per_px })
+                .then(aim(centre, m_per_px, x, y))
                 .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
                 .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
         }
         m
     };
     client.find(Locator::Id("mode-hole")).await.map_err(e)?.click().await.map_err(e)?;
-    client.perform_actions(click(&[[300.0, -200.0], [800.0, -200.0], [700.0, 300.0]], "hole")).await.map_err(e)?;
+    let (centre, _) = ground(client).await?;
+    client.perform_actions(click(centre, &[[300.0, -200.0], [800.0, -200.0], [700.0, 300.0]], "hole")).await.map_err(e)?;
     let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
     assert_eq!(req["roi"]["type"], "polygon", "{req}");
     assert_eq!(req["roi"]["holes_m"].as_array().map(Vec::len), Some(1), "{req}");
     client.find(Locator::Id("next-ring")).await.map_err(e)?.click().await.map_err(e)?;
     client.find(Locator::Id("mode-polygon")).await.map_err(e)?.click().await.map_err(e)?;
-    client.perform_actions(click(&[[-4000.0, 2000.0], [-3000.0, 2000.0], [-3500.0, 3000.0]], "part")).await.map_err(e)?;
+    let (centre, _) = ground(client).await?;
+    client.perform_actions(click(centre, &[[-4000.0, 2000.0], [-3000.0, 2000.0], [-3500.0, 3000.0]], "part")).await.map_err(e)?;
     let req = client.execute("return buildRequest();", vec![]).await.map_err(e)?;
     assert_eq!(req["roi"]["type"], "multipolygon", "{req}");
     assert_eq!(req["roi"]["polygons"].as_array().map(Vec::len), Some(2), "{req}");
@@ -148,11 +147,12 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     // again shows exactly the API's cells for the request it sent.
     client.find(Locator::Id("clear")).await.map_err(e)?.click().await.map_err(e)?;
     client.find(Locator::Id("mode-circle")).await.map_err(e)?.click().await.map_err(e)?;
+    let (centre, _) = ground(client).await?;
     let rim = MouseActions::new("mouse2".into())
-        .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: 0.0, y: -1000.0 / m_per_px })
+        .then(aim(centre, m_per_px, 0.0, 1000.0))
         .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
         .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT })
-        .then(PointerAction::MoveToElement { element: canvas.clone(), duration: None, x: 900.0 / m_per_px, y: -1000.0 / m_per_px })
+        .then(aim(centre, m_per_px, 900.0, 1000.0))
         .then(PointerAction::Down { button: MOUSE_BUTTON_LEFT })
         .then(PointerAction::Up { button: MOUSE_BUTTON_LEFT });
     client.perform_actions(rim).await.map_err(e)?;
@@ -217,6 +217,26 @@ async fn shown(client: &Client) -> Result<Shown, String> {
 /// status is cleared first, so an earlier answer cannot pass for it), and
 /// check that the page shows as many footprints as the API gives for the
 /// request the page built. Returns that request and the API's answer.
+/// The ground canvas's centre in viewport pixels, after scrolling it into
+/// view, and its metres per pixel (it spans 12 km: HALF_M = 6000 m in the
+/// page's script). Clicks are aimed from it in viewport coordinates rather
+/// than from the element: with the element as origin, this machine's
+/// Chromium (156) landed the first click two pixels off in y (the same test
+/// and page at the commit that passed CI before fail the same way here).
+async fn ground(client: &Client) -> Result<([f64; 2], f64), String> {
+    let js = "const c = document.getElementById('ground'); c.scrollIntoView({block: 'center'}); \
+              const r = c.getBoundingClientRect(); return [r.left + r.width / 2, r.top + r.height / 2, r.width];";
+    let v = client.execute(js, vec![]).await.map_err(|x| x.to_string())?;
+    let n = |i: usize| v[i].as_f64().ok_or_else(|| format!("canvas rect: {v}"));
+    Ok(([n(0)?, n(1)?], 12000.0 / n(2)?))
+}
+
+/// A pointer move to world point (`x`, `y`) metres on the ground canvas
+/// centred at `centre` (north up).
+fn aim(centre: [f64; 2], m_per_px: f64, x: f64, y: f64) -> PointerAction {
+    PointerAction::MoveTo { duration: None, x: centre[0] + x / m_per_px, y: centre[1] - y / m_per_px }
+}
+
 async fn plan_and_compare(client: &Client, base: &str) -> Result<(Value, Value), String> {
     let e = |x: fantoccini::error::CmdError| x.to_string();
     client.execute("document.getElementById('status').textContent = '';", vec![]).await.map_err(e)?;
