@@ -13,7 +13,7 @@
 //! the pieces run out after a few footprints. The general boolean
 //! operations (geo) stay the test oracle.
 
-use super::input::{bbox, signed_area as area};
+use super::input::{bbox, boxes_meet, signed_area as area};
 use std::borrow::Cow;
 
 /// Pieces whose area is below this fraction of the ROI's are dropped as
@@ -172,7 +172,7 @@ impl ConvexCover {
     /// Whether a piece's box meets the box `lo`–`hi` (no piece does when
     /// nothing of the ROI lies in that box).
     pub fn meets(&self, lo: [f64; 2], hi: [f64; 2]) -> bool {
-        self.pieces.iter().any(|p| p.hi[0] >= lo[0] && p.lo[0] <= hi[0] && p.hi[1] >= lo[1] && p.lo[1] <= hi[1])
+        self.pieces.iter().any(|p| boxes_meet((p.lo, p.hi), (lo, hi)))
     }
 
     /// The area of the pieces (for a [`remainder`](Self::remainder), what
@@ -360,5 +360,42 @@ mod tests {
         let none = cover.remainder(&[all], ok).unwrap();
         assert_eq!((none.area(), none.pieces().len()), (0.0, 0));
         assert_eq!(none.uncovered(&quads, ok).unwrap(), 0.0);
+    }
+
+    #[test]
+    fn a_moved_footprint_changes_only_its_box() {
+        // The repair's premise: moving one footprint changes the uncovered
+        // area of the whole by exactly what it changes inside the box of
+        // its old and new place, counted against the other footprints that
+        // meet that box.
+        let disk: Vec<[f64; 2]> =
+            (0..64).map(|k| std::f64::consts::TAU * k as f64 / 64.0).map(|a| [10.0 * a.cos(), 10.0 * a.sin()]).collect();
+        let hole = vec![[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]];
+        let cover = ConvexCover::new([(disk, 1.0), (hole, -1.0)]);
+        let ok = || Ok::<(), ()>(());
+        let quad = |x: f64, y: f64, w: f64| [[x, y], [x + w, y + 0.3], [x + w - 0.2, y + w], [x - 0.4, y + w - 0.1]];
+        let quads: Vec<_> = (0..40).map(|k| quad(-11.0 + (k % 7) as f64 * 3.3, -11.0 + (k / 7) as f64 * 3.6, 3.2)).collect();
+        let whole = cover.uncovered(&quads, ok).unwrap();
+        assert!(whole > 0.0, "the footprints leave gaps to move into");
+        let mut checked = 0;
+        for j in [3, 17, 24, 30] {
+            for (dx, dy) in [(0.4, 0.0), (-0.7, 0.3), (0.2, -0.9)] {
+                let moved = quads[j].map(|p| [p[0] + dx, p[1] + dy]);
+                let (lo, hi) = bbox(quads[j].iter().chain(&moved));
+                let others: Vec<_> =
+                    quads.iter().enumerate().filter(|&(k, q)| k != j && boxes_meet(bbox(q), (lo, hi))).map(|(_, q)| *q).collect();
+                let rest = cover.clipped(lo, hi).remainder(&others, ok).unwrap();
+                let local = rest.uncovered(&[moved], ok).unwrap() - rest.uncovered(&[quads[j]], ok).unwrap();
+                let mut after = quads.clone();
+                after[j] = moved;
+                let global = cover.uncovered(&after, ok).unwrap() - whole;
+                assert!((local - global).abs() <= 1e-9 * cover.area(), "footprint {j} by ({dx}, {dy}): {local} against {global}");
+                checked += usize::from(global != 0.0);
+            }
+        }
+        assert!(checked >= 6, "most moves change the uncovered area ({checked} of 12)");
+        // A box with nothing of the ROI in it meets no piece.
+        assert!(!cover.meets([30.0, 30.0], [31.0, 31.0]));
+        assert!(cover.meets([9.0, -0.5], [12.0, 0.5]));
     }
 }

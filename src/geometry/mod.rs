@@ -23,7 +23,7 @@ pub use cover::ConvexCover;
 pub(crate) use cover::split as split_by_line;
 pub use geodetic::{LocalPlane, check_lon_lat};
 pub use input::{FieldError, MAX_COORDINATE_M};
-pub(crate) use input::{bbox, signed_area};
+pub(crate) use input::{bbox, boxes_meet, signed_area};
 pub use region::{Part, PolygonShape, Region};
 pub use region_checks::MAX_REGION_VERTICES;
 pub use roi::{Roi, RoiShape, validate_roi};

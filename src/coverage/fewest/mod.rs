@@ -48,7 +48,7 @@
 
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, cell_problem, check_cells};
 use crate::budget::Budget;
-use crate::geometry::{ConvexCover, Orientation, RoiClipper, bbox};
+use crate::geometry::{ConvexCover, Orientation, RoiClipper, bbox, boxes_meet};
 use std::time::{Duration, Instant};
 
 mod bound;
@@ -309,20 +309,11 @@ impl Search<'_> {
                     // widened by PAD of its size) are the cells that may move.
                     let (rlo, rhi) = bbox(&removed);
                     let pad = [(rhi[0] - rlo[0]) * PAD, (rhi[1] - rlo[1]) * PAD];
-                    let movable: Vec<usize> = (0..trial_quads.len())
-                        .filter(|&k| {
-                            let (qlo, qhi) = bbox(&trial_quads[k]);
-                            qhi[0] >= rlo[0] - pad[0] && qlo[0] <= rhi[0] + pad[0] && qhi[1] >= rlo[1] - pad[1] && qlo[1] <= rhi[1] + pad[1]
-                        })
-                        .collect();
+                    let widened = ([rlo[0] - pad[0], rlo[1] - pad[1]], [rhi[0] + pad[0], rhi[1] + pad[1]]);
+                    let movable: Vec<usize> = (0..trial_quads.len()).filter(|&k| boxes_meet(bbox(&trial_quads[k]), widened)).collect();
                     // Only where the removed and the moving cells were can the
                     // ROI come uncovered: the other cells stay put.
-                    let (mut lo, mut hi) = (rlo, rhi);
-                    for &k in &movable {
-                        let (qlo, qhi) = bbox(&trial_quads[k]);
-                        lo = [lo[0].min(qlo[0]), lo[1].min(qlo[1])];
-                        hi = [hi[0].max(qhi[0]), hi[1].max(qhi[1])];
-                    }
+                    let (lo, hi) = bbox(removed.iter().chain(movable.iter().flat_map(|&k| &trial_quads[k])));
                     let part = self.cover().clipped(lo, hi);
                     let gaps = self.remainder(&part, &trial_quads)?;
                     gaps.area() == 0.0 || self.repair(&self.near, &part, &mut trial_cells, &mut trial_quads, &movable, gaps, step0)?

@@ -4,7 +4,7 @@
 
 use super::{Quad, Range, Search};
 use crate::coverage::{Cell, PlanError};
-use crate::geometry::{ConvexCover, Orientation, bbox};
+use crate::geometry::{ConvexCover, Orientation, bbox, boxes_meet};
 use std::f64::consts::FRAC_1_SQRT_2;
 
 /// Smallest compass step, as a fraction of the first one.
@@ -22,12 +22,6 @@ const DIRECTIONS: [(f64, f64); 8] = [
     (FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
     (-FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
 ];
-
-/// Whether the box of `q` meets the box `lo`–`hi`.
-fn meets(q: &Quad, lo: [f64; 2], hi: [f64; 2]) -> bool {
-    let (qlo, qhi) = bbox(q);
-    qhi[0] >= lo[0] && qlo[0] <= hi[0] && qhi[1] >= lo[1] && qlo[1] <= hi[1]
-}
 
 impl Search<'_> {
     /// Close the gap `gaps` (what `quads` leave of `part`) by moving the
@@ -67,12 +61,7 @@ impl Search<'_> {
                     .collect();
                 // A move changes what is covered only inside the box of the
                 // footprint before and after it.
-                let (mut lo, mut hi) = bbox(&quads[j]);
-                for (_, q) in &moves {
-                    let (qlo, qhi) = bbox(q);
-                    lo = [lo[0].min(qlo[0]), lo[1].min(qlo[1])];
-                    hi = [hi[0].max(qhi[0]), hi[1].max(qhi[1])];
-                }
+                let (lo, hi) = bbox(quads[j].iter().chain(moves.iter().flat_map(|(_, q)| q)));
                 if moves.is_empty() || !gaps.meets(lo, hi) {
                     continue;
                 }
@@ -81,9 +70,13 @@ impl Search<'_> {
                 // few pieces, and the gap changes by what it does there.
                 let local = part.clipped(lo, hi);
                 others.clear();
-                others.extend(quads.iter().enumerate().filter(|&(k, q)| k != j && meets(q, lo, hi)).map(|(_, q)| *q));
+                others.extend(quads.iter().enumerate().filter(|&(k, q)| k != j && boxes_meet(bbox(q), (lo, hi))).map(|(_, q)| *q));
                 let rest = self.remainder(&local, &others)?;
                 let now = rest.uncovered(&[quads[j]], || Ok::<(), PlanError>(()))?;
+                if now == 0.0 {
+                    // Nothing here is left open for a move to cover.
+                    continue;
+                }
                 let mut best: Option<(f64, Orientation, Quad)> = None;
                 for (to, q) in moves {
                     let u = rest.uncovered(&[q], || Ok::<(), PlanError>(()))?;
