@@ -336,18 +336,27 @@ mod tests {
         assert!((holed.uncovered(&[left], ok).unwrap() - 1.5).abs() < 1e-12);
     }
 
-    #[test]
-    fn a_remainder_leaves_what_the_whole_leaves() {
-        // A 64-gon (cut into an inner polygon and caps) with a square hole,
-        // and footprints scattered over it: subtracting the last footprints
-        // from what the first left gives the whole's uncovered area.
+    /// A 64-gon of radius 10 (cut into an inner polygon and caps) with a
+    /// square hole.
+    fn holed_disk() -> ConvexCover {
         let disk: Vec<[f64; 2]> =
             (0..64).map(|k| std::f64::consts::TAU * k as f64 / 64.0).map(|a| [10.0 * a.cos(), 10.0 * a.sin()]).collect();
         let hole = vec![[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]];
-        let cover = ConvexCover::new([(disk, 1.0), (hole, -1.0)]);
+        ConvexCover::new([(disk, 1.0), (hole, -1.0)])
+    }
+
+    /// 40 skewed footprints of size `w` on a 7-wide grid over the disk.
+    fn scattered(w: f64) -> Vec<[[f64; 2]; 4]> {
+        let quad = |x: f64, y: f64| [[x, y], [x + w, y + 0.3], [x + w - 0.2, y + w], [x - 0.4, y + w - 0.1]];
+        (0..40).map(|k| quad(-11.0 + (k % 7) as f64 * 3.3, -11.0 + (k / 7) as f64 * 3.6)).collect()
+    }
+
+    #[test]
+    fn a_remainder_leaves_what_the_whole_leaves() {
+        // Subtracting the last footprints from what the first left gives
+        // the whole's uncovered area.
+        let (cover, quads) = (holed_disk(), scattered(3.5));
         let ok = || Ok::<(), ()>(());
-        let quad = |x: f64, y: f64, w: f64| [[x, y], [x + w, y + 0.3], [x + w - 0.2, y + w], [x - 0.4, y + w - 0.1]];
-        let quads: Vec<_> = (0..40).map(|k| quad(-11.0 + (k % 7) as f64 * 3.3, -11.0 + (k / 7) as f64 * 3.6, 3.5)).collect();
         for split in [0, 1, 10, 25, 39, 40] {
             let rest = cover.remainder(&quads[..split], ok).unwrap();
             let whole = cover.uncovered(&quads, ok).unwrap();
@@ -368,13 +377,8 @@ mod tests {
         // area of the whole by exactly what it changes inside the box of
         // its old and new place, counted against the other footprints that
         // meet that box.
-        let disk: Vec<[f64; 2]> =
-            (0..64).map(|k| std::f64::consts::TAU * k as f64 / 64.0).map(|a| [10.0 * a.cos(), 10.0 * a.sin()]).collect();
-        let hole = vec![[-1.0, -1.0], [-1.0, 1.0], [1.0, 1.0], [1.0, -1.0]];
-        let cover = ConvexCover::new([(disk, 1.0), (hole, -1.0)]);
+        let (cover, quads) = (holed_disk(), scattered(3.2));
         let ok = || Ok::<(), ()>(());
-        let quad = |x: f64, y: f64, w: f64| [[x, y], [x + w, y + 0.3], [x + w - 0.2, y + w], [x - 0.4, y + w - 0.1]];
-        let quads: Vec<_> = (0..40).map(|k| quad(-11.0 + (k % 7) as f64 * 3.3, -11.0 + (k / 7) as f64 * 3.6, 3.2)).collect();
         let whole = cover.uncovered(&quads, ok).unwrap();
         assert!(whole > 0.0, "the footprints leave gaps to move into");
         let mut checked = 0;
