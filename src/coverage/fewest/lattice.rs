@@ -174,7 +174,7 @@ impl Search<'_> {
         // Points whose sets include all of another point's need no cover
         // of their own.
         let rows = essential_rows(&of_point, orientations.len());
-        let reduced = members_of(&rows, orientations.len());
+        let reduced = members_of(rows.iter(), orientations.len());
         let mut cover = SetCover::new(&reduced, &rows);
         for s in cells.iter().filter_map(|c| nearest(c.orientation)) {
             cover.add(s);
@@ -207,7 +207,7 @@ impl Search<'_> {
                 }
             }
             let rows = essential_rows(&of_point, orientations.len());
-            let reduced = members_of(&rows, orientations.len());
+            let reduced = members_of(rows.iter(), orientations.len());
             let mut fine_cover = SetCover::new(&reduced, &rows);
             for &s in &near {
                 fine_cover.add(s);

@@ -13,20 +13,57 @@
 use crate::budget::Budget;
 use crate::coverage::PlanError;
 
+/// Lists of ids in one buffer, list `i` being `items[start[i]..start[i + 1]]`:
+/// the search walks these lists on every swap, and one buffer keeps them
+/// together in the cache.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(super) struct Lists {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Lists {
+    /// The lists in order.
+    pub(super) fn from_lists<'l>(lists: impl IntoIterator<Item = &'l [u32]>) -> Self {
+        let mut start = vec![0];
+        let mut items = Vec::new();
+        for list in lists {
+            items.extend_from_slice(list);
+            start.push(items.len() as u32);
+        }
+        Lists { start, items }
+    }
+
+    /// How many lists.
+    pub(super) fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    /// List `i`.
+    pub(super) fn get(&self, i: usize) -> &[u32] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// Every list in order.
+    pub(super) fn iter(&self) -> impl Iterator<Item = &[u32]> + Clone {
+        (0..self.len()).map(|i| self.get(i))
+    }
+}
+
 /// The state of the search over `sets` (each set's points) and `of_point`
 /// (each point's sets).
 pub(super) struct SetCover<'a> {
-    sets: &'a [Vec<u32>],
-    of_point: &'a [Vec<u32>],
+    sets: &'a Lists,
+    of_point: &'a Lists,
     /// Chosen sets covering each point.
     count: Vec<u32>,
-    /// Sum of the ids of the chosen sets covering each point.
-    id_sum: Vec<u64>,
-    weight: Vec<u64>,
+    /// Sum of the ids of the chosen sets covering each point (wrapping).
+    id_sum: Vec<u32>,
+    weight: Vec<u32>,
     /// Weight of each set's uncovered points.
-    gain: Vec<u64>,
+    gain: Vec<u32>,
     /// Weight of each chosen set's points no other chosen set covers.
-    loss: Vec<u64>,
+    loss: Vec<u32>,
     /// The uncovered points, and where each sits in that list.
     uncovered: Vec<u32>,
     at: Vec<u32>,
@@ -40,7 +77,7 @@ const NOWHERE: u32 = u32::MAX;
 
 impl<'a> SetCover<'a> {
     /// Nothing chosen, every weight 1.
-    pub(super) fn new(sets: &'a [Vec<u32>], of_point: &'a [Vec<u32>]) -> Self {
+    pub(super) fn new(sets: &'a Lists, of_point: &'a Lists) -> Self {
         let n = of_point.len();
         SetCover {
             sets,
@@ -48,7 +85,7 @@ impl<'a> SetCover<'a> {
             count: vec![0; n],
             id_sum: vec![0; n],
             weight: vec![1; n],
-            gain: sets.iter().map(|s| s.len() as u64).collect(),
+            gain: sets.iter().map(|s| s.len() as u32).collect(),
             loss: vec![0; sets.len()],
             uncovered: (0..n as u32).collect(),
             at: (0..n as u32).collect(),
@@ -79,12 +116,12 @@ impl<'a> SetCover<'a> {
 
     /// Choose set `s`.
     pub(super) fn add(&mut self, s: usize) {
-        for &i in &self.sets[s] {
+        for &i in self.sets.get(s) {
             let i = i as usize;
             let w = self.weight[i];
             match self.count[i] {
                 0 => {
-                    for &t in &self.of_point[i] {
+                    for &t in self.of_point.get(i) {
                         self.gain[t as usize] -= w;
                     }
                     self.loss[s] += w;
@@ -94,7 +131,7 @@ impl<'a> SetCover<'a> {
                 _ => {}
             }
             self.count[i] += 1;
-            self.id_sum[i] = self.id_sum[i].wrapping_add(s as u64);
+            self.id_sum[i] = self.id_sum[i].wrapping_add(s as u32);
         }
         self.chosen.push(s);
     }
@@ -102,14 +139,14 @@ impl<'a> SetCover<'a> {
     /// Unchoose the `j`-th chosen set (the last one takes its place).
     pub(super) fn remove(&mut self, j: usize) -> usize {
         let s = self.chosen.swap_remove(j);
-        for &i in &self.sets[s] {
+        for &i in self.sets.get(s) {
             let i = i as usize;
             let w = self.weight[i];
             self.count[i] -= 1;
-            self.id_sum[i] = self.id_sum[i].wrapping_sub(s as u64);
+            self.id_sum[i] = self.id_sum[i].wrapping_sub(s as u32);
             match self.count[i] {
                 0 => {
-                    for &t in &self.of_point[i] {
+                    for &t in self.of_point.get(i) {
                         self.gain[t as usize] += w;
                     }
                     self.loss[s] -= w;
@@ -139,7 +176,7 @@ impl<'a> SetCover<'a> {
     fn raise_uncovered(&mut self) {
         for &i in &self.uncovered {
             self.weight[i as usize] += 1;
-            for &t in &self.of_point[i as usize] {
+            for &t in self.of_point.get(i as usize) {
                 self.gain[t as usize] += 1;
             }
         }
@@ -168,7 +205,7 @@ impl<'a> SetCover<'a> {
             let removed = self.remove(j);
             let p = self.uncovered[(next() % self.uncovered.len() as u64) as usize] as usize;
             let add =
-                self.of_point[p].iter().map(|&s| s as usize).filter(|&s| s != removed).max_by_key(|&s| self.gain[s]).unwrap_or(removed);
+                self.of_point.get(p).iter().map(|&s| s as usize).filter(|&s| s != removed).max_by_key(|&s| self.gain[s]).unwrap_or(removed);
             self.add(add);
             if self.closest.as_ref().is_none_or(|(open, _)| self.uncovered.len() < *open) {
                 self.closest = Some((self.uncovered.len(), self.chosen.clone()));
@@ -182,24 +219,24 @@ impl<'a> SetCover<'a> {
 /// The rows worth covering, for sets numbered below `sets`: one of each
 /// distinct list of sets (ascending), and none that holds all the sets of
 /// another (covering that one covers it). Each row is a point's sets.
-pub(super) fn essential_rows(rows: &[Vec<u32>], sets: usize) -> Vec<Vec<u32>> {
-    let mut rows: Vec<&Vec<u32>> = rows.iter().collect();
+pub(super) fn essential_rows(rows: &[Vec<u32>], sets: usize) -> Lists {
+    let mut rows: Vec<&[u32]> = rows.iter().map(Vec::as_slice).collect();
     rows.sort_unstable();
     rows.dedup();
-    let rows_of_set = members_of(&rows, sets);
+    let rows_of_set = members_of(rows.iter().copied(), sets);
     // A strict subset dominates; the relation is a partial order, so every
     // dropped row keeps a minimal one below it whatever the order.
     let mut kept = vec![true; rows.len()];
     for row in &rows {
-        let Some(&rarest) = row.iter().min_by_key(|&&s| rows_of_set[s as usize].len()) else { continue };
-        for &b in &rows_of_set[rarest as usize] {
+        let Some(&rarest) = row.iter().min_by_key(|&&s| rows_of_set.get(s as usize).len()) else { continue };
+        for &b in rows_of_set.get(rarest as usize) {
             let b = b as usize;
             if kept[b] && rows[b].len() > row.len() && is_subset(row, rows[b]) {
                 kept[b] = false;
             }
         }
     }
-    rows.into_iter().zip(kept).filter(|&(_, k)| k).map(|(r, _)| r.clone()).collect()
+    Lists::from_lists(rows.into_iter().zip(kept).filter(|&(_, k)| k).map(|(r, _)| r))
 }
 
 /// Whether ascending `a` is a subset of ascending `b`.
@@ -208,15 +245,26 @@ fn is_subset(a: &[u32], b: &[u32]) -> bool {
     a.iter().all(|x| rest.by_ref().find(|&y| y >= x) == Some(x))
 }
 
-/// Each set's rows, from each row's sets.
-pub(super) fn members_of(rows: &[impl AsRef<[u32]>], sets: usize) -> Vec<Vec<u32>> {
-    let mut members = vec![Vec::new(); sets];
-    for (r, row) in rows.iter().enumerate() {
-        for &s in row.as_ref() {
-            members[s as usize].push(r as u32);
+/// Each set's rows (ascending), from each row's sets.
+pub(super) fn members_of<'r>(rows: impl Iterator<Item = &'r [u32]> + Clone, sets: usize) -> Lists {
+    let mut start = vec![0u32; sets + 1];
+    for row in rows.clone() {
+        for &s in row {
+            start[s as usize + 1] += 1;
         }
     }
-    members
+    for s in 0..sets {
+        start[s + 1] += start[s];
+    }
+    let mut next = start.clone();
+    let mut items = vec![0; start[sets] as usize];
+    for (r, row) in rows.enumerate() {
+        for &s in row {
+            items[next[s as usize] as usize] = r as u32;
+            next[s as usize] += 1;
+        }
+    }
+    Lists { start, items }
 }
 
 #[cfg(test)]
@@ -224,19 +272,23 @@ mod tests {
     use super::*;
 
     /// The scores recounted from scratch.
-    fn recount(sc: &SetCover) -> (Vec<u64>, Vec<u64>, usize) {
-        let covered = |i: usize| sc.chosen.iter().filter(|&&s| sc.sets[s].contains(&(i as u32))).count();
+    fn recount(sc: &SetCover) -> (Vec<u32>, Vec<u32>, usize) {
+        let covered = |i: usize| sc.chosen.iter().filter(|&&s| sc.sets.get(s).contains(&(i as u32))).count();
         let gain = sc.sets.iter().map(|s| s.iter().filter(|&&i| covered(i as usize) == 0).map(|&i| sc.weight[i as usize]).sum()).collect();
         let loss = (0..sc.sets.len())
             .map(|s| {
                 if sc.chosen.contains(&s) {
-                    sc.sets[s].iter().filter(|&&i| covered(i as usize) == 1).map(|&i| sc.weight[i as usize]).sum()
+                    sc.sets.get(s).iter().filter(|&&i| covered(i as usize) == 1).map(|&i| sc.weight[i as usize]).sum()
                 } else {
                     0
                 }
             })
             .collect();
         (gain, loss, (0..sc.count.len()).filter(|&i| covered(i) == 0).count())
+    }
+
+    fn lists(v: &[Vec<u32>]) -> Lists {
+        Lists::from_lists(v.iter().map(Vec::as_slice))
     }
 
     fn instance(seed: u64, sets: usize, points: usize) -> (Vec<Vec<u32>>, Vec<Vec<u32>>) {
@@ -271,6 +323,7 @@ mod tests {
     fn incremental_scores_equal_a_recount() {
         for seed in 0..20 {
             let (sets, of_point) = instance(seed, 12, 40);
+            let (sets, of_point) = (lists(&sets), lists(&of_point));
             let mut sc = SetCover::new(&sets, &of_point);
             // Duplicates in the start, as the lattice step may give.
             for s in [0, 3, 3, 7] {
@@ -288,8 +341,8 @@ mod tests {
                     &Budget::unlimited(),
                 );
                 let (gain, loss, open) = recount(&sc);
-                let gain_unchosen: Vec<u64> = (0..sets.len()).map(|s| if sc.chosen.contains(&s) { 0 } else { sc.gain[s] }).collect();
-                let want_unchosen: Vec<u64> = (0..sets.len()).map(|s| if sc.chosen.contains(&s) { 0 } else { gain[s] }).collect();
+                let gain_unchosen: Vec<u32> = (0..sets.len()).map(|s| if sc.chosen.contains(&s) { 0 } else { sc.gain[s] }).collect();
+                let want_unchosen: Vec<u32> = (0..sets.len()).map(|s| if sc.chosen.contains(&s) { 0 } else { gain[s] }).collect();
                 assert_eq!(gain_unchosen, want_unchosen, "seed {seed}");
                 for &s in &sc.chosen {
                     assert_eq!(sc.loss[s], loss[s], "seed {seed}, set {s}");
@@ -315,6 +368,7 @@ mod tests {
             z = super::super::mix(z, 5);
             z
         };
+        let (sets, of_point) = (lists(&sets), lists(&of_point));
         let mut sc = SetCover::new(&sets, &of_point);
         for s in [2, 5, 9, 14] {
             sc.add(s);
@@ -342,8 +396,8 @@ mod tests {
             }
             // So a choice covers the kept rows exactly when it covers every point.
             for mask in 0u32..(1 << sets.len()) {
-                let covers = |rs: &[Vec<u32>]| rs.iter().all(|r| r.iter().any(|&s| mask & (1 << s) != 0));
-                assert_eq!(covers(&rows), covers(&of_point), "seed {seed}, choice {mask:b}");
+                let covers = |r: &[u32]| r.iter().any(|&s| mask & (1 << s) != 0);
+                assert_eq!(rows.iter().all(covers), of_point.iter().all(|r| covers(r)), "seed {seed}, choice {mask:b}");
             }
         }
     }
