@@ -4,7 +4,7 @@
 //! near-cover), then the exact repair of the slivers between the sample
 //! points.
 
-use super::setcover::{SetCover, essential_rows, members_of};
+use super::setcover::{Reduced, SetCover};
 use super::{Quad, Search, dist_between, mix};
 use crate::coverage::{Cell, PlanError};
 use crate::geometry::{Orientation, Roi, bbox, signed_area};
@@ -34,6 +34,15 @@ const NEAR_GAP: f64 = 0.05;
 /// milliseconds); larger ROIs skip the step.
 const LATTICE_WORK: usize = 20_000_000;
 
+/// What one lattice step found.
+pub(super) enum Attempt {
+    /// A certified cover of the cells asked for.
+    Cover(Vec<Cell>),
+    /// No cover: the lattice search ended `open` essential points short of
+    /// one (`usize::MAX` when it could not run).
+    Miss { open: usize },
+}
+
 impl Search<'_> {
     /// A cover of `m` cells: a weighted local search for `m` orientations of
     /// a lattice (spacing ⅛ field of view over the cells' range widened by
@@ -44,7 +53,7 @@ impl Search<'_> {
     /// slivers between the points (or of a near-cover's small gaps), every
     /// cell movable. Each `attempt` shifts the lattice and draws other
     /// random points.
-    pub(super) fn lattice_cover(&self, cells: &[Cell], m: usize, attempt: usize) -> Result<Option<Vec<Cell>>, PlanError> {
+    pub(super) fn lattice_cover(&self, cells: &[Cell], m: usize, attempt: usize) -> Result<Attempt, PlanError> {
         let cam = self.scene.camera();
         let fov = [cam.fov_pitch(), cam.fov_roll()];
         let (o, k) = (self.clipper.origin(), 1.0 / self.clipper.scale());
@@ -86,7 +95,7 @@ impl Search<'_> {
         let world = |p: [f64; 2]| [p[0] / k + o[0], p[1] / k + o[1]];
         let (nx, ny) = (((hi[0] - lo[0]) / spacing).ceil() as usize, ((hi[1] - lo[1]) / spacing).ceil() as usize);
         if nx * ny > 40_000 {
-            return Ok(None);
+            return Ok(Attempt::Miss { open: usize::MAX });
         }
         for ix in 0..=nx {
             for iy in 0..=ny {
@@ -107,7 +116,7 @@ impl Search<'_> {
         let (mp, mr) = (((phi[0] - plo[0]) / step[0]).ceil() as usize, ((phi[1] - plo[1]) / step[1]).ceil() as usize);
         // What it costs to list every orientation's points, bounded.
         if (mp + 1) * (mr + 1) * points.len() > LATTICE_WORK {
-            return Ok(None);
+            return Ok(Attempt::Miss { open: usize::MAX });
         }
         // The points in square buckets of four spacings, so that a
         // footprint looks only at the buckets its box meets.
@@ -158,7 +167,7 @@ impl Search<'_> {
             }
         }
         if orientations.is_empty() || of_point.iter().any(Vec::is_empty) {
-            return Ok(None);
+            return Ok(Attempt::Miss { open: usize::MAX });
         }
         // Start: the lattice orientation nearest each cell, the cell whose
         // points are best covered by the others dropped.
@@ -173,11 +182,10 @@ impl Search<'_> {
         };
         // Points whose sets include all of another point's need no cover
         // of their own.
-        let rows = essential_rows(&of_point, orientations.len());
-        let reduced = members_of(rows.iter(), orientations.len());
-        let mut cover = SetCover::new(&reduced, &rows);
+        let reduced = Reduced::new(&of_point, orientations.len());
+        let mut cover = SetCover::new(&reduced.sets, &reduced.rows);
         for s in cells.iter().filter_map(|c| nearest(c.orientation)) {
-            cover.add(s);
+            cover.add(reduced.replacement(s));
         }
         let mut rng = mix(self.opts.seed ^ 0x0005_DEEC_E66D, attempt);
         let next = || {
@@ -191,7 +199,7 @@ impl Search<'_> {
         let (mut near, open) = match cover.closest() {
             _ if found => (cover.chosen().to_vec(), 0),
             Some((c, open)) if open <= NEAR_ROWS => (c.to_vec(), open),
-            _ => return Ok(None),
+            closest => return Ok(Attempt::Miss { open: closest.map_or(usize::MAX, |(_, open)| open) }),
         };
         if !found {
             let fine = [step[0] / (2 * FINE_RADIUS) as f64, step[1] / (2 * FINE_RADIUS) as f64];
@@ -206,11 +214,10 @@ impl Search<'_> {
                     );
                 }
             }
-            let rows = essential_rows(&of_point, orientations.len());
-            let reduced = members_of(rows.iter(), orientations.len());
-            let mut fine_cover = SetCover::new(&reduced, &rows);
+            let reduced = Reduced::new(&of_point, orientations.len());
+            let mut fine_cover = SetCover::new(&reduced.sets, &reduced.rows);
             for &s in &near {
-                fine_cover.add(s);
+                fine_cover.add(reduced.replacement(s));
             }
             let mut rng = mix(self.opts.seed ^ 0x000F_1AE5, attempt * 8);
             let next = || {
@@ -229,7 +236,7 @@ impl Search<'_> {
         // The exact repair: every cell may move (within the lattice's box).
         let mut trial: Vec<Cell> = near.iter().map(|&s| Cell { orientation: orientations[s], zone: 0 }).collect();
         let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation, &wide)).collect::<Option<Vec<Quad>>>() else {
-            return Ok(None);
+            return Ok(Attempt::Miss { open });
         };
         let whole = self.cover();
         let gaps = self.remainder(whole, &trial_quads)?;
@@ -237,13 +244,13 @@ impl Search<'_> {
         // those closed, all but one left under 6 % of a footprint).
         let footprint = trial_quads.iter().map(|q| signed_area(q).abs()).sum::<f64>() / trial_quads.len() as f64;
         if !found && gaps.area() > NEAR_GAP * footprint {
-            return Ok(None);
+            return Ok(Attempt::Miss { open });
         }
         let all: Vec<usize> = (0..trial.len()).collect();
         let closed =
             gaps.area() == 0.0 || self.repair(&wide, whole, &mut trial, &mut trial_quads, &all, gaps, [fov[0] / 16.0, fov[1] / 16.0])?;
         if !closed {
-            return Ok(None);
+            return Ok(Attempt::Miss { open });
         }
         // Zones: rows of cells less than half a field of view apart in pitch.
         trial.sort_by(|a, b| a.orientation.pitch.total_cmp(&b.orientation.pitch));
@@ -254,6 +261,6 @@ impl Search<'_> {
             }
             trial[j].zone = zone;
         }
-        Ok(Some(trial))
+        Ok(Attempt::Cover(trial))
     }
 }

@@ -24,14 +24,16 @@
 //! best covering a random uncovered point, raise the weights of what stays
 //! uncovered), started from the current cells, over the sample's essential
 //! points only (a point whose orientations include all of another's is
-//! covered with it); a search that came within a few points of a cover is
-//! searched again over the lattice and finer orientations around its own.
+//! covered with it) and the orientations worth choosing (none whose
+//! essential points are all another's); a search that came within a few
+//! points of a cover is searched again over the lattice and finer
+//! orientations around its own.
 //! The slivers between the sample points — or the small gaps a near-cover
 //! left — are then closed by the same exact compass repair with every cell
-//! movable. A
-//! cover is kept only when the exact uncovered area is zero. A step that
-//! fails is tried again on a shifted lattice, up to [`LATTICE_ATTEMPTS`]
-//! in all.
+//! movable. A cover is kept only when the exact uncovered area is zero. A
+//! step that fails is tried again on a shifted lattice, up to
+//! [`LATTICE_ATTEMPTS`] failures in all, or [`FAR_MISSES`] in a row that
+//! ended far from a cover.
 //!
 //! Bounded by [`FewestOptions::max_evaluations`] (deterministic) and
 //! [`FewestOptions::time_budget`] (a safety net): when either ends, the best
@@ -53,6 +55,7 @@ use std::time::{Duration, Instant};
 
 mod bound;
 mod lattice;
+use lattice::Attempt;
 mod repair;
 mod setcover;
 
@@ -63,9 +66,21 @@ pub use bound::cell_count_lower_bound;
 /// on a kilometre footprint).
 pub const SHRINK: f64 = 1e-6;
 
-/// Lattice steps, each on a shifted lattice, after one fails to find a
-/// cover of one cell fewer.
-const LATTICE_ATTEMPTS: usize = 6;
+/// Most lattice steps that fail, each on a shifted lattice, before the
+/// search gives up on one cell fewer.
+const LATTICE_ATTEMPTS: usize = 12;
+
+/// The lattice steps also end after this many failures in a row whose set
+/// cover ended more than [`FAR_ROWS`] essential points short of a cover:
+/// such runs seldom end in a cover later (on 200 circles with six
+/// attempts, no step succeeded after two misses of more than five
+/// points), and the steps they save pay for more attempts on the ROIs
+/// where the search comes close. Both values were chosen on the
+/// reproduction's circles (docs/results.md).
+const FAR_MISSES: usize = 4;
+
+/// See [`FAR_MISSES`].
+const FAR_ROWS: usize = 3;
 
 /// A removed cell's neighbours: footprint boxes meeting its box widened by
 /// this fraction of its size.
@@ -92,7 +107,7 @@ pub struct FewestOptions {
 
 impl Default for FewestOptions {
     fn default() -> Self {
-        FewestOptions { seed: 0, max_evaluations: 1500, lattice_evaluations: 4000, time_budget: Duration::from_secs(1) }
+        FewestOptions { seed: 0, max_evaluations: 1500, lattice_evaluations: 8000, time_budget: Duration::from_secs(1) }
     }
 }
 
@@ -246,16 +261,24 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     // orientations on a point sample, then the exact repair; again while it
     // succeeds and evaluations are left.
     search.limit = opts.fewest.max_evaluations + opts.fewest.lattice_evaluations;
-    let mut attempt = 0;
+    let (mut attempt, mut far) = (0, 0);
     while !search.spent() {
         let cells = best.as_ref().unwrap_or(&ahg.cells);
         if cells.len() <= 1 {
             break;
         }
         match search.lattice_cover(cells, cells.len() - 1, attempt)? {
-            Some(fewer) => best = Some(fewer),
-            None if attempt + 1 < LATTICE_ATTEMPTS => attempt += 1,
-            None => break,
+            Attempt::Cover(fewer) => {
+                best = Some(fewer);
+                far = 0;
+            }
+            Attempt::Miss { open } => {
+                far = if open > FAR_ROWS { far + 1 } else { 0 };
+                attempt += 1;
+                if attempt >= LATTICE_ATTEMPTS || far >= FAR_MISSES {
+                    break;
+                }
+            }
         }
     }
     let Some(cells) = best else { return Ok(ahg) };
