@@ -4,10 +4,10 @@
 //! near-cover), then the exact repair of the slivers between the sample
 //! points.
 
-use super::setcover::{Reduced, SetCover};
+use super::setcover::{Lists, Reduced, SetCover};
 use super::{Quad, Search, dist_between, mix};
 use crate::coverage::{Cell, PlanError};
-use crate::geometry::{Orientation, Roi, bbox, signed_area};
+use crate::geometry::{Orientation, Roi, bbox, boxes_meet, signed_area};
 
 /// Swaps of the lattice step's weighted local search.
 const LATTICE_STEPS: usize = 2000;
@@ -127,14 +127,20 @@ impl Search<'_> {
         for (i, p) in points.iter().enumerate() {
             buckets[bucket(p[1], lo[1], by) * bx + bucket(p[0], lo[0], bx)].push(i as u32);
         }
-        // Each point's orientations, ascending; orientations that see no
-        // point are left out. A point lies in about 8 × 8 footprints of the
-        // lattice, so its list starts with room for that many.
+        // Each point's orientations, as (point, orientation) pairs in the
+        // order the orientations are numbered (one buffer rather than a
+        // list per point: a point lies in about 8 × 8 lattice footprints);
+        // orientations that see no point are left out.
         let mut orientations: Vec<Orientation> = Vec::new();
-        let mut of_point: Vec<Vec<u32>> = (0..points.len()).map(|_| Vec::with_capacity(64)).collect();
-        let add = |orientations: &mut Vec<Orientation>, of_point: &mut Vec<Vec<u32>>, orientation: Orientation| {
+        let mut hits: Vec<(u32, u32)> = Vec::with_capacity(64 * points.len());
+        let add = |orientations: &mut Vec<Orientation>, hits: &mut Vec<(u32, u32)>, orientation: Orientation| {
             let Some(q) = self.quad(orientation, &wide) else { return };
             let (qlo, qhi) = bbox(&q);
+            // The buckets clamp to the grid: a footprint off it would scan
+            // the edge buckets for nothing.
+            if !boxes_meet((qlo, qhi), (lo, hi)) {
+                return;
+            }
             let id = orientations.len() as u32;
             let mut seen = false;
             for cy in bucket(qlo[1], lo[1], by)..=bucket(qhi[1], lo[1], by) {
@@ -147,7 +153,7 @@ impl Search<'_> {
                             && p[1] <= qhi[1]
                             && crate::coverage::pso::convex_contains(&q, p)
                         {
-                            of_point[i as usize].push(id);
+                            hits.push((i, id));
                             seen = true;
                         }
                     }
@@ -159,14 +165,11 @@ impl Search<'_> {
         };
         for ip in 0..=mp {
             for ir in 0..=mr {
-                add(
-                    &mut orientations,
-                    &mut of_point,
-                    Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] },
-                );
+                add(&mut orientations, &mut hits, Orientation { pitch: plo[0] + ip as f64 * step[0], roll: plo[1] + ir as f64 * step[1] });
             }
         }
-        if orientations.is_empty() || of_point.iter().any(Vec::is_empty) {
+        let of_point = Lists::from_pairs(points.len(), &hits);
+        if orientations.is_empty() || of_point.iter().any(<[u32]>::is_empty) {
             return Ok(Attempt::Miss { open: usize::MAX });
         }
         // Start: the lattice orientation nearest each cell, the cell whose
@@ -209,11 +212,12 @@ impl Search<'_> {
                 for (i, j) in (-r..=r).flat_map(|i| (-r..=r).map(move |j| (i, j))).filter(|&ij| ij != (0, 0)) {
                     add(
                         &mut orientations,
-                        &mut of_point,
+                        &mut hits,
                         Orientation { pitch: c.pitch + i as f64 * fine[0], roll: c.roll + j as f64 * fine[1] },
                     );
                 }
             }
+            let of_point = Lists::from_pairs(points.len(), &hits);
             let reduced = Reduced::new(&of_point, orientations.len());
             let mut fine_cover = SetCover::new(&reduced.sets, &reduced.rows);
             for &s in &near {

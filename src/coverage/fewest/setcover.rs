@@ -34,6 +34,25 @@ impl Lists {
         Lists { start, items }
     }
 
+    /// Lists `0..n` from `(list, item)` pairs, each list's items in the
+    /// pairs' order.
+    pub(super) fn from_pairs(n: usize, pairs: &[(u32, u32)]) -> Self {
+        let mut start = vec![0u32; n + 1];
+        for &(l, _) in pairs {
+            start[l as usize + 1] += 1;
+        }
+        for l in 0..n {
+            start[l + 1] += start[l];
+        }
+        let mut next = start.clone();
+        let mut items = vec![0; pairs.len()];
+        for &(l, x) in pairs {
+            items[next[l as usize] as usize] = x;
+            next[l as usize] += 1;
+        }
+        Lists { start, items }
+    }
+
     /// How many lists.
     pub(super) fn len(&self) -> usize {
         self.start.len() - 1
@@ -259,8 +278,8 @@ impl Reduced {
     /// The instance of `sets` sets whose rows are `of_point`. Dropping
     /// sets can make more rows inessential and dropping rows more sets
     /// dominated, so both are repeated until neither changes.
-    pub(super) fn new(of_point: &[Vec<u32>], sets: usize) -> Self {
-        let mut rows = essential_rows(of_point.iter().map(Vec::as_slice), sets);
+    pub(super) fn new(of_point: &Lists, sets: usize) -> Self {
+        let mut rows = essential_rows(of_point.iter(), sets);
         let mut replaced_by: Vec<u32> = (0..sets as u32).collect();
         let mut kept = vec![true; sets];
         loop {
@@ -495,7 +514,7 @@ mod tests {
                 }
             }
             let n = sets.len() + 2;
-            let red = Reduced::new(&of_point, n);
+            let red = Reduced::new(&lists(&of_point), n);
             let covers_points = |mask: u32| of_point.iter().all(|r| r.iter().any(|&s| mask & (1 << s) != 0));
             let covers_rows = |mask: u32| red.rows.iter().all(|r| r.iter().any(|&s| mask & (1 << s) != 0));
             let kept = |s: usize| red.replacement(s) == s;
