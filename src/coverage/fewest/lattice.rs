@@ -39,8 +39,11 @@ pub(super) enum Attempt {
     /// A certified cover of the cells asked for.
     Cover(Vec<Cell>),
     /// No cover: the lattice search ended `open` essential points short of
-    /// one (`usize::MAX` when it could not run).
+    /// one (`usize::MAX` when some point had no orientation).
     Miss { open: usize },
+    /// The ROI needs more points or orientations than a step may list
+    /// (another attempt would too).
+    TooLarge,
 }
 
 impl Search<'_> {
@@ -95,7 +98,7 @@ impl Search<'_> {
         let world = |p: [f64; 2]| [p[0] / k + o[0], p[1] / k + o[1]];
         let (nx, ny) = (((hi[0] - lo[0]) / spacing).ceil() as usize, ((hi[1] - lo[1]) / spacing).ceil() as usize);
         if nx * ny > 40_000 {
-            return Ok(Attempt::Miss { open: usize::MAX });
+            return Ok(Attempt::TooLarge);
         }
         for ix in 0..=nx {
             for iy in 0..=ny {
@@ -116,7 +119,7 @@ impl Search<'_> {
         let (mp, mr) = (((phi[0] - plo[0]) / step[0]).ceil() as usize, ((phi[1] - plo[1]) / step[1]).ceil() as usize);
         // What it costs to list every orientation's points, bounded.
         if (mp + 1) * (mr + 1) * points.len() > LATTICE_WORK {
-            return Ok(Attempt::Miss { open: usize::MAX });
+            return Ok(Attempt::TooLarge);
         }
         // The points in square buckets of four spacings, so that a
         // footprint looks only at the buckets its box meets.

@@ -272,6 +272,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
                 best = Some(fewer);
                 far = 0;
             }
+            Attempt::TooLarge => break,
             Attempt::Miss { open } => {
                 far = if open > FAR_ROWS { far + 1 } else { 0 };
                 attempt += 1;
