@@ -4,7 +4,8 @@
 //! near-cover), then the exact repair of the slivers between the sample
 //! points.
 
-use super::setcover::{Lists, Reduced, SetCover};
+use super::reduce::{Lists, Reduced};
+use super::setcover::SetCover;
 use super::{Quad, Search, dist_between, mix};
 use crate::coverage::{Cell, PlanError};
 use crate::geometry::{Orientation, Roi, bbox, boxes_meet, signed_area};

@@ -56,6 +56,7 @@ use std::time::{Duration, Instant};
 mod bound;
 mod lattice;
 use lattice::Attempt;
+mod reduce;
 mod repair;
 mod setcover;
 
