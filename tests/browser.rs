@@ -213,10 +213,6 @@ async fn shown(client: &Client) -> Result<Shown, String> {
     Ok(Shown { status: text(0), cell_count: text(1), footprints: v[2].as_u64().unwrap_or_default() as usize, scan_time: text(3) })
 }
 
-/// Press Plan, wait until the page reports the answer to that press (the
-/// status is cleared first, so an earlier answer cannot pass for it), and
-/// check that the page shows as many footprints as the API gives for the
-/// request the page built. Returns that request and the API's answer.
 /// The ground canvas's centre in viewport pixels, after scrolling it into
 /// view, and its metres per pixel (it spans 12 km: HALF_M = 6000 m in the
 /// page's script). Clicks are aimed from it in viewport coordinates rather
@@ -237,6 +233,10 @@ fn aim(centre: [f64; 2], m_per_px: f64, x: f64, y: f64) -> PointerAction {
     PointerAction::MoveTo { duration: None, x: centre[0] + x / m_per_px, y: centre[1] - y / m_per_px }
 }
 
+/// Press Plan, wait until the page reports the answer to that press (the
+/// status is cleared first, so an earlier answer cannot pass for it), and
+/// check that the page shows as many footprints as the API gives for the
+/// request the page built. Returns that request and the API's answer.
 async fn plan_and_compare(client: &Client, base: &str) -> Result<(Value, Value), String> {
     let e = |x: fantoccini::error::CmdError| x.to_string();
     client.execute("document.getElementById('status').textContent = '';", vec![]).await.map_err(e)?;

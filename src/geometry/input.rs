@@ -48,14 +48,14 @@ pub(crate) fn signed_area(v: &[[f64; 2]]) -> f64 {
         / 2.0
 }
 
-/// The bounding box of `pts`: lower and upper corners (infinite and
-/// inverted for no points).
 /// Whether the boxes `a` and `b` (each lower and upper corner) meet,
 /// touching included.
 pub(crate) fn boxes_meet(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> bool {
     a.1[0] >= b.0[0] && a.0[0] <= b.1[0] && a.1[1] >= b.0[1] && a.0[1] <= b.1[1]
 }
 
+/// The bounding box of `pts`: lower and upper corners (infinite and
+/// inverted for no points).
 pub(crate) fn bbox<'a>(pts: impl IntoIterator<Item = &'a [f64; 2]>) -> ([f64; 2], [f64; 2]) {
     pts.into_iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
         ([lo[0].min(p[0]), lo[1].min(p[1])], [hi[0].max(p[0]), hi[1].max(p[1])])
