@@ -55,10 +55,11 @@ use std::time::{Duration, Instant};
 
 mod bound;
 mod lattice;
-use lattice::Attempt;
 mod reduce;
 mod repair;
 mod setcover;
+
+use lattice::Attempt;
 
 pub use bound::cell_count_lower_bound;
 

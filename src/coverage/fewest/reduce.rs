@@ -105,7 +105,7 @@ impl Reduced {
         let mut rows = essential_rows(of_point.iter(), sets);
         let mut replaced_by: Vec<u32> = (0..sets as u32).collect();
         let mut kept = vec![true; sets];
-        loop {
+        let members = loop {
             let members = members_of(rows.iter(), sets);
             let sig: Vec<u64> = members.iter().map(signature).collect();
             let mut dropped = false;
@@ -128,11 +128,11 @@ impl Reduced {
                 }
             }
             if !dropped {
-                break;
+                break members;
             }
             let kept_rows: Vec<Vec<u32>> = rows.iter().map(|r| r.iter().copied().filter(|&t| kept[t as usize]).collect()).collect();
             rows = essential_rows(kept_rows.iter().map(Vec::as_slice), sets);
-        }
+        };
         // A replacement may itself have been replaced since; dominance is
         // a strict order, so every chain ends at a kept set.
         for s in 0..sets {
@@ -142,8 +142,7 @@ impl Reduced {
             }
             replaced_by[s] = t as u32;
         }
-        let sets = members_of(rows.iter(), sets);
-        Reduced { rows, sets, replaced_by }
+        Reduced { rows, sets: members, replaced_by }
     }
 
     /// The kept set that serves for set `s`.
@@ -165,7 +164,10 @@ fn is_subset(a: &[u32], b: &[u32]) -> bool {
     a.iter().all(|x| rest.by_ref().find(|&y| y >= x) == Some(x))
 }
 
-/// Each set's rows (ascending), from each row's sets.
+/// Each set's rows (ascending), from each row's sets: the counting sort of
+/// [`Lists::from_pairs`] written over the rows directly (fed through a
+/// flattened iterator of pairs, the fewest_cells planner measured 12–15 %
+/// slower).
 pub(super) fn members_of<'r>(rows: impl Iterator<Item = &'r [u32]> + Clone, sets: usize) -> Lists {
     let mut start = vec![0u32; sets + 1];
     for row in rows.clone() {
