@@ -280,6 +280,9 @@ pub(super) mod tests {
                     assert!(covers_points(replaced), "seed {seed}, choice {mask:b}");
                 }
                 assert!(replaced.count_ones() <= mask.count_ones());
+                // Replacements are kept sets (chains of replacements
+                // followed to their end).
+                assert!((0..n).all(|s| replaced & (1 << s) == 0 || kept(s)), "seed {seed}, choice {mask:b}");
                 // Over kept sets, the reduced rows say exactly what covers.
                 if (0..n).all(|s| mask & (1 << s) == 0 || kept(s)) {
                     assert_eq!(covers_rows(mask), covers_points(mask), "seed {seed}, choice {mask:b}");
