@@ -70,10 +70,20 @@ pub(super) fn essential_rows<'r>(rows: impl Iterator<Item = &'r [u32]>, sets: us
     rows.dedup();
     let rows_of_set = members_of(rows.iter().copied(), sets);
     let sig: Vec<u64> = rows.iter().map(|r| signature(r)).collect();
-    // A strict subset dominates; the relation is a partial order, so every
-    // dropped row keeps a minimal one below it whatever the order.
+    // A strict subset dominates, so the minimal rows are kept. Shorter
+    // rows go first: by a row's turn its strict subsets have had theirs,
+    // so a row already dropped is passed over — whatever holds it holds
+    // the minimal row below it, which drops that too. Only the minimal
+    // rows walk their rarest set's rows (all rows walking them was
+    // quadratic in the rows once few sets are left).
+    let mut by_len: Vec<usize> = (0..rows.len()).collect();
+    by_len.sort_by_key(|&a| rows[a].len());
     let mut kept = vec![true; rows.len()];
-    for (a, row) in rows.iter().enumerate() {
+    for a in by_len {
+        let row = rows[a];
+        if !kept[a] {
+            continue;
+        }
         let Some(&rarest) = row.iter().min_by_key(|&&s| rows_of_set.get(s as usize).len()) else { continue };
         for &b in rows_of_set.get(rarest as usize) {
             let b = b as usize;
