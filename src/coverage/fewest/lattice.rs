@@ -40,8 +40,11 @@ pub(super) enum Attempt {
     /// A certified cover of the cells asked for.
     Cover(Vec<Cell>),
     /// No cover: the lattice search ended `open` essential points short of
-    /// one (`usize::MAX` when some point had no orientation).
-    Miss { open: usize },
+    /// one (`usize::MAX` when some point had no orientation), and the
+    /// second search with finer orientations `fine` short (0 when a search
+    /// found a cover that the repair could not make exact; `open` when
+    /// there was no second search).
+    Miss { open: usize, fine: usize },
     /// The ROI needs more points or orientations than a step may list
     /// (another attempt would too).
     TooLarge,
@@ -174,7 +177,7 @@ impl Search<'_> {
         }
         let of_point = Lists::from_pairs(points.len(), &hits);
         if orientations.is_empty() || of_point.iter().any(<[u32]>::is_empty) {
-            return Ok(Attempt::Miss { open: usize::MAX });
+            return Ok(Attempt::Miss { open: usize::MAX, fine: usize::MAX });
         }
         // Start: the lattice orientation nearest each cell, the cell whose
         // points are best covered by the others dropped.
@@ -206,8 +209,12 @@ impl Search<'_> {
         let (mut near, open) = match cover.closest() {
             _ if found => (cover.chosen().to_vec(), 0),
             Some((c, open)) if open <= NEAR_ROWS => (c.to_vec(), open),
-            closest => return Ok(Attempt::Miss { open: closest.map_or(usize::MAX, |(_, open)| open) }),
+            closest => {
+                let open = closest.map_or(usize::MAX, |(_, open)| open);
+                return Ok(Attempt::Miss { open, fine: open });
+            }
         };
+        let mut fine_open = 0;
         if !found {
             let fine = [step[0] / (2 * FINE_RADIUS) as f64, step[1] / (2 * FINE_RADIUS) as f64];
             let r = FINE_RADIUS as i32;
@@ -235,16 +242,17 @@ impl Search<'_> {
             if fine_cover.search(m, FINE_STEPS, next, self.budget)? {
                 found = true;
                 near = fine_cover.chosen().to_vec();
-            } else if let Some((c, o)) = fine_cover.closest()
-                && o < open
-            {
-                near = c.to_vec();
+            } else if let Some((c, o)) = fine_cover.closest() {
+                fine_open = o;
+                if o < open {
+                    near = c.to_vec();
+                }
             }
         }
         // The exact repair: every cell may move (within the lattice's box).
         let mut trial: Vec<Cell> = near.iter().map(|&s| Cell { orientation: orientations[s], zone: 0 }).collect();
         let Some(mut trial_quads) = trial.iter().map(|c| self.quad(c.orientation, &wide)).collect::<Option<Vec<Quad>>>() else {
-            return Ok(Attempt::Miss { open });
+            return Ok(Attempt::Miss { open, fine: fine_open });
         };
         let whole = self.cover();
         let gaps = self.remainder(whole, &trial_quads)?;
@@ -252,13 +260,13 @@ impl Search<'_> {
         // those closed, all but one left under 6 % of a footprint).
         let footprint = trial_quads.iter().map(|q| signed_area(q).abs()).sum::<f64>() / trial_quads.len() as f64;
         if !found && gaps.area() > NEAR_GAP * footprint {
-            return Ok(Attempt::Miss { open });
+            return Ok(Attempt::Miss { open, fine: fine_open });
         }
         let all: Vec<usize> = (0..trial.len()).collect();
         let closed =
             gaps.area() == 0.0 || self.repair(&wide, whole, &mut trial, &mut trial_quads, &all, gaps, [fov[0] / 16.0, fov[1] / 16.0])?;
         if !closed {
-            return Ok(Attempt::Miss { open });
+            return Ok(Attempt::Miss { open, fine: fine_open });
         }
         // Zones: rows of cells less than half a field of view apart in pitch.
         trial.sort_by(|a, b| a.orientation.pitch.total_cmp(&b.orientation.pitch));

@@ -84,6 +84,17 @@ const FAR_MISSES: usize = 4;
 /// See [`FAR_MISSES`].
 const FAR_ROWS: usize = 3;
 
+/// The lattice steps also end after this many failures in a row whose
+/// second search, with the finer orientations, still ended more than
+/// [`FAR_FINE_ROWS`] essential points short: on the reproduction's 400
+/// circles with seeds 0, 1 and 2, one plan in the 1200 lost a cell by
+/// this end, and the median planning time fell by a tenth; three in a
+/// row saved a fifth but lost three cells (docs/results.md).
+const FAR_FINE_MISSES: usize = 4;
+
+/// See [`FAR_FINE_MISSES`].
+const FAR_FINE_ROWS: usize = 2;
+
 /// A removed cell's neighbours: footprint boxes meeting its box widened by
 /// this fraction of its size.
 const PAD: f64 = 1.0;
@@ -263,7 +274,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     // orientations on a point sample, then the exact repair; again while it
     // succeeds and evaluations are left.
     search.limit = opts.fewest.max_evaluations + opts.fewest.lattice_evaluations;
-    let (mut attempt, mut far) = (0, 0);
+    let (mut attempt, mut far, mut far_fine) = (0, 0, 0);
     while !search.spent() {
         let cells = best.as_ref().unwrap_or(&ahg.cells);
         if cells.len() <= 1 {
@@ -272,13 +283,14 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         match search.lattice_cover(cells, cells.len() - 1, attempt)? {
             Attempt::Cover(fewer) => {
                 best = Some(fewer);
-                far = 0;
+                (far, far_fine) = (0, 0);
             }
             Attempt::TooLarge => break,
-            Attempt::Miss { open } => {
+            Attempt::Miss { open, fine } => {
                 far = if open > FAR_ROWS { far + 1 } else { 0 };
+                far_fine = if fine > FAR_FINE_ROWS { far_fine + 1 } else { 0 };
                 attempt += 1;
-                if attempt >= LATTICE_ATTEMPTS || far >= FAR_MISSES {
+                if attempt >= LATTICE_ATTEMPTS || far >= FAR_MISSES || far_fine >= FAR_FINE_MISSES {
                     break;
                 }
             }

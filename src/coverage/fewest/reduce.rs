@@ -140,8 +140,12 @@ impl Reduced {
             if !dropped {
                 break members;
             }
-            let kept_rows: Vec<Vec<u32>> = rows.iter().map(|r| r.iter().copied().filter(|&t| kept[t as usize]).collect()).collect();
-            rows = essential_rows(kept_rows.iter().map(Vec::as_slice), sets);
+            let mut kept_rows = Lists { start: vec![0], items: Vec::with_capacity(rows.items.len()) };
+            for row in rows.iter() {
+                kept_rows.items.extend(row.iter().copied().filter(|&t| kept[t as usize]));
+                kept_rows.start.push(kept_rows.items.len() as u32);
+            }
+            rows = essential_rows(kept_rows.iter(), sets);
         };
         // A replacement may itself have been replaced since; dominance is
         // a strict order, so every chain ends at a kept set.
