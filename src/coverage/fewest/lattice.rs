@@ -41,9 +41,9 @@ pub(super) enum Attempt {
     Cover(Vec<Cell>),
     /// No cover: the lattice search ended `open` essential points short of
     /// one (`usize::MAX` when some point had no orientation), and the
-    /// second search with finer orientations `fine` short (0 when a search
-    /// found a cover that the repair could not make exact; `open` when
-    /// there was no second search).
+    /// second search, with finer orientations, `fine` short (0 when a
+    /// search covered the points but the exact repair could not close the
+    /// slivers; `open` when the first ended too far for a second).
     Miss { open: usize, fine: usize },
     /// The ROI needs more points or orientations than a step may list
     /// (another attempt would too).

@@ -74,8 +74,7 @@ pub(super) fn essential_rows<'r>(rows: impl Iterator<Item = &'r [u32]>, sets: us
     // rows go first: by a row's turn its strict subsets have had theirs,
     // so a row already dropped is passed over — whatever holds it holds
     // the minimal row below it, which drops that too. Only the minimal
-    // rows walk their rarest set's rows (all rows walking them was
-    // quadratic in the rows once few sets are left).
+    // rows then walk their rarest set's rows.
     let mut by_len: Vec<usize> = (0..rows.len()).collect();
     by_len.sort_by_key(|&a| rows[a].len());
     let mut kept = vec![true; rows.len()];
