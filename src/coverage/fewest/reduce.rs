@@ -139,6 +139,9 @@ impl Reduced {
             if !dropped {
                 break members;
             }
+            // Built in place with the old rows' size reserved: through a
+            // from_lists generic over iterators the planner was slower in
+            // a side-by-side probe (medians 100–128 against 88–96 ms).
             let mut kept_rows = Lists { start: vec![0], items: Vec::with_capacity(rows.items.len()) };
             for row in rows.iter() {
                 kept_rows.items.extend(row.iter().copied().filter(|&t| kept[t as usize]));
