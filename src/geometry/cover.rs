@@ -61,10 +61,12 @@ pub(crate) fn split(pts: &[[f64; 2]], a: [f64; 2], b: [f64; 2], inside: &mut Vec
     outside.clear();
     let d = [b[0] - a[0], b[1] - a[1]];
     let side = |p: [f64; 2]| d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]);
-    let n = pts.len();
-    for i in 0..n {
-        let (p, q) = (pts[i], pts[(i + 1) % n]);
-        let (sp, sq) = (side(p), side(q));
+    let Some(&first) = pts.first() else { return };
+    // Each vertex's side once, and the next vertex without a division: this
+    // loop is a tenth of the fewest_cells planner's time.
+    let (mut p, mut sp) = (first, side(first));
+    for &q in pts[1..].iter().chain([&first]) {
+        let sq = side(q);
         if sp >= 0.0 {
             inside.push(p);
         }
@@ -77,6 +79,7 @@ pub(crate) fn split(pts: &[[f64; 2]], a: [f64; 2], b: [f64; 2], inside: &mut Vec
             inside.push(x);
             outside.push(x);
         }
+        (p, sp) = (q, sq);
     }
 }
 
@@ -135,12 +138,21 @@ impl ConvexCover {
                 continue;
             }
             let mut pts = piece.pts.clone();
-            for [a, b] in sides {
+            let (mut plo, mut phi) = (piece.lo, piece.hi);
+            for (e, [a, b]) in sides.into_iter().enumerate() {
+                // A side with all the points inside would give them back
+                // as they are (the sides are axis-parallel, so this test on
+                // the points' box is exact): most pieces a box meets lie
+                // within it, or cross one or two of its sides.
+                if [plo[1] >= lo[1], phi[0] <= hi[0], phi[1] <= hi[1], plo[0] >= lo[0]][e] {
+                    continue;
+                }
                 split(&pts, a, b, &mut inside, &mut outside);
                 std::mem::swap(&mut pts, &mut inside);
                 if pts.len() < 3 {
                     break;
                 }
+                (plo, phi) = bbox(&pts);
             }
             if pts.len() >= 3 && area(&pts) > 0.0 {
                 pieces.push(Piece::new(pts, piece.sign));
@@ -194,13 +206,15 @@ impl ConvexCover {
     fn left<E>(&self, quads: &[[[f64; 2]; 4]], mut check: impl FnMut() -> Result<(), E>) -> Result<Vec<Work<'_>>, E> {
         let sliver = self.sliver;
         // The ROI's own pieces are borrowed until a footprint cuts them, and
-        // the point buffers of covered pieces are reused: a plan's coverage
-        // rate is a few microseconds, where allocations would be a third.
+        // the point buffers of covered pieces are reused, within a call and
+        // between the calls on one thread: a plan's coverage rate is a few
+        // microseconds, where allocations would be a third, and the
+        // fewest_cells repair subtracts one footprint from a few pieces
+        // thousands of times a plan.
         let mut pieces: Vec<Work<'_>> = self.pieces.iter().map(Work::of).collect();
         let mut next: Vec<Work<'_>> = Vec::with_capacity(pieces.len());
-        let mut pool: Vec<Vec<[f64; 2]>> = Vec::new();
+        let Buffers { mut inside, mut outside, mut pool } = BUFFERS.take();
         let fresh = |pool: &mut Vec<Vec<[f64; 2]>>| pool.pop().unwrap_or_else(|| Vec::with_capacity(64));
-        let (mut inside, mut outside) = (Vec::with_capacity(64), Vec::with_capacity(64));
         for (k, quad) in quads.iter().enumerate() {
             if k % 64 == 63 {
                 check()?;
@@ -272,8 +286,25 @@ impl ConvexCover {
                 break;
             }
         }
+        pool.truncate(POOLED);
+        BUFFERS.set(Buffers { inside, outside, pool });
         Ok(pieces)
     }
+}
+
+/// Point buffers left from [`ConvexCover::left`]'s last call on a thread.
+#[derive(Default)]
+struct Buffers {
+    inside: Vec<[f64; 2]>,
+    outside: Vec<[f64; 2]>,
+    pool: Vec<Vec<[f64; 2]>>,
+}
+
+/// Most spare buffers kept between calls.
+const POOLED: usize = 64;
+
+thread_local! {
+    static BUFFERS: std::cell::Cell<Buffers> = std::cell::Cell::new(Buffers::default());
 }
 
 /// A piece while footprints are subtracted: the ROI's own points until a
