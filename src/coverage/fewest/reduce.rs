@@ -60,38 +60,56 @@ impl Lists {
 
 /// The rows worth covering, for sets numbered below `sets`: one of each
 /// distinct list of sets (ascending), and none that holds all the sets of
-/// another (covering that one covers it). Each row is a point's sets.
+/// another (covering that one covers it), in ascending order. Each row is
+/// a point's sets.
 pub(super) fn essential_rows<'r>(rows: impl Iterator<Item = &'r [u32]>, sets: usize) -> Lists {
     // Neighbouring points often share their sets: dropping repeats in a
     // run first leaves the sort less to do.
     let mut rows: Vec<&[u32]> = rows.collect();
     rows.dedup();
-    rows.sort_unstable();
+    rows.sort_unstable_by(|a, b| a.len().cmp(&b.len()).then_with(|| a.cmp(b)));
     rows.dedup();
-    let rows_of_set = members_of(rows.iter().copied(), sets);
-    let sig: Vec<u64> = rows.iter().map(|r| signature(r)).collect();
     // A strict subset dominates, so the minimal rows are kept. Shorter
     // rows go first: by a row's turn its strict subsets have had theirs,
     // so a row already dropped is passed over — whatever holds it holds
     // the minimal row below it, which drops that too. Only the minimal
-    // rows then walk their rarest set's rows.
-    let mut by_len: Vec<usize> = (0..rows.len()).collect();
-    by_len.sort_by_key(|&a| rows[a].len());
+    // rows then walk their rarest set's rows, and only the longer ones:
+    // numbered by length, each set's rows come shortest first, so a walk
+    // starts past those no longer than the row, and the rows it finds
+    // dropped are taken out of the list for the walks after it.
+    let Lists { start, items: mut of_set } = members_of(rows.iter().copied(), sets);
+    let (mut from, mut end) = (start[..sets].to_vec(), start[1..].to_vec());
+    let sig: Vec<u64> = rows.iter().map(|r| signature(r)).collect();
     let mut kept = vec![true; rows.len()];
-    for a in by_len {
-        let row = rows[a];
+    for (a, &row) in rows.iter().enumerate() {
         if !kept[a] {
             continue;
         }
-        let Some(&rarest) = row.iter().min_by_key(|&&s| rows_of_set.get(s as usize).len()) else { continue };
-        for &b in rows_of_set.get(rarest as usize) {
-            let b = b as usize;
-            if kept[b] && rows[b].len() > row.len() && sig[a] & !sig[b] == 0 && is_subset(row, rows[b]) {
-                kept[b] = false;
-            }
+        let Some(&rarest) = row.iter().min_by_key(|&&s| end[s as usize] - from[s as usize]) else { continue };
+        let s = rarest as usize;
+        let mut first = from[s] as usize;
+        while first < end[s] as usize && rows[of_set[first] as usize].len() <= row.len() {
+            first += 1;
         }
+        from[s] = first as u32;
+        let mut live = first;
+        for k in first..end[s] as usize {
+            let b = of_set[k] as usize;
+            if !kept[b] {
+                continue;
+            }
+            if sig[a] & !sig[b] == 0 && is_subset(row, rows[b]) {
+                kept[b] = false;
+                continue;
+            }
+            of_set[live] = b as u32;
+            live += 1;
+        }
+        end[s] = live as u32;
     }
-    Lists::from_lists(rows.into_iter().zip(kept).filter(|&(_, k)| k).map(|(r, _)| r))
+    let mut minimal: Vec<&[u32]> = rows.into_iter().zip(kept).filter(|&(_, k)| k).map(|(r, _)| r).collect();
+    minimal.sort_unstable();
+    Lists::from_lists(minimal)
 }
 
 /// A set cover instance cut down to what matters: the sets worth choosing
@@ -114,12 +132,21 @@ impl Reduced {
         let mut rows = essential_rows(of_point.iter(), sets);
         let mut replaced_by: Vec<u32> = (0..sets as u32).collect();
         let mut kept = vec![true; sets];
+        let mut checked = vec![u32::MAX; sets];
         let members = loop {
             let members = members_of(rows.iter(), sets);
             let sig: Vec<u64> = members.iter().map(signature).collect();
             let mut dropped = false;
             for s in 0..sets {
                 let own = members.get(s);
+                // A set that kept all its rows since its last check is
+                // still not dominated: rows only go, and a set that held
+                // all of its rows and was no dominator then (it held
+                // others, or was equal and came later) is none now.
+                if own.len() as u32 == checked[s] {
+                    continue;
+                }
+                checked[s] = own.len() as u32;
                 let Some(&rarest) = own.iter().min_by_key(|&&r| rows.get(r as usize).len()) else { continue };
                 // Of equal sets the first is kept.
                 let by = rows.get(rarest as usize).iter().map(|&t| t as usize).find(|&t| {
