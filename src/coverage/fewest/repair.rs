@@ -43,28 +43,53 @@ impl Search<'_> {
     ) -> Result<bool, PlanError> {
         let mut scale = 1.0;
         let mut others: Vec<Quad> = Vec::with_capacity(quads.len());
+        // Each movable cell's last visit; and the box of each move made,
+        // old and new footprint, in order.
+        let mut visits: Vec<Option<Visit>> = vec![None; movable.len()];
+        let mut moved_boxes: Vec<([f64; 2], [f64; 2])> = Vec::new();
         // A cell can only shrink the gap where its moves meet one of its
         // pieces.
         while scale >= MIN_STEP && gaps.area() > 0.0 {
             let mut moved = false;
-            for &j in movable {
+            for (m, &j) in movable.iter().enumerate() {
                 if self.spent() {
                     return Ok(false);
                 }
                 let o = cells[j].orientation;
-                let moves: Vec<(Orientation, Quad)> = DIRECTIONS
-                    .iter()
-                    .filter_map(|&(dp, dr)| {
-                        let to = Orientation { pitch: o.pitch + dp * step0[0] * scale, roll: o.roll + dr * step0[1] * scale };
-                        self.quad(to, range).map(|q| (to, q))
-                    })
-                    .collect();
+                // A cell that stayed where it was at this step keeps its
+                // moves: the other cells' moves leave them as they were.
+                let visit = match &mut visits[m] {
+                    Some(v) if v.from == o && v.scale == scale => v,
+                    slot => slot.insert(Visit {
+                        from: o,
+                        scale,
+                        moves: DIRECTIONS
+                            .iter()
+                            .filter_map(|&(dp, dr)| {
+                                let to = Orientation { pitch: o.pitch + dp * step0[0] * scale, roll: o.roll + dr * step0[1] * scale };
+                                self.quad(to, range).map(|q| (to, q))
+                            })
+                            .collect(),
+                        idle_since: None,
+                    }),
+                };
                 // A move changes what is covered only inside the box of the
                 // footprint before and after it.
-                let (lo, hi) = bbox(quads[j].iter().chain(moves.iter().flat_map(|(_, q)| q)));
-                if moves.is_empty() || !gaps.meets(lo, hi) {
+                let (lo, hi) = bbox(quads[j].iter().chain(visit.moves.iter().flat_map(|(_, q)| q)));
+                if visit.moves.is_empty() || !gaps.meets(lo, hi) {
                     continue;
                 }
+                // The cell found no better place at this step, and no move
+                // since reached its box: what the others leave there, and so
+                // the answer, is the same (counted as the evaluation it
+                // repeats, so the budget runs as it would without this).
+                if let Some(since) = visit.idle_since
+                    && moved_boxes[since..].iter().all(|&b| !boxes_meet(b, (lo, hi)))
+                {
+                    self.evaluations.set(self.evaluations.get() + 1);
+                    continue;
+                }
+                visit.idle_since = Some(moved_boxes.len());
                 // What the other cells leave of that box, once for all the
                 // cell's moves: each move then subtracts one footprint from a
                 // few pieces, and the gap changes by what it does there.
@@ -78,13 +103,14 @@ impl Search<'_> {
                     continue;
                 }
                 let mut best: Option<(f64, Orientation, Quad)> = None;
-                for (to, q) in moves {
+                for &(to, q) in &visit.moves {
                     let u = rest.uncovered(&[q], || Ok::<(), PlanError>(()))?;
                     if u < best.map_or(now, |b| b.0) {
                         best = Some((u, to, q));
                     }
                 }
                 if let Some((_, to, q)) = best {
+                    moved_boxes.push(bbox(quads[j].iter().chain(&q)));
                     cells[j].orientation = to;
                     quads[j] = q;
                     moved = true;
@@ -103,4 +129,17 @@ impl Search<'_> {
         }
         Ok(false)
     }
+}
+
+/// A movable cell's last visit in a repair.
+#[derive(Clone)]
+struct Visit {
+    /// Where the cell was, and the step's scale.
+    from: Orientation,
+    scale: f64,
+    /// Its moves from there, with their footprints.
+    moves: Vec<(Orientation, Quad)>,
+    /// When its moves were last weighed and none was better, how many
+    /// moves had been made by then.
+    idle_since: Option<usize>,
 }
