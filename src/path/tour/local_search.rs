@@ -8,6 +8,14 @@ use crate::path::oracle::is_permutation;
 /// Candidate neighbours per cell for the local search.
 const NEIGHBOURS: usize = 10;
 
+/// `i` taken modulo `n`, for `i < 2n`: the moves' position arithmetic
+/// without a division (with `%`, the divisions were the exact tour's
+/// largest single cost on paper-sized plans).
+fn wrap(i: usize, n: usize) -> usize {
+    debug_assert!(i < 2 * n);
+    if i >= n { i - n } else { i }
+}
+
 /// A tour as an order and the position of each cell in it.
 struct Tour {
     order: Vec<usize>,
@@ -26,10 +34,10 @@ impl Tour {
         self.order.len()
     }
     fn succ(&self, v: usize) -> usize {
-        self.order[(self.pos[v] + 1) % self.n()]
+        self.order[wrap(self.pos[v] + 1, self.n())]
     }
     fn pred(&self, v: usize) -> usize {
-        self.order[(self.pos[v] + self.n() - 1) % self.n()]
+        self.order[wrap(self.pos[v] + self.n() - 1, self.n())]
     }
     /// Reverse the cyclic stretch of positions `i..=j`, or its complement
     /// when that is shorter (the same cyclic tour either way).
@@ -41,8 +49,8 @@ impl Tour {
             self.order.swap(a, b);
             self.pos[self.order[a]] = a;
             self.pos[self.order[b]] = b;
-            a = (a + 1) % n;
-            b = (b + n - 1) % n;
+            a = wrap(a + 1, n);
+            b = wrap(b + n - 1, n);
         }
     }
     fn rebuild(&mut self, order: Vec<usize>) {
@@ -64,10 +72,10 @@ pub(super) fn tour(
 ) -> Result<(Vec<usize>, f64), Cancelled> {
     let n = c.len();
     let k = NEIGHBOURS.min(n - 1);
-    // O(n²) on thousands of cells: ask the budget once per row.
+    // O(n²) on thousands of cells: ask the budget every few rows.
     let nbrs: Vec<Vec<usize>> = (0..n)
         .map(|v| {
-            budget.check()?;
+            budget.check_every(v, n)?;
             let mut nb: Vec<usize> = (0..n).filter(|&u| u != v).collect();
             let by_cost = |a: &usize, b: &usize| c.get(v, *a).total_cmp(&c.get(v, *b)).then(a.cmp(b));
             if nb.len() > k {
@@ -83,8 +91,8 @@ pub(super) fn tour(
     let mut cur = 0;
     used[0] = true;
     order.push(0);
-    for _ in 1..n {
-        budget.check()?;
+    for step in 1..n {
+        budget.check_every(step, n)?;
         let row = c.row(cur);
         let next = (0..n).filter(|&j| !used[j]).min_by(|&a, &b| row[a].total_cmp(&row[b]).then(a.cmp(&b))).expect("unvisited cell");
         used[next] = true;
@@ -230,15 +238,15 @@ fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touche
         if n < len + 3 {
             break;
         }
-        let seg: [usize; 3] = std::array::from_fn(|k| t.order[(i + k.min(len - 1)) % n]);
+        let seg: [usize; 3] = std::array::from_fn(|k| t.order[wrap(i + k.min(len - 1), n)]);
         let (s0, s1) = (seg[0], seg[len - 1]);
-        let p = t.order[(i + n - 1) % n];
-        let q = t.order[(i + len) % n];
+        let p = t.order[wrap(i + n - 1, n)];
+        let q = t.order[wrap(i + len, n)];
         let removed = c.get(p, s0) + c.get(s1, q) - c.get(p, q);
         if removed <= eps {
             continue;
         }
-        let in_seg = |v: usize| (t.pos[v] + n - i) % n < len;
+        let in_seg = |v: usize| wrap(t.pos[v] + n - i, n) < len;
         let mut best: Option<(f64, usize, bool, usize)> = None;
         for &end in &[s0, s1] {
             let other = if end == s0 { s1 } else { s0 };
@@ -267,7 +275,7 @@ fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touche
             }
             let mut order = Vec::with_capacity(n);
             for k in 0..n - len {
-                let v = t.order[(i + len + k) % n];
+                let v = t.order[wrap(i + len + k, n)];
                 order.push(v);
                 if v == left {
                     order.extend_from_slice(&segv);
