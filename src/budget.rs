@@ -80,7 +80,22 @@ impl Budget {
     pub fn check(&self) -> Result<(), Cancelled> {
         if self.is_spent() { Err(Cancelled) } else { Ok(()) }
     }
+
+    /// [`check`](Self::check) at `step` 0 and then once every so many steps
+    /// of about `work` elementary operations each, so that about
+    /// [`CHECK_WORK`] operations run between checks: a clock read costs as
+    /// much as some hundred operations (29 ns on the 2-core machine), and
+    /// on small steps — a subgradient iteration of a 12-cell tour — one
+    /// check each was a tenth of the tour's time.
+    #[inline]
+    pub fn check_every(&self, step: usize, work: usize) -> Result<(), Cancelled> {
+        if step.is_multiple_of((CHECK_WORK / work.max(1)).max(1)) { self.check() } else { Ok(()) }
+    }
 }
+
+/// Elementary operations between two clock reads of [`Budget::check_every`]
+/// (a few microseconds of work).
+pub const CHECK_WORK: usize = 4096;
 
 /// Raises its budget's cancel flag when dropped or [`cancel`](Self::cancel)led.
 #[derive(Debug)]
@@ -117,5 +132,17 @@ mod tests {
         let later = Budget::within(Duration::from_secs(60));
         assert!(later.at_most(Instant::now()).is_spent());
         assert!(later.remaining().unwrap() > Duration::from_secs(59));
+    }
+
+    #[test]
+    fn checks_every_few_steps_by_their_work() {
+        let spent = Budget::until(Instant::now());
+        // Steps of 64 operations: one check in 64 steps, the first at 0.
+        let checked: Vec<usize> = (0..200).filter(|&i| spent.check_every(i, 64).is_err()).collect();
+        assert_eq!(checked, [0, 64, 128, 192]);
+        // A step larger than the work between checks is checked every time.
+        assert!((0..10).all(|i| spent.check_every(i, 10 * CHECK_WORK).is_err()));
+        assert!((0..10).all(|i| spent.check_every(i, 0).is_err() == i.is_multiple_of(CHECK_WORK)));
+        assert!((0..1000).all(|i| Budget::unlimited().check_every(i, 1).is_ok()));
     }
 }

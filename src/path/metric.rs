@@ -38,13 +38,13 @@ impl CostMatrix {
         }
     }
 
-    /// [`CostMatrix::new`], giving up when `budget` runs out (asked once a
-    /// row: on thousands of cells the matrix alone takes milliseconds).
+    /// [`CostMatrix::new`], giving up when `budget` runs out (asked every
+    /// few rows: on thousands of cells the matrix alone takes milliseconds).
     pub fn within(cells: &[Cell], metric: &dyn PathMetric, budget: &Budget) -> Result<Self, Cancelled> {
         let n = cells.len();
         let mut c = vec![0.0; n * n];
         for i in 0..n {
-            budget.check()?;
+            budget.check_every(i, n)?;
             for j in (i + 1)..n {
                 let v = metric.cost(cells[i].orientation, cells[j].orientation);
                 c[i * n + j] = v;

@@ -32,7 +32,7 @@ pub(super) fn penalties(
     let mut deg = vec![0i32; n];
     let mut outside: Vec<usize> = Vec::with_capacity(n);
     for it in 0..iterations {
-        budget.check()?;
+        budget.check_every(it, n * n)?;
         if it > 0 && deadline.is_some_and(|d| Instant::now() > d) {
             break;
         }
