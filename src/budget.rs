@@ -85,8 +85,9 @@ impl Budget {
     /// of about `work` elementary operations each, so that about
     /// [`CHECK_WORK`] operations run between checks: a clock read costs as
     /// much as some hundred operations (29 ns on the 2-core machine), and
-    /// on small steps — a subgradient iteration of a 12-cell tour — one
-    /// check each was a tenth of the tour's time.
+    /// on small steps one check each adds up — the 100 subgradient
+    /// iterations of an exact tour came to about 3 µs, beside the 17 µs
+    /// a 12-cell tour takes.
     #[inline]
     pub fn check_every(&self, step: usize, work: usize) -> Result<(), Cancelled> {
         if step.is_multiple_of((CHECK_WORK / work.max(1)).max(1)) { self.check() } else { Ok(()) }

@@ -62,8 +62,8 @@ pub(crate) fn split(pts: &[[f64; 2]], a: [f64; 2], b: [f64; 2], inside: &mut Vec
     let d = [b[0] - a[0], b[1] - a[1]];
     let side = |p: [f64; 2]| d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]);
     let Some(&first) = pts.first() else { return };
-    // Each vertex's side once, and the next vertex without a division: this
-    // loop is a tenth of the fewest_cells planner's time.
+    // Each vertex's side once, and the next vertex without a division (the
+    // same points; alone, this measured within noise of before).
     let (mut p, mut sp) = (first, side(first));
     for &q in pts[1..].iter().chain([&first]) {
         let sq = side(q);
@@ -141,9 +141,8 @@ impl ConvexCover {
             let (mut plo, mut phi) = (piece.lo, piece.hi);
             for (e, [a, b]) in sides.into_iter().enumerate() {
                 // A side with all the points inside would give them back
-                // as they are (the sides are axis-parallel, so this test on
-                // the points' box is exact): most pieces a box meets lie
-                // within it, or cross one or two of its sides.
+                // as they are, copied: skipped (the sides are axis-parallel,
+                // so this test on the points' box is exact).
                 if [plo[1] >= lo[1], phi[0] <= hi[0], phi[1] <= hi[1], plo[0] >= lo[0]][e] {
                     continue;
                 }

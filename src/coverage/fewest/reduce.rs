@@ -139,10 +139,10 @@ impl Reduced {
             let mut dropped = false;
             for s in 0..sets {
                 let own = members.get(s);
-                // A set that kept all its rows since its last check is
-                // still not dominated: rows only go, and a set that held
-                // all of its rows and was no dominator then (it held
-                // others, or was equal and came later) is none now.
+                // A set that lost no row since its last check, when nothing
+                // dominated it, is still not dominated: every set kept then
+                // either missed one of its rows, which it still misses (rows
+                // only go), or had exactly its rows and comes later.
                 if own.len() as u32 == checked[s] {
                     continue;
                 }
