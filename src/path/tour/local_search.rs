@@ -16,19 +16,31 @@ fn wrap(i: usize, n: usize) -> usize {
     if i >= n { i - n } else { i }
 }
 
-/// A tour as an order and the position of each cell in it.
+/// A tour as an order and the position of each cell in it, with a spare
+/// order to build the next one in (a kick and an Or-opt move each write a
+/// whole new order: hundreds of times per heuristic tour).
 struct Tour {
     order: Vec<usize>,
     pos: Vec<usize>,
+    spare: Vec<usize>,
 }
 
 impl Tour {
     fn new(order: Vec<usize>) -> Self {
-        let mut pos = vec![0; order.len()];
-        for (i, &v) in order.iter().enumerate() {
-            pos[v] = i;
+        let mut t = Tour { pos: vec![0; order.len()], spare: Vec::with_capacity(order.len()), order };
+        t.index();
+        t
+    }
+    /// The positions, anew from the order.
+    fn index(&mut self) {
+        for (i, &v) in self.order.iter().enumerate() {
+            self.pos[v] = i;
         }
-        Tour { order, pos }
+    }
+    /// The spare order becomes the tour.
+    fn take_spare(&mut self) {
+        std::mem::swap(&mut self.order, &mut self.spare);
+        self.index();
     }
     fn n(&self) -> usize {
         self.order.len()
@@ -52,9 +64,6 @@ impl Tour {
             a = wrap(a + 1, n);
             b = wrap(b + n - 1, n);
         }
-    }
-    fn rebuild(&mut self, order: Vec<usize>) {
-        *self = Tour::new(order);
     }
 }
 
@@ -106,12 +115,13 @@ pub(super) fn tour(
         Some(s) if !perturb && path_length(c, s, true) < path_length(c, &order, true) => s.to_vec(),
         _ => order,
     };
+    let mut scratch = Scratch::new(n);
     let mut t = Tour::new(order);
-    improve(c, &nbrs, &mut t, budget)?;
+    improve(c, &nbrs, &mut t, &mut scratch, budget)?;
     let mut best_len = path_length(c, &t.order, true);
     if let Some(seed) = seed.filter(|_| perturb) {
         let mut st = Tour::new(seed.to_vec());
-        improve(c, &nbrs, &mut st, budget)?;
+        improve(c, &nbrs, &mut st, &mut scratch, budget)?;
         let len = path_length(c, &st.order, true);
         if len < best_len {
             best_len = len;
@@ -126,6 +136,8 @@ pub(super) fn tour(
             rng ^= rng << 17;
             (rng % m as u64) as usize
         };
+        // The kicked tour, in one buffer for all the kicks.
+        let mut ct = Tour::new(t.order.clone());
         for _ in 0..opts.kicks {
             budget.check()?;
             if Instant::now() > deadline {
@@ -142,18 +154,19 @@ pub(super) fn tour(
                 continue;
             }
             let o = &t.order;
-            let mut cand = Vec::with_capacity(n);
+            let cand = &mut ct.spare;
+            cand.clear();
             cand.extend_from_slice(&o[..cut[0]]);
             cand.extend_from_slice(&o[cut[1]..cut[2]]);
             cand.extend_from_slice(&o[cut[0]..cut[1]]);
             cand.extend_from_slice(&o[cut[2]..]);
             let touched = [o[cut[0] - 1], o[cut[0]], o[cut[1] - 1], o[cut[1]], o[cut[2] - 1], o[cut[2] % n]];
-            let mut ct = Tour::new(cand);
-            improve_from(c, &nbrs, &mut ct, &touched, budget)?;
+            ct.take_spare();
+            improve_from(c, &nbrs, &mut ct, &touched, &mut scratch, budget)?;
             let len = path_length(c, &ct.order, true);
             if len < best_len - 1e-12 * best_len {
                 best_len = len;
-                t = ct;
+                std::mem::swap(&mut t, &mut ct);
             }
         }
     }
@@ -167,22 +180,45 @@ pub(super) fn tour(
 /// candidate lists `nbrs` until neither finds an improvement. Cells whose
 /// neighbourhood has not changed are not looked at again ("don't-look
 /// bits"), so after a kick only the few cells it touched are re-examined.
-fn improve(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, budget: &Budget) -> Result<(), Cancelled> {
+fn improve(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, scratch: &mut Scratch, budget: &Budget) -> Result<(), Cancelled> {
     let all: Vec<usize> = t.order.clone();
-    improve_from(c, nbrs, t, &all, budget)
+    improve_from(c, nbrs, t, &all, scratch, budget)
 }
 
-fn improve_from(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, start: &[usize], budget: &Budget) -> Result<(), Cancelled> {
+/// The local search's work lists, kept between its calls (every kick is
+/// one): the cells to look at, which of them are listed, and the cells
+/// a move touched.
+struct Scratch {
+    queue: std::collections::VecDeque<usize>,
+    /// All false between calls.
+    queued: Vec<bool>,
+    touched: Vec<usize>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        Scratch { queue: std::collections::VecDeque::with_capacity(n), queued: vec![false; n], touched: Vec::with_capacity(8) }
+    }
+}
+
+fn improve_from(
+    c: &CostMatrix,
+    nbrs: &[Vec<usize>],
+    t: &mut Tour,
+    start: &[usize],
+    scratch: &mut Scratch,
+    budget: &Budget,
+) -> Result<(), Cancelled> {
     let n = t.n();
     if n < 5 {
         return Ok(());
     }
-    let mut queue: std::collections::VecDeque<usize> = start.iter().copied().collect();
-    let mut queued = vec![false; n];
+    let Scratch { queue, queued, touched } = scratch;
+    queue.clear();
+    queue.extend(start.iter().copied());
     for &v in start {
         queued[v] = true;
     }
-    let mut touched = Vec::with_capacity(8);
     let mut moves = 0u32;
     while let Some(a) = queue.pop_front() {
         moves = moves.wrapping_add(1);
@@ -191,9 +227,9 @@ fn improve_from(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, start: &[usiz
         }
         queued[a] = false;
         touched.clear();
-        if two_opt_at(c, nbrs, t, a, &mut touched) || or_opt_at(c, nbrs, t, a, &mut touched) {
+        if two_opt_at(c, nbrs, t, a, touched) || or_opt_at(c, nbrs, t, a, touched) {
             touched.push(a);
-            for &v in &touched {
+            for &v in touched.iter() {
                 if !queued[v] {
                     queued[v] = true;
                     queue.push_back(v);
@@ -269,19 +305,19 @@ fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touche
             }
         }
         if let Some((_, left, reversed, right)) = best {
-            let mut segv: Vec<usize> = seg[..len].to_vec();
+            let mut segv = seg;
             if reversed {
-                segv.reverse();
+                segv[..len].reverse();
             }
-            let mut order = Vec::with_capacity(n);
+            t.spare.clear();
             for k in 0..n - len {
                 let v = t.order[wrap(i + len + k, n)];
-                order.push(v);
+                t.spare.push(v);
                 if v == left {
-                    order.extend_from_slice(&segv);
+                    t.spare.extend_from_slice(&segv[..len]);
                 }
             }
-            t.rebuild(order);
+            t.take_spare();
             touched.extend([p, q, s0, s1, left, right]);
             return true;
         }
