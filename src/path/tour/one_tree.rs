@@ -38,32 +38,37 @@ pub(super) fn penalties(
         }
         deg.iter_mut().for_each(|d| *d = 0);
         // Prim over cells 1..n with costs c_ij + π_i + π_j; `outside` shrinks
-        // as cells join, so each step only scans the cells still outside.
+        // as cells join, so each step only scans the cells still outside,
+        // once: the pass that lowers their distances also finds the nearest
+        // (the first of equals, as a separate scan would).
         let mut total = 0.0;
         outside.clear();
         outside.extend(2..n);
-        for j in 2..n {
+        let mut best_k = 0;
+        let mut best_d = f64::INFINITY;
+        for (k, j) in (2..n).enumerate() {
             dist[j] = c.get(1, j) + pi[1] + pi[j];
             from[j] = 1;
+            if dist[j] < best_d {
+                (best_k, best_d) = (k, dist[j]);
+            }
         }
         while !outside.is_empty() {
-            let mut best_k = 0;
-            for k in 1..outside.len() {
-                if dist[outside[k]] < dist[outside[best_k]] {
-                    best_k = k;
-                }
-            }
             let u = outside.swap_remove(best_k);
             total += dist[u];
             deg[u] += 1;
             deg[from[u]] += 1;
             let row = c.row(u);
             let pu = pi[u];
-            for &j in &outside {
+            (best_k, best_d) = (0, f64::INFINITY);
+            for (k, &j) in outside.iter().enumerate() {
                 let w = row[j] + pu + pi[j];
                 if w < dist[j] {
                     dist[j] = w;
                     from[j] = u;
+                }
+                if dist[j] < best_d {
+                    (best_k, best_d) = (k, dist[j]);
                 }
             }
         }
