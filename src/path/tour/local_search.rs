@@ -266,6 +266,12 @@ fn two_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touch
 
 /// One improving Or-opt move of a segment of 1–3 cells starting at `a`,
 /// reinserted next to a neighbour of one of its ends, either way round.
+/// A neighbour is only tried while the edge it would make with the end is
+/// shorter than what taking the segment out saves (the gain criterion, as
+/// in 2-opt's break): the lists are sorted, so the rest would cost more
+/// than that edge alone. Moves whose other two edges make up for a longer
+/// one are missed; on the load test's regions the tours come out 0.02 %
+/// longer in total for half the time (`cargo bench --bench paths -- kicks`).
 fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
     let n = t.n();
     let eps = 1e-12;
@@ -287,6 +293,10 @@ fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touche
         for &end in &[s0, s1] {
             let other = if end == s0 { s1 } else { s0 };
             for &x in &nbrs[end] {
+                let joined = c.get(x, end);
+                if joined >= removed {
+                    break;
+                }
                 if in_seg(x) {
                     continue;
                 }
@@ -295,7 +305,7 @@ fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touche
                         continue;
                     }
                     // Insert between x and y with `end` next to x.
-                    let add = c.get(x, end) + c.get(other, y) - c.get(x, y);
+                    let add = joined + c.get(other, y) - c.get(x, y);
                     if add - removed < -eps && best.is_none_or(|(b, ..)| add < b) {
                         // Write the insertion point as the ordered edge (left, succ left).
                         let (left, first) = if y == t.succ(x) { (x, end) } else { (y, other) };
