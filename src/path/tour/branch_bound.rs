@@ -5,6 +5,11 @@ use super::{Budget, Cancelled, CostMatrix, one_tree};
 /// Subgradient iterations of the root penalties.
 const ROOT_ITERATIONS: usize = 100;
 
+thread_local! {
+    /// The spanning-tree memo's table, kept for the thread's next search.
+    static MEMO: std::cell::Cell<Vec<f64>> = const { std::cell::Cell::new(Vec::new()) };
+}
+
 struct Bnb<'a> {
     c: &'a CostMatrix,
     full: u32,
@@ -149,6 +154,14 @@ pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, bud
             nb
         })
         .collect();
+    // The memo's values are read only where `known` says they were
+    // written in this search, so the table is kept between searches on a
+    // thread rather than zeroed for each: 512 KB at 16 cells, against the
+    // 8 KB of `known`.
+    let mut mst = MEMO.take();
+    if mst.len() < 1 << n {
+        mst.resize(1 << n, 0.0);
+    }
     let mut b = Bnb {
         c: &ct,
         full: ((1u64 << n) - 1) as u32,
@@ -160,11 +173,12 @@ pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, bud
         limit,
         budget,
         cancelled: false,
-        mst: vec![0.0; 1 << n],
+        mst,
         known: vec![0; (1usize << n).div_ceil(64)],
         neighbours,
     };
     let finished = b.dfs(0, 1, 0.0);
+    MEMO.set(std::mem::take(&mut b.mst));
     if b.cancelled {
         return Err(Cancelled);
     }
