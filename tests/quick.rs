@@ -4,7 +4,7 @@
 
 use serde_json::{Value, json};
 use stepstare::api::dto::RoiDto;
-use stepstare::api::plan::{Limits, Planned, QUICK_CELLS, QUICK_VERTICES, Quick, prepare, prepare_quick};
+use stepstare::api::plan::{Limits, Planned, QUICK_CELLS, QUICK_ESTIMATE_CELLS, QUICK_VERTICES, Quick, prepare, prepare_quick};
 use stepstare::api::{PlanRequest, parse_value};
 use stepstare::budget::Budget;
 use stepstare::geometry::{Roi, RoiShape};
@@ -40,12 +40,14 @@ fn quick(req: &PlanRequest) -> Option<Result<Planned, String>> {
     }
 }
 
-/// The plan a lane makes of a request the quick path validated and left
-/// to it; `None` when the quick path did not validate it.
-fn finished_in_lane(req: &PlanRequest) -> Option<Planned> {
+/// The plan a lane makes of a request the quick path validated (and
+/// perhaps estimated) and left to it, and whether the estimate was kept;
+/// `None` when the quick path did not validate it.
+fn finished_in_lane(req: &PlanRequest) -> Option<(Planned, bool)> {
     let profile = req.profile.clone().unwrap();
     match prepare_quick(req, &profile, &Limits::default()).unwrap() {
-        Quick::Validated(p) => Some(p.estimated(req, &Limits::default()).unwrap().run(&Budget::unlimited()).unwrap()),
+        Quick::Estimated(p) => Some((p.run(&Budget::unlimited()).unwrap(), true)),
+        Quick::Validated(p) => Some((p.estimated(req, &Limits::default()).unwrap().run(&Budget::unlimited()).unwrap(), false)),
         _ => None,
     }
 }
@@ -62,7 +64,7 @@ fn same(a: &Planned, b: &Planned) {
 fn quick_plans_are_the_lane_plans_and_only_small_plans_are_quick() {
     let paper = stepstare::dataset::generate(5, 2).unwrap().into_iter().map(|s| s.roi);
     let regions = stepstare::dataset::regions::generate(8, 4).into_iter().map(|(_, r)| r);
-    let (mut quick_n, mut lane_n, mut validated_n) = (0, 0, 0);
+    let (mut quick_n, mut lane_n, mut validated_n, mut estimated_n) = (0, 0, 0, 0);
     for roi in paper.chain(regions) {
         let req = request(roi_json(&roi), json!({}));
         let Ok(by_lane) = lane(&req) else { continue };
@@ -81,9 +83,12 @@ fn quick_plans_are_the_lane_plans_and_only_small_plans_are_quick() {
                 assert!(by_lane.coverage.cells.len() > QUICK_CELLS || vertices > QUICK_VERTICES, "{roi:?} was small but not quick");
                 // Left to a lane after validation, it is planned as if the
                 // lane had prepared it.
-                if let Some(p) = finished_in_lane(&req) {
+                if let Some((p, estimated)) = finished_in_lane(&req) {
                     same(&p, &by_lane);
                     validated_n += 1;
+                    // The estimate is kept up to its cap, and only there.
+                    assert_eq!(estimated, p.coverage.cells.len() <= QUICK_ESTIMATE_CELLS, "{roi:?}");
+                    estimated_n += usize::from(estimated);
                 }
                 lane_n += 1;
             }
@@ -93,11 +98,18 @@ fn quick_plans_are_the_lane_plans_and_only_small_plans_are_quick() {
     assert!(quick_n >= 40, "{quick_n} quick plans");
     assert!(lane_n >= 3, "{lane_n} plans left to the lanes");
     assert!(validated_n >= 1, "{validated_n} plans left to the lanes after validation");
-    // A disk of many cells is left to the lanes after an AHG attempt.
-    let big = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 3000.0}), json!({}));
-    assert!(lane(&big).unwrap().coverage.cells.len() > QUICK_CELLS);
-    assert!(quick(&big).is_none());
-    same(&finished_in_lane(&big).expect("validated by the quick path"), &lane(&big).unwrap());
+    assert!(estimated_n >= 1, "{estimated_n} plans left to the lanes after the estimate");
+    // A disk of many cells is left to the lanes after an AHG attempt,
+    // without its estimate when that is over the estimate's cap.
+    for (radius_m, kept) in [(1800.0, true), (3000.0, false)] {
+        let big = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": radius_m}), json!({}));
+        let cells = lane(&big).unwrap().coverage.cells.len();
+        assert!(cells > QUICK_CELLS && (cells <= QUICK_ESTIMATE_CELLS) == kept, "{radius_m} m: {cells} cells");
+        assert!(quick(&big).is_none());
+        let (p, estimated) = finished_in_lane(&big).expect("validated by the quick path");
+        same(&p, &lane(&big).unwrap());
+        assert_eq!(estimated, kept);
+    }
 }
 
 #[test]

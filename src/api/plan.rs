@@ -19,7 +19,7 @@ use crate::path::{self, Chebyshev, Path, PathKind, PathMetric, Schedule, Timing,
 use std::time::Instant;
 
 mod cost;
-pub use cost::{CHEAP_CELLS, CHEAP_VERTICES, Cost, QUICK_CELLS, QUICK_VERTICES, Quick, prepare_quick};
+pub use cost::{CHEAP_CELLS, CHEAP_VERTICES, Cost, QUICK_CELLS, QUICK_ESTIMATE_CELLS, QUICK_VERTICES, Quick, prepare_quick};
 
 /// Limits of planning that are configuration, not request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -53,6 +53,7 @@ impl AppState {
         let step = self
             .plan(Lane::Interactive, move |budget| {
                 let prepared = match quick {
+                    Quick::Estimated(p) => *p,
                     Quick::Validated(p) => p.estimated(&req, &limits)?,
                     _ => prepare(&req, &profile, &limits)?,
                 };

@@ -30,6 +30,13 @@ pub const CHEAP_VERTICES: usize = 500;
 /// where a whole plan answer is tens of microseconds.
 pub const QUICK_CELLS: usize = 16;
 
+/// Most cells [`prepare_quick`]'s estimate plans before it leaves the
+/// request to a lane to estimate anew. A region's AHG plan tries several
+/// groupings and stacks, each up to the cap, so an attempt stopped at
+/// [`QUICK_CELLS`] cost about what the whole plan costs, and a lane then
+/// made it again: past `QUICK_CELLS`, an estimate up to this cap is kept.
+pub const QUICK_ESTIMATE_CELLS: usize = 64;
+
 /// Most vertices of a quick plan's region (a circle counts as none): its
 /// validation and clipping stay within microseconds.
 pub const QUICK_VERTICES: usize = 64;
@@ -70,8 +77,13 @@ fn vertex_count(roi: &RoiDto) -> Option<usize> {
 pub enum Quick {
     /// Validated and estimated within [`QUICK_CELLS`]: plan it here.
     Ready(Box<Prepared>),
-    /// Validated, small on its face, but over [`QUICK_CELLS`] cells: a lane
-    /// finishes it with [`Prepared::estimated`] (validation is not repeated).
+    /// Validated and estimated, over [`QUICK_CELLS`] cells but within
+    /// [`QUICK_ESTIMATE_CELLS`]: a lane plans it with [`Prepared::run`]
+    /// (neither validation nor the estimate is repeated).
+    Estimated(Box<Prepared>),
+    /// Validated, small on its face, but over [`QUICK_ESTIMATE_CELLS`]
+    /// cells: a lane finishes it with [`Prepared::estimated`] (validation
+    /// is not repeated).
     Validated(Box<Prepared>),
     /// Not small on its face (a searching method, a moving platform, many
     /// vertices, GeoJSON): a lane prepares it with [`super::prepare`].
@@ -80,6 +92,7 @@ pub enum Quick {
 
 // A quick plan is a cheap one: it never needs the lanes' choice.
 const _: () = assert!(QUICK_CELLS <= CHEAP_CELLS && QUICK_VERTICES <= CHEAP_VERTICES);
+const _: () = assert!(QUICK_CELLS <= QUICK_ESTIMATE_CELLS);
 
 /// [`super::prepare`] for a request that is small on its face (a grid
 /// method, a static platform, at most [`QUICK_VERTICES`] vertices) and
@@ -90,17 +103,19 @@ const _: () = assert!(QUICK_CELLS <= CHEAP_CELLS && QUICK_VERTICES <= CHEAP_VERT
 /// a loaded 2-core machine), so the service makes quick plans on the
 /// request's own worker thread. What that thread can be held for is
 /// bounded before any planning: the vertex cap bounds validation, and the
-/// estimate stops at the cell cap, so a request that is not quick costs
-/// only an AHG attempt of at most `QUICK_CELLS` cells before it moves to a
-/// lane. Validation refusals are final here as in a lane.
+/// estimate stops at [`QUICK_ESTIMATE_CELLS`], so a request that is not
+/// quick costs only an AHG attempt of at most that many cells before it
+/// moves to a lane, which keeps the estimate when it finished. Validation
+/// refusals are final here as in a lane.
 pub fn prepare_quick(req: &PlanRequest, profile: &Profile, limits: &Limits) -> Result<Quick, ApiError> {
     let still = req.platform.velocity_m_s.is_none_or(|v| v == [0.0, 0.0]);
     if !grid(req.method) || !still || vertex_count(&req.roi).is_none_or(|n| n > QUICK_VERTICES) {
         return Ok(Quick::No);
     }
     let mut prepared = Box::new(validate(req, profile, limits)?);
-    match prepared.estimate(QUICK_CELLS.min(limits.max_cells)) {
-        Ok(()) => Ok(Quick::Ready(prepared)),
+    match prepared.estimate(QUICK_ESTIMATE_CELLS.min(limits.max_cells)) {
+        Ok(()) if prepared.estimate <= QUICK_CELLS => Ok(Quick::Ready(prepared)),
+        Ok(()) => Ok(Quick::Estimated(prepared)),
         Err(PlanError::TooManyCells { .. }) => Ok(Quick::Validated(prepared)),
         Err(e) => Err(rename(e, req)),
     }
