@@ -127,11 +127,9 @@ mod tests {
         for seed in 0..20 {
             let cells = random_cells(seed, 5 + (seed as usize % 10));
             let by_time = tour(&CostMatrix::new(&cells, &t), &TourOptions::default(), &budget).unwrap();
-            let angles = CostMatrix::new(&cells, &Chebyshev);
-            let by_angle = tour(&angles, &TourOptions::default(), &budget).unwrap();
+            let by_angle = tour(&CostMatrix::new(&cells, &Chebyshev), &TourOptions::default(), &budget).unwrap();
             assert!((by_time.length * 0.7 - by_angle.length).abs() < 1e-12, "seed {seed}");
-            // Ties may be broken differently; the fastest order is a shortest one.
-            assert!((path_length(&angles, &by_time.order, true) - by_angle.length).abs() < 1e-12, "seed {seed}");
+            assert_eq!(by_time.order, by_angle.order, "seed {seed}");
         }
     }
 

@@ -136,6 +136,9 @@ pub(super) fn tour(
             rng ^= rng << 17;
             (rng % m as u64) as usize
         };
+        // The kicks' searches prune; the descents to the first local
+        // optimum (and branch and bound's incumbent) do not.
+        scratch.prune = true;
         // The kicked tour, in one buffer for all the kicks.
         let mut ct = Tour::new(t.order.clone());
         for _ in 0..opts.kicks {
@@ -193,11 +196,18 @@ struct Scratch {
     /// All false between calls.
     queued: Vec<bool>,
     touched: Vec<usize>,
+    /// Whether Or-opt prunes by its gain criterion ([`or_opt_at`]).
+    prune: bool,
 }
 
 impl Scratch {
     fn new(n: usize) -> Self {
-        Scratch { queue: std::collections::VecDeque::with_capacity(n), queued: vec![false; n], touched: Vec::with_capacity(8) }
+        Scratch {
+            queue: std::collections::VecDeque::with_capacity(n),
+            queued: vec![false; n],
+            touched: Vec::with_capacity(8),
+            prune: false,
+        }
     }
 }
 
@@ -213,7 +223,7 @@ fn improve_from(
     if n < 5 {
         return Ok(());
     }
-    let Scratch { queue, queued, touched } = scratch;
+    let Scratch { queue, queued, touched, prune } = scratch;
     queue.clear();
     queue.extend(start.iter().copied());
     for &v in start {
@@ -227,7 +237,7 @@ fn improve_from(
         }
         queued[a] = false;
         touched.clear();
-        if two_opt_at(c, nbrs, t, a, touched) || or_opt_at(c, nbrs, t, a, touched) {
+        if two_opt_at(c, nbrs, t, a, touched) || or_opt_at(c, nbrs, t, a, touched, *prune) {
             touched.push(a);
             for &v in touched.iter() {
                 if !queued[v] {
@@ -266,13 +276,13 @@ fn two_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touch
 
 /// One improving Or-opt move of a segment of 1–3 cells starting at `a`,
 /// reinserted next to a neighbour of one of its ends, either way round.
-/// A neighbour is only tried while the edge it would make with the end is
-/// shorter than what taking the segment out saves (the gain criterion, as
-/// in 2-opt's break): the lists are sorted, so the rest would cost more
-/// than that edge alone. Moves whose other two edges make up for a longer
-/// one are missed; on the load test's regions the tours come out 0.02 %
-/// longer in total for half the time (`cargo bench --bench paths -- kicks`).
-fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
+/// With `prune`, a neighbour is tried only while the edge it would make
+/// with the end is shorter than what taking the segment out saves (the
+/// gain criterion, like 2-opt's break); the lists are sorted, so every
+/// later neighbour's edge is longer still. That misses moves whose other
+/// two edges make up for a longer first one, so only the kicks prune:
+/// branch and bound's incumbent and the first descent are as before.
+fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>, prune: bool) -> bool {
     let n = t.n();
     let eps = 1e-12;
     let i = t.pos[a];
@@ -294,7 +304,7 @@ fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touche
             let other = if end == s0 { s1 } else { s0 };
             for &x in &nbrs[end] {
                 let joined = c.get(x, end);
-                if joined >= removed {
+                if prune && joined >= removed {
                     break;
                 }
                 if in_seg(x) {
