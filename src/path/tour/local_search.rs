@@ -136,9 +136,6 @@ pub(super) fn tour(
             rng ^= rng << 17;
             (rng % m as u64) as usize
         };
-        // The kicks' searches prune; the descents to the first local
-        // optimum (and branch and bound's incumbent) do not.
-        scratch.prune = true;
         // The kicked tour, in one buffer for all the kicks.
         let mut ct = Tour::new(t.order.clone());
         for _ in 0..opts.kicks {
@@ -165,7 +162,8 @@ pub(super) fn tour(
             cand.extend_from_slice(&o[cut[2]..]);
             let touched = [o[cut[0] - 1], o[cut[0]], o[cut[1] - 1], o[cut[1]], o[cut[2] - 1], o[cut[2] % n]];
             ct.take_spare();
-            improve_from(c, &nbrs, &mut ct, &touched, &mut scratch, budget)?;
+            // Only the kicks' searches prune (see `or_opt_at`).
+            improve_from(c, &nbrs, &mut ct, &touched, true, &mut scratch, budget)?;
             let len = path_length(c, &ct.order, true);
             if len < best_len - 1e-12 * best_len {
                 best_len = len;
@@ -185,7 +183,7 @@ pub(super) fn tour(
 /// bits"), so after a kick only the few cells it touched are re-examined.
 fn improve(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, scratch: &mut Scratch, budget: &Budget) -> Result<(), Cancelled> {
     let all: Vec<usize> = t.order.clone();
-    improve_from(c, nbrs, t, &all, scratch, budget)
+    improve_from(c, nbrs, t, &all, false, scratch, budget)
 }
 
 /// The local search's work lists, kept between its calls (every kick is
@@ -196,18 +194,11 @@ struct Scratch {
     /// All false between calls.
     queued: Vec<bool>,
     touched: Vec<usize>,
-    /// Whether Or-opt prunes by its gain criterion ([`or_opt_at`]).
-    prune: bool,
 }
 
 impl Scratch {
     fn new(n: usize) -> Self {
-        Scratch {
-            queue: std::collections::VecDeque::with_capacity(n),
-            queued: vec![false; n],
-            touched: Vec::with_capacity(8),
-            prune: false,
-        }
+        Scratch { queue: std::collections::VecDeque::with_capacity(n), queued: vec![false; n], touched: Vec::with_capacity(8) }
     }
 }
 
@@ -216,6 +207,7 @@ fn improve_from(
     nbrs: &[Vec<usize>],
     t: &mut Tour,
     start: &[usize],
+    prune: bool,
     scratch: &mut Scratch,
     budget: &Budget,
 ) -> Result<(), Cancelled> {
@@ -223,7 +215,7 @@ fn improve_from(
     if n < 5 {
         return Ok(());
     }
-    let Scratch { queue, queued, touched, prune } = scratch;
+    let Scratch { queue, queued, touched } = scratch;
     queue.clear();
     queue.extend(start.iter().copied());
     for &v in start {
@@ -237,7 +229,7 @@ fn improve_from(
         }
         queued[a] = false;
         touched.clear();
-        if two_opt_at(c, nbrs, t, a, touched) || or_opt_at(c, nbrs, t, a, touched, *prune) {
+        if two_opt_at(c, nbrs, t, a, touched) || or_opt_at(c, nbrs, t, a, touched, prune) {
             touched.push(a);
             for &v in touched.iter() {
                 if !queued[v] {
@@ -281,7 +273,8 @@ fn two_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touch
 /// gain criterion, like 2-opt's break); the lists are sorted, so every
 /// later neighbour's edge is longer still. That misses moves whose other
 /// two edges make up for a longer first one, so only the kicks prune:
-/// branch and bound's incumbent and the first descent are as before.
+/// the first descent, and so branch and bound's incumbent, tries every
+/// insertion.
 fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>, prune: bool) -> bool {
     let n = t.n();
     let eps = 1e-12;
