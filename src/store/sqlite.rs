@@ -3,6 +3,7 @@
 
 use super::{ProfileRecord, ProfileStore, StoreError, new_id, now_rfc3339};
 use rusqlite::{Connection, ErrorCode, OptionalExtension, params};
+use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Mutex;
 
@@ -20,9 +21,63 @@ const MIGRATIONS: &[&str] = &["CREATE TABLE profiles (
 
 /// Profiles in one SQLite file. One connection behind a mutex: profile
 /// traffic is light, and SQLite serialises writers anyway.
+///
+/// Reads by id are answered from the records last read, for as long as
+/// `PRAGMA data_version` shows no commit by another connection (another
+/// process on the same file included) and this one has not written them:
+/// a plan by stored profile reads its profile on every request.
 #[derive(Debug)]
 pub struct SqliteStore {
-    conn: Mutex<Connection>,
+    conn: Mutex<Db>,
+}
+
+/// At most this many records are kept for reads by id (profiles are
+/// small: a camera, a gimbal and a name of at most 200 characters).
+const RECENT_MAX: usize = 256;
+
+#[derive(Debug)]
+struct Db {
+    conn: Connection,
+    /// The `data_version` the records in `recent` were read under.
+    data_version: i64,
+    recent: HashMap<String, ProfileRecord>,
+}
+
+impl std::ops::Deref for Db {
+    type Target = Connection;
+    fn deref(&self) -> &Connection {
+        &self.conn
+    }
+}
+
+impl std::ops::DerefMut for Db {
+    fn deref_mut(&mut self) -> &mut Connection {
+        &mut self.conn
+    }
+}
+
+impl Db {
+    /// Profile `id` as stored now: from `recent` unless another connection
+    /// has committed since it was read.
+    fn get(&mut self, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
+        let version: i64 =
+            self.conn.prepare_cached("PRAGMA data_version").and_then(|mut st| st.query_row([], |r| r.get(0))).map_err(unavailable)?;
+        if version != self.data_version {
+            self.recent.clear();
+            self.data_version = version;
+        }
+        if let Some(r) = self.recent.get(id) {
+            return Ok(Some(r.clone()));
+        }
+        let r = current(&self.conn, id)?;
+        if let Some(r) = &r {
+            if self.recent.len() >= RECENT_MAX {
+                self.recent.clear();
+            }
+            self.recent.insert(id.to_string(), r.clone());
+        }
+        Ok(r)
+    }
 }
 
 fn unavailable(e: rusqlite::Error) -> StoreError {
@@ -53,10 +108,10 @@ impl SqliteStore {
         for (i, m) in MIGRATIONS.iter().enumerate().skip(done) {
             conn.execute_batch(&format!("BEGIN; {m}; PRAGMA user_version = {}; COMMIT;", i + 1)).map_err(unavailable)?;
         }
-        Ok(SqliteStore { conn: Mutex::new(conn) })
+        Ok(SqliteStore { conn: Mutex::new(Db { conn, data_version: i64::MIN, recent: HashMap::new() }) })
     }
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, Connection> {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Db> {
         // SQLite transactions keep the file consistent whatever the panicking
         // thread was doing, so a poisoned lock is still safe to use.
         self.conn.lock().unwrap_or_else(|e| e.into_inner())
@@ -81,7 +136,8 @@ fn is_unique_violation(e: &rusqlite::Error) -> bool {
 }
 
 fn current(conn: &Connection, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
-    let mut st = conn.prepare_cached(&format!("SELECT {COLUMNS} FROM profiles WHERE id = ?1")).map_err(unavailable)?;
+    let mut st =
+        conn.prepare_cached("SELECT id, name, body, version, created_at, updated_at FROM profiles WHERE id = ?1").map_err(unavailable)?;
     st.query_row(params![id], row).optional().map_err(unavailable)
 }
 
@@ -106,24 +162,26 @@ impl ProfileStore for SqliteStore {
     }
 
     fn get(&self, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
-        current(&self.lock(), id)
+        self.lock().get(id)
     }
 
     /// A read of one row by key from the page cache, when no other call of
     /// this process holds the connection (a write's fsync would): in WAL
     /// mode readers do not wait for writers.
     fn try_get(&self, id: &str) -> Option<Result<Option<ProfileRecord>, StoreError>> {
-        let conn = match self.conn.try_lock() {
+        let mut db = match self.conn.try_lock() {
             Ok(c) => c,
             Err(std::sync::TryLockError::Poisoned(e)) => e.into_inner(),
             Err(std::sync::TryLockError::WouldBlock) => return None,
         };
-        Some(current(&conn, id))
+        Some(db.get(id))
     }
 
     fn replace(&self, id: &str, name: &str, body: &str, if_match: Option<u64>) -> Result<ProfileRecord, StoreError> {
-        let mut conn = self.lock();
-        let tx = conn.transaction().map_err(unavailable)?;
+        let mut db = self.lock();
+        // This connection's own commits leave `data_version` as it was.
+        db.recent.remove(id);
+        let tx = db.transaction().map_err(unavailable)?;
         let old = current(&tx, id)?.ok_or(StoreError::NotFound)?;
         if if_match.is_some_and(|v| v != old.version) {
             return Err(StoreError::VersionMismatch { current: old.version });
@@ -139,8 +197,9 @@ impl ProfileStore for SqliteStore {
     }
 
     fn delete(&self, id: &str, if_match: Option<u64>) -> Result<(), StoreError> {
-        let mut conn = self.lock();
-        let tx = conn.transaction().map_err(unavailable)?;
+        let mut db = self.lock();
+        db.recent.remove(id);
+        let tx = db.transaction().map_err(unavailable)?;
         let old = current(&tx, id)?.ok_or(StoreError::NotFound)?;
         if if_match.is_some_and(|v| v != old.version) {
             return Err(StoreError::VersionMismatch { current: old.version });
@@ -174,6 +233,41 @@ mod tests {
         assert_eq!(s.try_get(&a.id), None);
         drop(held);
         assert_eq!(s.try_get("missing"), Some(Ok(None)));
+    }
+
+    /// Reads by id come from the records last read only while nothing
+    /// changed them: writes by another connection to the same file (as
+    /// another process would make) and by this one are seen at once.
+    #[test]
+    fn remembered_reads_see_every_write() {
+        let dir = std::env::temp_dir().join(format!("stepstare-sqlite-recent-{}", std::process::id()));
+        let path = dir.join("p.db");
+        let (ours, theirs) = (SqliteStore::open(&path).unwrap(), SqliteStore::open(&path).unwrap());
+        let a = ours.create("a", r#"{"v":1}"#).unwrap();
+        assert_eq!(ours.get(&a.id).unwrap(), Some(a.clone()));
+        assert_eq!(ours.lock().recent.len(), 1);
+        let a2 = theirs.replace(&a.id, "a", r#"{"v":2}"#, Some(1)).unwrap();
+        assert_eq!(ours.get(&a.id).unwrap(), Some(a2.clone()));
+        assert_eq!(ours.try_get(&a.id), Some(Ok(Some(a2.clone()))));
+        let a3 = ours.replace(&a.id, "a", r#"{"v":3}"#, Some(2)).unwrap();
+        assert_eq!(ours.get(&a.id).unwrap(), Some(a3.clone()));
+        assert_eq!(theirs.get(&a.id).unwrap(), Some(a3.clone()));
+        theirs.delete(&a.id, Some(3)).unwrap();
+        assert_eq!(ours.get(&a.id).unwrap(), None);
+        let b = ours.create("b", "{}").unwrap();
+        assert_eq!(theirs.get(&b.id).unwrap(), Some(b.clone()));
+        ours.delete(&b.id, None).unwrap();
+        assert_eq!(ours.get(&b.id).unwrap(), None);
+        assert_eq!(theirs.get(&b.id).unwrap(), None);
+        // Misses are not kept, and the kept records stay few.
+        let ids: Vec<String> = (0..RECENT_MAX + 10).map(|i| ours.create(&format!("p{i}"), "{}").unwrap().id).collect();
+        for id in &ids {
+            assert!(ours.get(id).unwrap().is_some());
+            assert_eq!(ours.get(&format!("{id}x")).unwrap(), None);
+        }
+        assert!(ours.lock().recent.len() <= RECENT_MAX);
+        drop((ours, theirs));
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]
