@@ -56,8 +56,9 @@ fn check_objects(v: &serde_json::Value, paths: &[&str]) -> Result<(), ApiError> 
 
 /// Parse any request body with the error mapping of [`parse_plan_request`].
 ///
-/// A body that is [`plainly_shaped`] is read straight into `T`, without
-/// the intermediate `serde_json::Value` (in-process, a plan body with an
+/// A plainly shaped body (it opens with `{`, has no backslash, and every
+/// key that must hold an object is followed by `{`) is read straight into
+/// `T`, without the intermediate `serde_json::Value` (in-process, a plan body with an
 /// inline profile then parses in 6.9 µs instead of 12.9). Any body the
 /// check might refuse, and any body that does not read, goes the checked
 /// way, so the answer and the error are the same either way.
