@@ -82,24 +82,19 @@ pub(super) fn tour(
     let n = c.len();
     let k = NEIGHBOURS.min(n - 1);
     // O(n²) on thousands of cells: ask the budget every few rows.
-    let mut nbrs = Neighbours { k, cells: Vec::with_capacity(n * k), costs: Vec::with_capacity(n * k) };
-    // (cost, cell) pairs, ordered by cost then cell: a total order, so the
-    // lists do not depend on the sorting algorithm.
-    let mut nb: Vec<(f64, usize)> = Vec::with_capacity(n);
-    let by_cost = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
-    for v in 0..n {
-        budget.check_every(v, n)?;
-        nb.clear();
-        let row = c.row(v);
-        nb.extend((0..n).filter(|&u| u != v).map(|u| (row[u], u)));
-        if nb.len() > k {
-            nb.select_nth_unstable_by(k, by_cost);
-            nb.truncate(k);
-        }
-        nb.sort_by(by_cost);
-        nbrs.cells.extend(nb.iter().map(|p| p.1));
-        nbrs.costs.extend(nb.iter().map(|p| p.0));
-    }
+    let nbrs: Vec<Vec<usize>> = (0..n)
+        .map(|v| {
+            budget.check_every(v, n)?;
+            let mut nb: Vec<usize> = (0..n).filter(|&u| u != v).collect();
+            let by_cost = |a: &usize, b: &usize| c.get(v, *a).total_cmp(&c.get(v, *b)).then(a.cmp(b));
+            if nb.len() > k {
+                nb.select_nth_unstable_by(k, by_cost);
+                nb.truncate(k);
+            }
+            nb.sort_by(by_cost);
+            Ok(nb)
+        })
+        .collect::<Result<_, Cancelled>>()?;
     let mut order = Vec::with_capacity(n);
     let mut used = vec![false; n];
     let mut cur = 0;
@@ -182,28 +177,11 @@ pub(super) fn tour(
     Ok((order, best_len))
 }
 
-/// Each cell's nearest cells, nearest first, with their costs: `k` per
-/// cell, in one array each (the moves read a cell's list and the cost to
-/// each entry, so the cost sits beside it instead of in the matrix row).
-struct Neighbours {
-    k: usize,
-    cells: Vec<usize>,
-    costs: Vec<f64>,
-}
-
-impl Neighbours {
-    /// The cells nearest to `v` and `c(v, ·)` to each (the matrix is symmetric).
-    fn of(&self, v: usize) -> impl Iterator<Item = (usize, f64)> + '_ {
-        let r = v * self.k..(v + 1) * self.k;
-        self.cells[r.clone()].iter().copied().zip(self.costs[r].iter().copied())
-    }
-}
-
 /// 2-opt and Or-opt (segments of 1–3 cells, either orientation) over the
 /// candidate lists `nbrs` until neither finds an improvement. Cells whose
 /// neighbourhood has not changed are not looked at again ("don't-look
 /// bits"), so after a kick only the few cells it touched are re-examined.
-fn improve(c: &CostMatrix, nbrs: &Neighbours, t: &mut Tour, scratch: &mut Scratch, budget: &Budget) -> Result<(), Cancelled> {
+fn improve(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, scratch: &mut Scratch, budget: &Budget) -> Result<(), Cancelled> {
     let all: Vec<usize> = t.order.clone();
     improve_from(c, nbrs, t, &all, false, scratch, budget)
 }
@@ -226,7 +204,7 @@ impl Scratch {
 
 fn improve_from(
     c: &CostMatrix,
-    nbrs: &Neighbours,
+    nbrs: &[Vec<usize>],
     t: &mut Tour,
     start: &[usize],
     prune: bool,
@@ -267,13 +245,12 @@ fn improve_from(
 /// One improving 2-opt move with a new edge `(a, x)`, `x` among `a`'s
 /// neighbours: on the successor side the other new edge is
 /// `(succ a, succ x)`, on the predecessor side `(pred a, pred x)`.
-fn two_opt_at(c: &CostMatrix, nbrs: &Neighbours, t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
+fn two_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>) -> bool {
     let eps = 1e-12;
     for forward in [true, false] {
         let b = if forward { t.succ(a) } else { t.pred(a) };
-        let cab = c.get(a, b);
-        for (x, cax) in nbrs.of(a) {
-            let gain_edge = cab - cax;
+        for &x in &nbrs[a] {
+            let gain_edge = c.get(a, b) - c.get(a, x);
             if gain_edge <= eps {
                 break;
             }
@@ -298,7 +275,7 @@ fn two_opt_at(c: &CostMatrix, nbrs: &Neighbours, t: &mut Tour, a: usize, touched
 /// two edges make up for a longer first one, so only the kicks prune:
 /// the first descent, and so branch and bound's incumbent, tries every
 /// insertion.
-fn or_opt_at(c: &CostMatrix, nbrs: &Neighbours, t: &mut Tour, a: usize, touched: &mut Vec<usize>, prune: bool) -> bool {
+fn or_opt_at(c: &CostMatrix, nbrs: &[Vec<usize>], t: &mut Tour, a: usize, touched: &mut Vec<usize>, prune: bool) -> bool {
     let n = t.n();
     let eps = 1e-12;
     let i = t.pos[a];
@@ -318,7 +295,8 @@ fn or_opt_at(c: &CostMatrix, nbrs: &Neighbours, t: &mut Tour, a: usize, touched:
         let mut best: Option<(f64, usize, bool, usize)> = None;
         for &end in &[s0, s1] {
             let other = if end == s0 { s1 } else { s0 };
-            for (x, joined) in nbrs.of(end) {
+            for &x in &nbrs[end] {
+                let joined = c.get(x, end);
                 if prune && joined >= removed {
                     break;
                 }

@@ -27,56 +27,48 @@ pub(super) fn penalties(
     let mut best = f64::NEG_INFINITY;
     let mut lambda = 2.0;
     let mut stale = 0;
+    let mut dist = vec![0.0; n];
+    let mut from = vec![0usize; n];
     let mut deg = vec![0i32; n];
-    // The cells still outside the tree, with each one's distance to it, the
-    // tree cell that distance is to, and its penalty: side by side, so that
-    // Prim's inner loop reads them in order and gathers only the cost row.
-    let (mut cell, mut dist, mut from, mut pen) =
-        (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut outside: Vec<usize> = Vec::with_capacity(n);
     for it in 0..iterations {
         budget.check_every(it, n * n)?;
         if it > 0 && deadline.is_some_and(|d| Instant::now() > d) {
             break;
         }
         deg.iter_mut().for_each(|d| *d = 0);
-        // Prim over cells 1..n with costs c_ij + π_i + π_j; the outside
-        // shrinks as cells join, so each step only scans the cells still
-        // outside, once: the pass that lowers their distances also finds
-        // the nearest (the first of equals, as a separate scan would).
+        // Prim over cells 1..n with costs c_ij + π_i + π_j; `outside` shrinks
+        // as cells join, so each step only scans the cells still outside,
+        // once: the pass that lowers their distances also finds the nearest
+        // (the first of equals, as a separate scan would).
         let mut total = 0.0;
-        cell.clear();
-        dist.clear();
-        from.clear();
-        pen.clear();
+        outside.clear();
+        outside.extend(2..n);
         let mut best_k = 0;
         let mut best_d = f64::INFINITY;
         for (k, j) in (2..n).enumerate() {
-            let d = c.get(1, j) + pi[1] + pi[j];
-            cell.push(j);
-            dist.push(d);
-            from.push(1);
-            pen.push(pi[j]);
-            if d < best_d {
-                (best_k, best_d) = (k, d);
+            dist[j] = c.get(1, j) + pi[1] + pi[j];
+            from[j] = 1;
+            if dist[j] < best_d {
+                (best_k, best_d) = (k, dist[j]);
             }
         }
-        while !cell.is_empty() {
-            let u = cell.swap_remove(best_k);
-            total += dist.swap_remove(best_k);
+        while !outside.is_empty() {
+            let u = outside.swap_remove(best_k);
+            total += dist[u];
             deg[u] += 1;
-            deg[from.swap_remove(best_k)] += 1;
-            pen.swap_remove(best_k);
+            deg[from[u]] += 1;
             let row = c.row(u);
             let pu = pi[u];
             (best_k, best_d) = (0, f64::INFINITY);
-            for k in 0..cell.len() {
-                let w = row[cell[k]] + pu + pen[k];
-                if w < dist[k] {
-                    dist[k] = w;
-                    from[k] = u;
+            for (k, &j) in outside.iter().enumerate() {
+                let w = row[j] + pu + pi[j];
+                if w < dist[j] {
+                    dist[j] = w;
+                    from[j] = u;
                 }
-                if dist[k] < best_d {
-                    (best_k, best_d) = (k, dist[k]);
+                if dist[j] < best_d {
+                    (best_k, best_d) = (k, dist[j]);
                 }
             }
         }
