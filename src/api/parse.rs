@@ -58,10 +58,10 @@ fn check_objects(v: &serde_json::Value, paths: &[&str]) -> Result<(), ApiError> 
 ///
 /// A plainly shaped body (it opens with `{`, has no backslash, and every
 /// key that must hold an object is followed by `{`) is read straight into
-/// `T`, without the intermediate `serde_json::Value` (in-process, a plan body with an
-/// inline profile then parses in 6.9 µs instead of 12.9). Any body the
-/// check might refuse, and any body that does not read, goes the checked
-/// way, so the answer and the error are the same either way.
+/// `T`, without the intermediate `serde_json::Value`: in-process, a plan
+/// body with an inline profile then parses in 6.9 µs instead of 12.9. Any
+/// body the check might refuse, and any body that does not read, goes the
+/// checked way, so the answer and the error are the same either way.
 pub fn parse_json<T: serde::de::DeserializeOwned + Shape>(text: &str) -> Result<T, ApiError> {
     if plainly_shaped(text, T::OBJECTS)
         && let Ok(v) = serde_json::from_str(text)
@@ -112,7 +112,7 @@ fn plainly_shaped(text: &str, objects: &[&str]) -> bool {
             end += 1;
         }
         let after = skip_space(end + 1);
-        if b.get(after) == Some(&b':') && is_object_key(&b[start..end.min(b.len())]) && b.get(skip_space(after + 1)) != Some(&b'{') {
+        if b.get(after) == Some(&b':') && is_object_key(&b[start..end]) && b.get(skip_space(after + 1)) != Some(&b'{') {
             return false;
         }
         i = end + 1;

@@ -165,9 +165,9 @@ impl ProfileStore for SqliteStore {
         self.lock().get(id)
     }
 
-    /// A read of one row by key from the page cache, when no other call of
-    /// this process holds the connection (a write's fsync would): in WAL
-    /// mode readers do not wait for writers.
+    /// A read of one row by key (from the records last read, or the page
+    /// cache), when no other call of this process holds the connection (a
+    /// write's fsync would): in WAL mode readers do not wait for writers.
     fn try_get(&self, id: &str) -> Option<Result<Option<ProfileRecord>, StoreError>> {
         let mut db = match self.conn.try_lock() {
             Ok(c) => c,
