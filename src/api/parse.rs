@@ -164,7 +164,7 @@ mod tests {
             body(PROFILE, PLATFORM, r#"["circle", [0, 0], 900]"#, ""),
             body("[]", PLATFORM, CIRCLE, ""),
             body(PROFILE, PLATFORM, CIRCLE, "").replace(r#""roi""#, r#""\u0072oi""#).replace(CIRCLE, r#"["circle", [0, 0], 900]"#),
-            body(&PROFILE.replace('}', r#", "gimbal": null}"#), PLATFORM, CIRCLE, ""),
+            body(&PROFILE.replace(r#", "resolution"#, r#", "gimbal": null, "resolution"#), PLATFORM, CIRCLE, ""),
             body(PROFILE, PLATFORM, CIRCLE, r#", "method": "a\"hg""#),
             format!("[{}]", body(PROFILE, PLATFORM, CIRCLE, "")),
         ];

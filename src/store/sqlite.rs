@@ -43,19 +43,6 @@ struct Db {
     recent: HashMap<String, ProfileRecord>,
 }
 
-impl std::ops::Deref for Db {
-    type Target = Connection;
-    fn deref(&self) -> &Connection {
-        &self.conn
-    }
-}
-
-impl std::ops::DerefMut for Db {
-    fn deref_mut(&mut self) -> &mut Connection {
-        &mut self.conn
-    }
-}
-
 impl Db {
     /// Profile `id` as stored now: from `recent` unless another connection
     /// has committed since it was read.
@@ -129,15 +116,20 @@ fn row(r: &rusqlite::Row<'_>) -> rusqlite::Result<ProfileRecord> {
     })
 }
 
-const COLUMNS: &str = "id, name, body, version, created_at, updated_at";
+/// The columns [`row`] reads, in its order (a macro, so that the queries
+/// are literals for the statement cache).
+macro_rules! columns {
+    () => {
+        "id, name, body, version, created_at, updated_at"
+    };
+}
 
 fn is_unique_violation(e: &rusqlite::Error) -> bool {
     matches!(e, rusqlite::Error::SqliteFailure(f, _) if f.code == ErrorCode::ConstraintViolation)
 }
 
 fn current(conn: &Connection, id: &str) -> Result<Option<ProfileRecord>, StoreError> {
-    let mut st =
-        conn.prepare_cached("SELECT id, name, body, version, created_at, updated_at FROM profiles WHERE id = ?1").map_err(unavailable)?;
+    let mut st = conn.prepare_cached(concat!("SELECT ", columns!(), " FROM profiles WHERE id = ?1")).map_err(unavailable)?;
     st.query_row(params![id], row).optional().map_err(unavailable)
 }
 
@@ -145,18 +137,20 @@ impl ProfileStore for SqliteStore {
     fn create(&self, name: &str, body: &str) -> Result<ProfileRecord, StoreError> {
         let now = now_rfc3339();
         let r = ProfileRecord { id: new_id(), name: name.into(), body: body.into(), version: 1, created_at: now.clone(), updated_at: now };
-        let conn = self.lock();
-        conn.execute(
-            "INSERT INTO profiles (id, name, body, version, created_at, updated_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-            params![r.id, r.name, r.body, r.version as i64, r.created_at, r.updated_at],
-        )
-        .map_err(|e| if is_unique_violation(&e) { StoreError::DuplicateName(name.into()) } else { unavailable(e) })?;
+        let db = self.lock();
+        db.conn
+            .execute(
+                "INSERT INTO profiles (id, name, body, version, created_at, updated_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+                params![r.id, r.name, r.body, r.version as i64, r.created_at, r.updated_at],
+            )
+            .map_err(|e| if is_unique_violation(&e) { StoreError::DuplicateName(name.into()) } else { unavailable(e) })?;
         Ok(r)
     }
 
     fn list(&self) -> Result<Vec<ProfileRecord>, StoreError> {
-        let conn = self.lock();
-        let mut st = conn.prepare_cached(&format!("SELECT {COLUMNS} FROM profiles ORDER BY created_at, rowid")).map_err(unavailable)?;
+        let db = self.lock();
+        let mut st =
+            db.conn.prepare_cached(concat!("SELECT ", columns!(), " FROM profiles ORDER BY created_at, rowid")).map_err(unavailable)?;
         let rows = st.query_map([], row).map_err(unavailable)?;
         rows.collect::<Result<_, _>>().map_err(unavailable)
     }
@@ -181,7 +175,7 @@ impl ProfileStore for SqliteStore {
         let mut db = self.lock();
         // This connection's own commits leave `data_version` as it was.
         db.recent.remove(id);
-        let tx = db.transaction().map_err(unavailable)?;
+        let tx = db.conn.transaction().map_err(unavailable)?;
         let old = current(&tx, id)?.ok_or(StoreError::NotFound)?;
         if if_match.is_some_and(|v| v != old.version) {
             return Err(StoreError::VersionMismatch { current: old.version });
@@ -199,7 +193,7 @@ impl ProfileStore for SqliteStore {
     fn delete(&self, id: &str, if_match: Option<u64>) -> Result<(), StoreError> {
         let mut db = self.lock();
         db.recent.remove(id);
-        let tx = db.transaction().map_err(unavailable)?;
+        let tx = db.conn.transaction().map_err(unavailable)?;
         let old = current(&tx, id)?.ok_or(StoreError::NotFound)?;
         if if_match.is_some_and(|v| v != old.version) {
             return Err(StoreError::VersionMismatch { current: old.version });
@@ -209,7 +203,7 @@ impl ProfileStore for SqliteStore {
     }
 
     fn ping(&self) -> Result<(), StoreError> {
-        self.lock().query_row("SELECT 1", [], |_| Ok(())).map_err(unavailable)
+        self.lock().conn.query_row("SELECT 1", [], |_| Ok(())).map_err(unavailable)
     }
 }
 
@@ -281,8 +275,8 @@ mod tests {
         let s = SqliteStore::open(&path).unwrap();
         let r = s.get(&id).unwrap().unwrap();
         assert_eq!((r.name.as_str(), r.body.as_str()), ("kept", r#"{"k":true}"#));
-        let mode: String = s.lock().pragma_query_value(None, "journal_mode", |r| r.get(0)).unwrap();
-        let sync: i64 = s.lock().pragma_query_value(None, "synchronous", |r| r.get(0)).unwrap();
+        let mode: String = s.lock().conn.pragma_query_value(None, "journal_mode", |r| r.get(0)).unwrap();
+        let sync: i64 = s.lock().conn.pragma_query_value(None, "synchronous", |r| r.get(0)).unwrap();
         assert_eq!((mode.as_str(), sync), ("wal", 2));
         drop(s);
         std::fs::remove_dir_all(&dir).unwrap();
