@@ -131,12 +131,29 @@ impl Bnb<'_> {
 /// `2 Σ π`, so the optimum is the same tour, but the spanning-tree bounds
 /// become much tighter.
 pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, budget: &Budget) -> Result<Option<Vec<usize>>, Cancelled> {
-    let n = c.len();
     // Subgradient steps are O(n²) each, search nodes are many: on the AHG
     // plans of `dataset::generate(1, 10)` (200 paper-sized ROIs), 100 steps
     // instead of 30 cut the nodes of the hardest 15-cell plan from 200 000
     // to 33 000 and the mean tour time by a third, the median unchanged.
-    let (_, pi) = one_tree::penalties(c, len, ROOT_ITERATIONS, None, budget)?;
+    let (root, pi) = one_tree::penalties(c, len, ROOT_ITERATIONS, None, budget)?;
+    // The search only takes a tour shorter than the incumbent by more than
+    // `tol`; when the root bound already rules that out, the incumbent is
+    // the answer. On the load test's 200 plans this holds for 180, whose
+    // searches cost 45 nodes on average.
+    if root >= len - tolerance(len) {
+        return Ok(Some(order.to_vec()));
+    }
+    search(c, &pi, order, len, limit, budget)
+}
+
+/// How much shorter than the incumbent a tour must be to replace it.
+fn tolerance(len: f64) -> f64 {
+    1e-12 * len.abs().max(f64::MIN_POSITIVE)
+}
+
+/// The depth-first search of [`solve`] on the costs shifted by `pi`.
+fn search(c: &CostMatrix, pi: &[f64], order: &[usize], len: f64, limit: usize, budget: &Budget) -> Result<Option<Vec<usize>>, Cancelled> {
+    let n = c.len();
     let mut v = vec![0.0; n * n];
     for i in 0..n {
         for j in 0..n {
@@ -166,7 +183,7 @@ pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, bud
         c: &ct,
         full: ((1u64 << n) - 1) as u32,
         best: shifted,
-        tol: 1e-12 * len.abs().max(f64::MIN_POSITIVE),
+        tol: tolerance(len),
         best_order: order.to_vec(),
         path: vec![0],
         nodes: 0,
@@ -183,4 +200,34 @@ pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, bud
         return Err(Cancelled);
     }
     Ok(finished.then_some(b.best_order))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::path::oracle::{brute_force_tour, is_permutation, uniform};
+    use crate::path::path_length;
+
+    /// The search itself, with no root shortcut: from the identity order as
+    /// incumbent, with and without the root penalties, it finds the optimum.
+    #[test]
+    fn the_search_finds_the_optimum_from_a_poor_incumbent() {
+        for n in 4..=9 {
+            for seed in 0..8 {
+                let mut next = uniform(seed * 13 + n as u64);
+                let pts: Vec<(f64, f64)> = (0..n).map(|_| (next(), next())).collect();
+                let v = (0..n * n).map(|k| (pts[k / n].0 - pts[k % n].0).hypot(pts[k / n].1 - pts[k % n].1)).collect();
+                let c = CostMatrix::from_values(n, v);
+                let start: Vec<usize> = (0..n).collect();
+                let len = path_length(&c, &start, true);
+                let (_, root_pi) = one_tree::penalties(&c, len, ROOT_ITERATIONS, None, &Budget::unlimited()).unwrap();
+                for pi in [vec![0.0; n], root_pi] {
+                    let order = search(&c, &pi, &start, len, usize::MAX, &Budget::unlimited()).unwrap().unwrap();
+                    assert!(is_permutation(&order, n) && order[0] == 0);
+                    let want = brute_force_tour(&c);
+                    assert!((path_length(&c, &order, true) - want).abs() < 1e-12, "n {n} seed {seed}");
+                }
+            }
+        }
+    }
 }
