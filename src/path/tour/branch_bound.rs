@@ -138,8 +138,8 @@ pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, bud
     let (root, pi) = one_tree::penalties(c, len, ROOT_ITERATIONS, None, budget)?;
     // The search only takes a tour shorter than the incumbent by more than
     // `tol`; when the root bound already rules that out, the incumbent is
-    // the answer. On the load test's 200 plans this holds for 180, whose
-    // searches cost 45 nodes on average.
+    // the answer. On the load test's 200 plans this holds for 180 (the
+    // 200 searches averaged 45 nodes).
     if root >= len - tolerance(len) {
         return Ok(Some(order.to_vec()));
     }
