@@ -124,7 +124,9 @@ impl Bnb<'_> {
 }
 
 /// Exact tour by branch and bound from the incumbent `order` of length
-/// `len`; `None` when more than `limit` nodes would be needed.
+/// `len`; `None` when more than `limit` nodes would be needed. The
+/// incumbent is returned without a search when the root's Held–Karp bound
+/// already reaches its length.
 ///
 /// The search runs on the costs `c_ij + π_i + π_j` with the Held–Karp
 /// penalties `π` of the root: every tour's length shifts by the same
@@ -137,7 +139,7 @@ pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, bud
     // to 33 000 and the mean tour time by a third, the median unchanged.
     let (root, pi) = one_tree::penalties(c, len, ROOT_ITERATIONS, None, budget)?;
     // The search only takes a tour shorter than the incumbent by more than
-    // `tol`; when the root bound already rules that out, the incumbent is
+    // the tolerance; when the root bound already rules that out, the incumbent is
     // the answer. On the load test's 200 plans this holds for 180 (the
     // 200 searches averaged 45 nodes).
     if root >= len - tolerance(len) {
