@@ -44,8 +44,7 @@ impl AppState {
         if let Quick::Ready(prepared) = quick {
             // It cannot be abandoned halfway (no await inside), but it ends
             // within about a millisecond at worst (the exact tour of 16
-            // cells, the heuristic's of 32), and it still stops at the
-            // deadline.
+            // cells), and it still stops at the deadline.
             let budget = Budget::until(std::time::Instant::now() + self.cfg.plan_deadline);
             let planned = prepared.run(&budget)?;
             self.record(&planned);

@@ -26,14 +26,9 @@ pub const CHEAP_CELLS: usize = 200;
 /// stack tried walks all the rings, and the coverage rate clips them.
 pub const CHEAP_VERTICES: usize = 500;
 
-/// Most cells of a quick plan ([`prepare_quick`]): the exact tour's range
-/// (16 cells), where a whole plan answer is tens of microseconds, and the
-/// heuristic's up to 32, where it is at most a few hundred: regions of
-/// 17–32 cells took 0.13–0.42 ms each in-process, against 0.45 ms for the
-/// slowest exact tour of 14 cells in the paths bench. Handing those to a
-/// lane cost the load test's region row (6–30 cells) 8–10 % of its
-/// throughput (docs/performance.md, issue 16's sixth pass).
-pub const QUICK_CELLS: usize = 32;
+/// Most cells of a quick plan ([`prepare_quick`]): the exact tour's range,
+/// where a whole plan answer is tens of microseconds.
+pub const QUICK_CELLS: usize = 16;
 
 /// Most cells [`prepare_quick`]'s estimate plans before it leaves the
 /// request to a lane to estimate anew. A region's AHG plan tries several
@@ -103,9 +98,9 @@ const _: () = assert!(QUICK_CELLS <= QUICK_ESTIMATE_CELLS);
 /// method, a static platform, at most [`QUICK_VERTICES`] vertices) and
 /// turns out to plan within [`QUICK_CELLS`] cells.
 ///
-/// Handing a plan of tens to hundreds of microseconds to a planner thread
-/// and back costs a large share of making it (two thread wake-ups and
-/// context switches on a loaded 2-core machine), so the service makes quick plans on the
+/// Handing a plan of tens of microseconds to a planner thread and back
+/// costs more than making it (two thread wake-ups and context switches on
+/// a loaded 2-core machine), so the service makes quick plans on the
 /// request's own worker thread. What that thread can be held for is
 /// bounded before any planning: the vertex cap bounds validation, and the
 /// estimate stops at [`QUICK_ESTIMATE_CELLS`], so a request that is not
