@@ -270,6 +270,40 @@ async fn operations_endpoints() {
     assert!(app.client.get(app.url("/healthz")).send().await.unwrap().headers().contains_key("x-request-id"));
 }
 
+/// Requests without an id get distinct random (version 4, RFC 4122
+/// variant) UUIDs in lower-case hyphenated form, whichever worker thread
+/// answers them (uuid's `fast-rng`: a per-thread generator, not a system
+/// call per id).
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn generated_request_ids_are_distinct_version_4_uuids() {
+    let app = std::sync::Arc::new(spawn_app().await);
+    let tasks: Vec<_> = (0..3)
+        .map(|_| {
+            let app = app.clone();
+            tokio::spawn(async move {
+                let mut ids = Vec::new();
+                for _ in 0..300 {
+                    let r = app.client.get(app.url("/healthz")).send().await.unwrap();
+                    ids.push(r.headers()["x-request-id"].to_str().unwrap().to_string());
+                }
+                ids
+            })
+        })
+        .collect();
+    let mut seen = std::collections::HashSet::new();
+    for t in tasks {
+        for id in t.await.unwrap() {
+            let groups: Vec<&str> = id.split('-').collect();
+            assert_eq!(groups.iter().map(|g| g.len()).collect::<Vec<_>>(), [8, 4, 4, 4, 12], "{id}");
+            assert!(id.chars().all(|c| c == '-' || c.is_ascii_digit() || ('a'..='f').contains(&c)), "{id}");
+            assert!(groups[2].starts_with('4'), "version 4: {id}");
+            assert!(groups[3].starts_with(['8', '9', 'a', 'b']), "RFC 4122 variant: {id}");
+            assert!(seen.insert(id), "a repeated id");
+        }
+    }
+    assert_eq!(seen.len(), 900);
+}
+
 #[tokio::test]
 async fn served_spec_equals_the_checked_in_file() {
     let app = spawn_app().await;

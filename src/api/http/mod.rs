@@ -7,7 +7,6 @@ mod middleware;
 mod ops;
 mod plans;
 mod profiles;
-mod request_id;
 mod state;
 
 pub use extract::{AcceptGeoJson, EntityTag, IfMatch, JsonBody, quality};
@@ -173,7 +172,7 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
             ServiceBuilder::new()
                 .layer(axum::middleware::from_fn(middleware::problem_bodies))
                 .layer(tower_http::catch_panic::CatchPanicLayer::custom(middleware::panic_problem))
-                .layer(tower_http::request_id::SetRequestIdLayer::new(request_id.clone(), self::request_id::RandomRequestId))
+                .layer(tower_http::request_id::SetRequestIdLayer::new(request_id.clone(), tower_http::request_id::MakeRequestUuid))
                 .layer(tower_http::trace::TraceLayer::new_for_http())
                 .layer(tower_http::request_id::PropagateRequestIdLayer::new(request_id))
                 .layer(cors)
