@@ -1,6 +1,6 @@
 //! Exact tours by depth-first branch and bound (the exact range).
 
-use super::{Budget, Cancelled, CostMatrix, one_tree};
+use super::{Budget, Cancelled, CostMatrix, one_tree, proves, tolerance};
 
 /// Subgradient iterations of the root penalties.
 const ROOT_ITERATIONS: usize = 100;
@@ -142,15 +142,10 @@ pub(super) fn solve(c: &CostMatrix, order: &[usize], len: f64, limit: usize, bud
     // the tolerance; when the root bound already rules that out, the incumbent is
     // the answer. On the load test's 200 plans this holds for 180 (the
     // 200 searches averaged 45 nodes).
-    if root >= len - tolerance(len) {
+    if proves(root, len) {
         return Ok(Some(order.to_vec()));
     }
     search(c, &pi, order, len, limit, budget)
-}
-
-/// How much shorter than the incumbent a tour must be to replace it.
-fn tolerance(len: f64) -> f64 {
-    1e-12 * len.abs().max(f64::MIN_POSITIVE)
 }
 
 /// The depth-first search of [`solve`] on the costs shifted by `pi`.
@@ -207,8 +202,9 @@ fn search(c: &CostMatrix, pi: &[f64], order: &[usize], len: f64, limit: usize, b
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::path::oracle::{brute_force_tour, is_permutation, uniform};
+    use crate::path::oracle::{brute_force_tour, is_permutation};
     use crate::path::path_length;
+    use crate::path::tour::tests::random_matrix;
 
     /// The search itself, with no root shortcut: from the identity order as
     /// incumbent, with and without the root penalties, it finds the optimum.
@@ -216,10 +212,7 @@ mod tests {
     fn the_search_finds_the_optimum_from_a_poor_incumbent() {
         for n in 4..=9 {
             for seed in 0..8 {
-                let mut next = uniform(seed * 13 + n as u64);
-                let pts: Vec<(f64, f64)> = (0..n).map(|_| (next(), next())).collect();
-                let v = (0..n * n).map(|k| (pts[k / n].0 - pts[k % n].0).hypot(pts[k / n].1 - pts[k % n].1)).collect();
-                let c = CostMatrix::from_values(n, v);
+                let c = random_matrix(seed * 13 + n as u64, n, seed % 2 == 0);
                 let start: Vec<usize> = (0..n).collect();
                 let len = path_length(&c, &start, true);
                 let (_, root_pi) = one_tree::penalties(&c, len, ROOT_ITERATIONS, None, &Budget::unlimited()).unwrap();

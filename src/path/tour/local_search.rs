@@ -2,7 +2,7 @@
 //! neighbour lists, then local double-bridge kicks (used beyond the exact
 //! range, and as the incumbent of branch and bound).
 
-use super::{Budget, Cancelled, CostMatrix, Instant, TourOptions, path_length};
+use super::{Budget, Cancelled, CostMatrix, Instant, TourOptions, path_length, tolerance};
 use crate::path::oracle::is_permutation;
 
 /// Candidate neighbours per cell for the local search.
@@ -165,7 +165,7 @@ pub(super) fn tour(
             // Only the kicks' searches prune (see `or_opt_at`).
             improve_from(c, &nbrs, &mut ct, &touched, true, &mut scratch, budget)?;
             let len = path_length(c, &ct.order, true);
-            if len < best_len - 1e-12 * best_len {
+            if len < best_len - tolerance(best_len) {
                 best_len = len;
                 std::mem::swap(&mut t, &mut ct);
             }

@@ -89,9 +89,21 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>,
         return Ok(done(order));
     }
     let lb = one_tree::bound(costs, len, opts.bound_iterations, Some(deadline), budget)?;
-    let optimal = lb >= len * (1.0 - 1e-12);
+    let optimal = proves(lb, len);
     let lower_bound = Some(if optimal { len } else { lb });
     Ok(Path { kind: PathKind::Tour, order, closed: true, length: len, optimal, lower_bound })
+}
+
+/// How much shorter than a known tour another must be to count as
+/// shorter: the heuristic's kicks and branch and bound both ask.
+fn tolerance(len: f64) -> f64 {
+    1e-12 * len.abs().max(f64::MIN_POSITIVE)
+}
+
+/// Whether lower bound `bound` shows that no tour is shorter than `len`
+/// by more than the [`tolerance`].
+fn proves(bound: f64, len: f64) -> bool {
+    bound >= len - tolerance(len)
 }
 
 #[cfg(test)]
@@ -100,7 +112,7 @@ mod tests {
     use crate::path::oracle::{brute_force_tour as brute_force, is_permutation};
     use one_tree::bound as one_tree_bound;
 
-    fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {
+    pub(super) fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {
         let mut next = crate::path::oracle::uniform(seed);
         let pts: Vec<(f64, f64)> =
             (0..n).map(|i| if grid { ((i / 4) as f64 * 0.1, (i % 4) as f64 * 0.08 + next() * 0.01) } else { (next(), next()) }).collect();
