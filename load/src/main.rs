@@ -6,7 +6,9 @@
 //! is read (no sleep-based pacing), for a fixed time after a warm-up.
 //! Plan requests are paper-sized ROIs (6..=15 AHG cells, circles and
 //! polygons alternately, Sec. 5.1) with `ahg` + `tour`; a row of region
-//! requests (L/U/comb shapes, shapes with holes, stars; 6..=30 cells) follows.
+//! requests (L/U/comb shapes, shapes with holes, stars; 6..=30 cells) follows,
+//! then one of paper-sized regions with holes (6..=15 cells). With `--wrk`,
+//! wrk drives the same rows afterwards.
 //! Latencies go into HDR histograms. A last scenario keeps six connections busy with expensive
 //! work (PSO, sidewinder, flood-fill batches) while one connection plans
 //! AHG + tour and one polls `/healthz`. Exits non-zero when an assertion fails.
@@ -14,6 +16,7 @@
 mod client;
 mod scenario;
 mod server;
+mod wrk;
 
 use bytes::Bytes;
 use clap::Parser;
@@ -26,6 +29,7 @@ use std::sync::Arc;
 use std::time::Duration;
 use stepstare::coverage::{Method, PlanOptions, Scene, plan};
 use stepstare::dataset::RoiSampler;
+use stepstare::dataset::regions::{Family, with_ahg_cells};
 use stepstare::geometry::{Camera, GimbalLimits, Platform};
 
 #[derive(Parser, Debug)]
@@ -57,6 +61,10 @@ struct Args {
     /// built first when missing).
     #[arg(long)]
     server: Option<PathBuf>,
+    /// Also drive the rows with this wrk binary (`-t2`, the largest
+    /// connection count), after the closed loops here.
+    #[arg(long)]
+    wrk: Option<PathBuf>,
 }
 
 pub(crate) fn ms(us: u64) -> f64 {
@@ -93,14 +101,10 @@ fn plan_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
     out
 }
 
-/// Region plan requests (concave shapes and shapes with holes, 6..=30 AHG
-/// cells) for the stored profile.
-fn region_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
-    use stepstare::dataset::regions::{Family, with_ahg_cells};
-    with_ahg_cells(20261215, &[Family::Lucomb, Family::Holes, Family::Star], n, 6..=30)
-        .iter()
-        .map(|(roi, _)| plan_body(profile_id, roi))
-        .collect()
+/// Region plan requests of `families` (drawn in turn) with AHG cell
+/// counts in `cells`, for the stored profile.
+fn region_bodies(profile_id: &str, families: &[Family], n: usize, cells: std::ops::RangeInclusive<usize>) -> Vec<Bytes> {
+    with_ahg_cells(20261215, families, n, cells).iter().map(|(roi, _)| plan_body(profile_id, roi)).collect()
 }
 
 async fn run(args: Args) -> Result<bool, String> {
@@ -121,18 +125,23 @@ async fn run(args: Args) -> Result<bool, String> {
     }
     let id = serde_json::from_slice::<serde_json::Value>(&body).map_err(|e| e.to_string())?["id"].as_str().unwrap_or_default().to_string();
     let bodies = Arc::new(plan_bodies(&id, 200));
-    let regions = Arc::new(region_bodies(&id, 60));
+    // Concave shapes, shapes with holes and stars, up to 30 cells (tours
+    // beyond the exact range among them); then shapes with holes of the
+    // plan requests' sizes (exact tours).
+    let regions = Arc::new(region_bodies(&id, &[Family::Lucomb, Family::Holes, Family::Star], 60, 6..=30));
+    let holes = Arc::new(region_bodies(&id, &[Family::Holes], 60, 6..=15));
     // Every request body must plan before we time it.
-    for (i, b) in bodies.iter().chain(regions.iter()).enumerate() {
+    for (i, b) in bodies.iter().chain(regions.iter()).chain(holes.iter()).enumerate() {
         let (s, text) = send(&mut sender, build(&addr, &Target::Post("/v1/plans", Arc::new(vec![b.clone()])), 0)).await?;
         if s != 200 {
             return Err(format!("plan request {i} answered {s}: {}", String::from_utf8_lossy(&text)));
         }
     }
     println!(
-        "server {addr}, {} plan requests (ahg + tour, 6..=15 cells) and {} region requests (L/U/comb, holes, stars; 6..=30 cells), warm-up {:?}, measured {:?} per row",
+        "server {addr}, {} plan requests (ahg + tour, 6..=15 cells), {} region requests (L/U/comb, holes, stars; 6..=30 cells) and {} with holes (6..=15 cells), warm-up {:?}, measured {:?} per row",
         bodies.len(),
         regions.len(),
+        holes.len(),
         warmup,
         duration
     );
@@ -146,6 +155,7 @@ async fn run(args: Args) -> Result<bool, String> {
         ("healthz", Target::Get("/healthz")),
         ("plans", Target::Post("/v1/plans", bodies.clone())),
         ("regions", Target::Post("/v1/plans", regions.clone())),
+        ("holes", Target::Post("/v1/plans", holes.clone())),
     ];
     for (name, target) in rows {
         for &c in &args.connections {
@@ -195,7 +205,46 @@ async fn run(args: Args) -> Result<bool, String> {
     if let (Some(p), Some(h)) = (rps.get(&("regions", top)), rps.get(&("healthz", top))) {
         println!("region plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
     }
+    if let (Some(p), Some(h)) = (rps.get(&("holes", top)), rps.get(&("healthz", top))) {
+        println!("holed region plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
+    }
+    if let Some(bin) = &args.wrk {
+        ok &= wrk_rows(bin, &addr, &[("plans", &bodies), ("regions", &regions), ("holes", &holes)], top, warmup, duration)?;
+    }
     drop(server);
+    Ok(ok)
+}
+
+/// The rows again under wrk at `connections`: a warm-up run, then the
+/// measured one; false when wrk saw errors.
+fn wrk_rows(
+    bin: &std::path::Path,
+    addr: &str,
+    rows: &[(&str, &[Bytes])],
+    connections: usize,
+    warmup: Duration,
+    duration: Duration,
+) -> Result<bool, String> {
+    let files = wrk::WrkFiles::new()?;
+    let mut ok = true;
+    let mut measured = Vec::new();
+    println!("{:<10} {:>5} {:>10} {:>8} {:>8} {:>8} {:>7}", "wrk -t2", "conns", "req/s", "p50 ms", "p90 ms", "p99 ms", "errors");
+    let all = std::iter::once(("healthz", None)).chain(rows.iter().map(|(name, bodies)| (*name, Some(*bodies))));
+    for (name, bodies) in all {
+        let path = bodies.map(|b| files.bodies(name, b)).transpose()?;
+        wrk::run(bin, &files, addr, path.as_deref(), connections, warmup)?;
+        let o = wrk::run(bin, &files, addr, path.as_deref(), connections, duration)?;
+        println!("{:<10} {:>5} {:>10.0} {:>8.3} {:>8.3} {:>8.3} {:>7}", name, connections, o.rps, o.p50_ms, o.p90_ms, o.p99_ms, o.errors);
+        if o.errors > 0 {
+            eprintln!("FAIL: wrk saw {} errors on {name}", o.errors);
+            ok = false;
+        }
+        measured.push((name, o.rps));
+    }
+    let healthz = measured[0].1;
+    for (name, rps) in &measured[1..] {
+        println!("wrk {name} / healthz throughput at {connections} connections: {:.1} %", 100.0 * rps / healthz);
+    }
     Ok(ok)
 }
 
