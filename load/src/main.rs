@@ -209,7 +209,9 @@ async fn run(args: Args) -> Result<bool, String> {
         println!("holed region plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
     }
     if let Some(bin) = &args.wrk {
-        ok &= wrk_rows(bin, &addr, &[("plans", &bodies), ("regions", &regions), ("holes", &holes)], top, warmup, duration)?;
+        // wrk runs as a child process; this worker waits for it.
+        let rows: [(&str, &[Bytes]); 3] = [("plans", &bodies), ("regions", &regions), ("holes", &holes)];
+        ok &= tokio::task::block_in_place(|| wrk_rows(bin, &addr, &rows, top, warmup, duration))?;
     }
     drop(server);
     Ok(ok)
