@@ -199,19 +199,15 @@ async fn run(args: Args) -> Result<bool, String> {
     let interactive_p99 = args.interactive_p99_ms.unwrap_or(if args.quick { 50.0 } else { 25.0 });
     ok &= expensive_scenario(&addr, &id, bodies.clone(), warmup, duration, interactive_p99).await?;
     let top = args.connections.iter().copied().max().unwrap_or(1);
-    if let (Some(p), Some(h)) = (rps.get(&("plans", top)), rps.get(&("healthz", top))) {
-        println!("plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
-    }
-    if let (Some(p), Some(h)) = (rps.get(&("regions", top)), rps.get(&("healthz", top))) {
-        println!("region plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
-    }
-    if let (Some(p), Some(h)) = (rps.get(&("holes", top)), rps.get(&("healthz", top))) {
-        println!("holed region plan / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
+    for (label, row) in [("plan", "plans"), ("region plan", "regions"), ("holed region plan", "holes")] {
+        if let (Some(p), Some(h)) = (rps.get(&(row, top)), rps.get(&("healthz", top))) {
+            println!("{label} / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
+        }
     }
     if let Some(bin) = &args.wrk {
         // wrk runs as a child process; this worker waits for it.
         let rows: [(&str, &[Bytes]); 3] = [("plans", &bodies), ("regions", &regions), ("holes", &holes)];
-        ok &= tokio::task::block_in_place(|| wrk_rows(bin, &addr, &rows, top, warmup, duration))?;
+        ok &= tokio::task::block_in_place(|| wrk_rows(bin, &server.dir, &addr, &rows, top, warmup, duration))?;
     }
     drop(server);
     Ok(ok)
@@ -221,21 +217,21 @@ async fn run(args: Args) -> Result<bool, String> {
 /// measured one; false when wrk saw errors.
 fn wrk_rows(
     bin: &std::path::Path,
+    dir: &std::path::Path,
     addr: &str,
     rows: &[(&str, &[Bytes])],
     connections: usize,
     warmup: Duration,
     duration: Duration,
 ) -> Result<bool, String> {
-    let files = wrk::WrkFiles::new()?;
+    let (script, paths) = wrk::write_files(dir, rows)?;
     let mut ok = true;
     let mut measured = Vec::new();
     println!("{:<10} {:>5} {:>10} {:>8} {:>8} {:>8} {:>7}", "wrk -t2", "conns", "req/s", "p50 ms", "p90 ms", "p99 ms", "errors");
-    let all = std::iter::once(("healthz", None)).chain(rows.iter().map(|(name, bodies)| (*name, Some(*bodies))));
-    for (name, bodies) in all {
-        let path = bodies.map(|b| files.bodies(name, b)).transpose()?;
-        wrk::run(bin, &files, addr, path.as_deref(), connections, warmup)?;
-        let o = wrk::run(bin, &files, addr, path.as_deref(), connections, duration)?;
+    let all = std::iter::once(("healthz", None)).chain(rows.iter().zip(&paths).map(|((name, _), path)| (*name, Some(path.as_path()))));
+    for (name, path) in all {
+        wrk::run(bin, &script, addr, path, connections, warmup)?;
+        let o = wrk::run(bin, &script, addr, path, connections, duration)?;
         println!("{:<10} {:>5} {:>10.0} {:>8.3} {:>8.3} {:>8.3} {:>7}", name, connections, o.rps, o.p50_ms, o.p90_ms, o.p99_ms, o.errors);
         if o.errors > 0 {
             eprintln!("FAIL: wrk saw {} errors on {name}", o.errors);

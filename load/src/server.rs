@@ -9,7 +9,9 @@ use std::time::{Duration, Instant};
 pub struct Server {
     child: Child,
     pub addr: String,
-    dir: PathBuf,
+    /// The server's scratch directory (its database; the wrk rows' files),
+    /// removed when the server is dropped.
+    pub dir: PathBuf,
 }
 
 impl Drop for Server {

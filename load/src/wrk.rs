@@ -13,7 +13,7 @@ use std::process::Command;
 use std::time::Duration;
 
 /// What wrk reports for one run.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct WrkOutcome {
     pub rps: f64,
     pub p50_ms: f64,
@@ -36,51 +36,36 @@ function request()
 end
 "#;
 
-/// Bodies and script for wrk, in a directory removed when dropped.
-pub struct WrkFiles {
-    dir: PathBuf,
-}
-
-impl Drop for WrkFiles {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
-}
-
-impl WrkFiles {
-    pub fn new() -> Result<Self, String> {
-        let dir = std::env::temp_dir().join(format!("stepstare-wrk-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-        std::fs::write(dir.join("cycle.lua"), SCRIPT).map_err(|e| e.to_string())?;
-        Ok(WrkFiles { dir })
-    }
-
-    /// Writes `bodies` (JSON without line breaks) for the row `name`.
-    pub fn bodies(&self, name: &str, bodies: &[Bytes]) -> Result<PathBuf, String> {
+/// Writes the script and each row's bodies (JSON without line breaks, one
+/// per line) into `dir`: the script's path and, per row, its bodies' path.
+pub fn write_files(dir: &Path, rows: &[(&str, &[Bytes])]) -> Result<(PathBuf, Vec<PathBuf>), String> {
+    let write = |name: &str, text: &[u8]| {
+        let path = dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok::<_, String>(path)
+    };
+    let script = write("cycle.lua", SCRIPT.as_bytes())?;
+    let mut paths = Vec::with_capacity(rows.len());
+    for (name, bodies) in rows {
         let mut text = Vec::new();
-        for b in bodies {
+        for b in *bodies {
             if b.contains(&b'\n') {
                 return Err(format!("a {name} body has a line break"));
             }
             text.extend_from_slice(b);
             text.push(b'\n');
         }
-        let path = self.dir.join(format!("{name}.jsonl"));
-        std::fs::write(&path, text).map_err(|e| e.to_string())?;
-        Ok(path)
+        paths.push(write(&format!("{name}.jsonl"), &text)?);
     }
-
-    fn script(&self) -> PathBuf {
-        self.dir.join("cycle.lua")
-    }
+    Ok((script, paths))
 }
 
 /// Runs wrk for `duration` (whole seconds, at least one, as wrk takes them)
-/// on `connections` connections: `GET /healthz` without `bodies`, else the
-/// script's `POST /v1/plans`.
+/// on `connections` connections: `GET /healthz` without `bodies`, else
+/// `script`'s `POST /v1/plans` of those bodies.
 pub fn run(
     wrk: &Path,
-    files: &WrkFiles,
+    script: &Path,
     addr: &str,
     bodies: Option<&Path>,
     connections: usize,
@@ -91,7 +76,7 @@ pub fn run(
     cmd.args(["-t2", &format!("-c{connections}"), &format!("-d{seconds}s"), "--latency"]);
     match bodies {
         Some(b) => {
-            cmd.env("BODIES", b).arg("-s").arg(files.script()).arg(format!("http://{addr}/"));
+            cmd.env("BODIES", b).arg("-s").arg(script).arg(format!("http://{addr}/"));
         }
         None => {
             cmd.arg(format!("http://{addr}/healthz"));
