@@ -12,7 +12,7 @@ use stepstare::dataset::{RoiKind, generate};
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
 
 fn scene(roi: &RoiShape) -> Result<Scene, stepstare::coverage::PlanError> {
-    Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi)
+    stepstare::planner::scene(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi)
 }
 
 fn bench(c: &mut Criterion) {

@@ -4,8 +4,17 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use stepstare::api::{self, Limits};
+use stepstare::api;
 use stepstare::budget::Budget;
+use stepstare::planner::{self, Limits};
+
+/// What the service does with a body: parse, convert, plan, render.
+fn answer(body: &str, limits: &Limits) -> String {
+    let req = api::parse_plan_request(black_box(body)).unwrap();
+    let c = api::convert(&req, req.profile.as_ref().unwrap(), None).unwrap();
+    let planned = planner::plan(&c.request, limits, &Budget::unlimited()).unwrap();
+    api::render(&planned, &c.output).unwrap().body
+}
 
 fn request(roi: &str, path: &str) -> String {
     format!(
@@ -22,29 +31,16 @@ fn bench(c: &mut Criterion) {
     for (kind, roi) in [("circle", circle), ("polygon", polygon)] {
         for path in ["none", "tour"] {
             let body = request(roi, path);
-            g.bench_with_input(BenchmarkId::new(kind, path), &body, |b, body| {
-                b.iter(|| {
-                    let req = api::parse_plan_request(black_box(body)).unwrap();
-                    let profile = req.profile.as_ref().unwrap();
-                    let planned = api::plan::plan(&req, profile, &limits, &Budget::unlimited()).unwrap();
-                    black_box(api::render(&planned, api::dto::OutputFormat::Json).unwrap().body)
-                })
-            });
+            g.bench_with_input(BenchmarkId::new(kind, path), &body, |b, body| b.iter(|| black_box(answer(body, &limits))));
         }
     }
     // The circle flown at 60 m/s along the heading with a 60 deg/s gimbal:
-    // coverage, schedule, tour and aiming (geometry.md, "Time").
+    // coverage, schedule, tour and aiming (docs/geometry.md, "Time").
     let moving = r#"{"profile": {"camera": {"focal_length_mm": 50, "pixel_size_um": 12, "pixels_x": 640, "pixels_y": 480, "exposure_s": 0.01},
                      "gimbal": {"max_rate_deg_s": [60, 60], "max_accel_deg_s2": [200, 200], "settle_s": 0.02}, "resolution_threshold_m": 2},
                      "platform": {"altitude_m": 5000, "heading_deg": 20, "velocity_m_s": [20.52, 56.38]},
                      "roi": {"type": "circle", "center_m": [1200, -300], "radius_m": 900}, "path": "tour"}"#;
-    g.bench_function(BenchmarkId::new("circle", "tour moving 60 m/s"), |b| {
-        b.iter(|| {
-            let req = api::parse_plan_request(black_box(moving)).unwrap();
-            let planned = api::plan::plan(&req, req.profile.as_ref().unwrap(), &limits, &Budget::unlimited()).unwrap();
-            black_box(api::render(&planned, api::dto::OutputFormat::Json).unwrap().body)
-        })
-    });
+    g.bench_function(BenchmarkId::new("circle", "tour moving 60 m/s"), |b| b.iter(|| black_box(answer(moving, &limits))));
     g.finish();
 }
 

@@ -6,13 +6,13 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::time::Instant;
 use stepstare::budget::Budget;
-use stepstare::coverage::{Cell, Method, PlanOptions, Scene, plan};
+use stepstare::coverage::{Cell, Method, PlanOptions, plan};
 use stepstare::dataset::RoiSampler;
 use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
 use stepstare::path::{Chebyshev, CostMatrix, PathKind, TourOptions, boustrophedon, solve};
 
 fn cells_of(roi: &RoiShape) -> Vec<Cell> {
-    let sc = Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), None, roi).unwrap();
+    let sc = stepstare::planner::scene(Camera::table1(), Platform::table1(), GimbalLimits::default(), None, roi).unwrap();
     plan(Method::Ahg, &sc, &PlanOptions::default()).unwrap().cells
 }
 

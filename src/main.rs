@@ -15,8 +15,8 @@ static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 use clap::{Parser, Subcommand};
 use cli::serve::ServeArgs;
 use std::process::ExitCode;
-use stepstare::api::plan::Limits;
 use stepstare::coverage::PlanOptions;
+use stepstare::planner::Limits;
 
 #[derive(Parser)]
 #[command(name = "stepstare", version, about = "Coverage path planning for step-stare imaging systems")]
@@ -38,8 +38,9 @@ enum Command {
         #[arg(long, default_value = "http://127.0.0.1:8080/healthz")]
         url: String,
     },
-    /// Plan one request (JSON of api.md with the profile inline) from FILE or
-    /// standard input and print the answer; with --jsonl, one request per line.
+    /// Plan one request (the body of POST /v1/plans, with the profile inline)
+    /// from FILE or standard input and print the answer; with --jsonl, one
+    /// request per line.
     Plan {
         /// Request file; standard input when absent or "-".
         file: Option<std::path::PathBuf>,
@@ -95,7 +96,8 @@ fn main() -> ExitCode {
             }
         },
         Command::Plan { file, jsonl, svg, max_cells } => {
-            let limits = Limits { max_cells, ..Limits::default() };
+            let mut limits = Limits::default();
+            limits.coverage.max_cells = max_cells;
             match cli::plan::run(file, jsonl, svg, &limits) {
                 Ok(code) => code,
                 Err(e) => {

@@ -27,7 +27,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::Duration;
-use stepstare::coverage::{Method, PlanOptions, Scene, plan};
+use stepstare::coverage::{Method, PlanOptions, plan};
 use stepstare::dataset::RoiSampler;
 use stepstare::dataset::regions::{Family, with_ahg_cells};
 use stepstare::geometry::{Camera, GimbalLimits, Platform};
@@ -91,7 +91,7 @@ fn plan_bodies(profile_id: &str, n: usize) -> Vec<Bytes> {
     while out.len() < n {
         let roi = if k.is_multiple_of(2) { sampler.circle() } else { sampler.polygon() };
         k += 1;
-        let Ok(scene) = Scene::new(camera, Platform::table1(), GimbalLimits::default(), Some(2.0), &roi) else { continue };
+        let Ok(scene) = stepstare::planner::scene(camera, Platform::table1(), GimbalLimits::default(), Some(2.0), &roi) else { continue };
         let Ok(cov) = plan(Method::Ahg, &scene, &PlanOptions::default()) else { continue };
         if !(6..=15).contains(&cov.cells.len()) {
             continue;

@@ -3,8 +3,6 @@
 //! body they become ([`Problem`]).
 
 use crate::budget::Cancelled;
-use crate::coverage::PlanError;
-use crate::geometry::FieldError;
 use crate::store::StoreError;
 use serde::Serialize;
 use utoipa::ToSchema;
@@ -121,16 +119,6 @@ impl ApiError {
     }
 }
 
-impl From<PlanError> for ApiError {
-    fn from(e: PlanError) -> Self {
-        match e {
-            PlanError::Invalid(errors) => ApiError::Invalid(errors),
-            PlanError::TooManyCells { .. } => ApiError::TooManyCells(e.field_errors()),
-            PlanError::Cancelled(c) => c.into(),
-        }
-    }
-}
-
 impl From<Cancelled> for ApiError {
     fn from(_: Cancelled) -> Self {
         ApiError::Timeout("planning was stopped: its deadline passed or the request was abandoned".into())
@@ -152,11 +140,18 @@ impl From<StoreError> for ApiError {
 
 /// One field-level error of a problem.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, ToSchema)]
-pub struct FieldErrorDto {
+pub struct FieldError {
     /// JSON path of the offending field, e.g. `roi.vertices_m[3]`.
     pub field: String,
-    /// What is wrong with it.
+    /// What is wrong with it, for a person.
     pub message: String,
+}
+
+impl FieldError {
+    /// The error of the field at JSON path `field`.
+    pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
+        FieldError { field: field.into(), message: message.into() }
+    }
 }
 
 /// An `application/problem+json` body (RFC 9457).
@@ -176,7 +171,6 @@ pub struct Problem {
     pub instance: Option<String>,
     /// Field-level errors when the input is at fault.
     #[serde(skip_serializing_if = "Vec::is_empty")]
-    #[schema(value_type = Vec<FieldErrorDto>)]
     pub errors: Vec<FieldError>,
 }
 
@@ -206,6 +200,11 @@ impl Problem {
     /// The problem as one line of JSON.
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).unwrap_or_else(|_| format!("{{\"status\":{}}}", self.status))
+    }
+
+    /// The problem as an answer's body: one line of JSON and its newline.
+    pub fn to_body(&self) -> String {
+        self.to_json() + "\n"
     }
 }
 

@@ -125,9 +125,16 @@ pub fn parse_value<T: serde::de::DeserializeOwned + Shape>(value: serde_json::Va
     check_objects(&value, T::OBJECTS)?;
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
-        let inner = e.into_inner();
-        let field = if path == "." { "body".to_string() } else { path };
-        ApiError::invalid(field, inner.to_string())
+        let message = e.into_inner().to_string();
+        let mut field = if path == "." { "body".to_string() } else { path };
+        // Inside an internally tagged enum (`roi`) serde reports an unknown
+        // field at the enum, elsewhere at the field: name the field always.
+        if let Some(name) = message.strip_prefix("unknown field `").and_then(|r| r.split('`').next())
+            && field.rsplit('.').next() != Some(name)
+        {
+            field = if field == "body" { name.to_string() } else { format!("{field}.{name}") };
+        }
+        ApiError::invalid(field, message)
     })
 }
 

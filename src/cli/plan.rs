@@ -3,12 +3,14 @@
 
 use std::io::{BufRead, Read, Write};
 use std::process::ExitCode;
-use stepstare::api::plan::{Limits, ProfileSource, plan, profile_source};
-use stepstare::api::{ApiError, Planned, parse_plan_request, render};
+use stepstare::api::render::{render, svg};
+use stepstare::api::{ApiError, ProfileSource, convert, parse_plan_request, profile_source};
 use stepstare::budget::Budget;
+use stepstare::planner::{self, Limits};
 
-/// Plan one request line; `Err` is the problem of a failed one.
-fn planned(text: &str, limits: &Limits) -> Result<Planned, ApiError> {
+/// One answer (the rendered body, and the picture when `svg` asks for
+/// one), or the problem of a failed request.
+fn answer(text: &str, limits: &Limits, svg: bool) -> Result<(String, Option<String>), ApiError> {
     let req = parse_plan_request(text)?;
     let profile = match profile_source(&req)? {
         ProfileSource::Inline(p) => p,
@@ -18,25 +20,10 @@ fn planned(text: &str, limits: &Limits) -> Result<Planned, ApiError> {
             )));
         }
     };
-    plan(&req, profile, limits, &Budget::unlimited())
-}
-
-/// One answer line and whether it is a plan.
-fn answer(text: &str, limits: &Limits, svg: Option<&std::path::Path>) -> std::io::Result<(String, bool)> {
-    let rendered = planned(text, limits).and_then(|p| {
-        let body = render(&p, p.format)?.body;
-        let picture = svg.map(|_| stepstare::api::svg::render(&p)).transpose()?;
-        Ok((body, picture))
-    });
-    match rendered {
-        Ok((body, picture)) => {
-            if let (Some(path), Some(picture)) = (svg, picture) {
-                std::fs::write(path, picture)?;
-            }
-            Ok((body, true))
-        }
-        Err(e) => Ok((e.problem().to_json(), false)),
-    }
+    let c = convert(&req, profile, None)?;
+    let planned = planner::plan(&c.request, limits, &Budget::unlimited()).map_err(|e| c.names.plan_error(e))?;
+    let picture = svg.then(|| svg::render(&planned)).transpose()?;
+    Ok((render(&planned, &c.output)?.body, picture))
 }
 
 /// Run `stepstare plan`.
@@ -51,17 +38,22 @@ pub fn run(file: Option<std::path::PathBuf>, jsonl: bool, svg: Option<std::path:
         let mut failures = 0usize;
         for (n, line) in input.lines().enumerate() {
             let line = line?;
-            let (text, ok) = if line.trim().is_empty() {
-                // Keep one answer per input line, blank lines included.
-                (ApiError::Malformed("empty line: expected one plan request".into()).problem().to_json(), false)
+            // Keep one answer per input line, blank lines included.
+            let result = if line.trim().is_empty() {
+                Err(ApiError::Malformed("empty line: expected one plan request".into()))
             } else {
-                answer(&line, limits, None)?
+                answer(&line, limits, false)
             };
-            if !ok {
-                failures += 1;
-                eprintln!("line {}: {}", n + 1, text);
+            match result {
+                // Answers end with their newline already.
+                Ok((body, _)) => write!(out, "{body}")?,
+                Err(e) => {
+                    let text = e.problem().to_json();
+                    failures += 1;
+                    eprintln!("line {}: {}", n + 1, text);
+                    writeln!(out, "{text}")?;
+                }
             }
-            writeln!(out, "{text}")?;
         }
         out.flush()?;
         if failures > 0 {
@@ -72,12 +64,22 @@ pub fn run(file: Option<std::path::PathBuf>, jsonl: bool, svg: Option<std::path:
         let mut text = String::new();
         let mut input = input;
         input.read_to_string(&mut text)?;
-        let (body, ok) = answer(&text, limits, svg.as_deref())?;
-        writeln!(out, "{body}")?;
-        out.flush()?;
-        if !ok {
-            eprintln!("the request failed: {body}");
+        match answer(&text, limits, svg.is_some()) {
+            Ok((body, picture)) => {
+                if let (Some(path), Some(picture)) = (svg, picture) {
+                    std::fs::write(path, picture)?;
+                }
+                write!(out, "{body}")?;
+                out.flush()?;
+                Ok(ExitCode::SUCCESS)
+            }
+            Err(e) => {
+                let text = e.problem().to_json();
+                writeln!(out, "{text}")?;
+                out.flush()?;
+                eprintln!("the request failed: {text}");
+                Ok(ExitCode::from(2))
+            }
         }
-        Ok(if ok { ExitCode::SUCCESS } else { ExitCode::from(2) })
     }
 }

@@ -1,6 +1,6 @@
 //! `stepstare reproduce`: the paper's experiments on a drawn dataset.
 
-use stepstare::coverage::PlanOptions;
+use stepstare::planner::Limits;
 
 /// Regions per family in the region table: planning them takes milliseconds.
 const REGIONS_PER_FAMILY: usize = 100;
@@ -12,7 +12,7 @@ pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(
     eprintln!("drawing the dataset (seed {seed}, {per_group} per group and type)...");
     let data = stepstare::dataset::generate(seed, per_group).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    // Field order as in api.md's "Dataset file".
+    // Field order as in docs/api.md's "Dataset file".
     #[derive(serde::Serialize)]
     struct Entry {
         id: usize,
@@ -27,12 +27,11 @@ pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(
     let path = out.join("dataset.json");
     let text = serde_json::to_string_pretty(&dataset).map_err(|e| e.to_string())?;
     std::fs::write(&path, text + "\n").map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    let mut opts = PlanOptions::default();
-    opts.pso.seed = seed;
+    let mut limits = Limits::default();
+    limits.coverage.pso.seed = seed;
     // The budget is a safety net only: a run that hit it would not be
     // reproducible, and no Table 1 sample comes near it.
-    opts.pso.time_budget = std::time::Duration::from_secs(60);
-    let tour = stepstare::path::TourOptions::default();
+    limits.coverage.pso.time_budget = std::time::Duration::from_secs(60);
     let bar = indicatif::ProgressBar::new(data.len() as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} samples  {elapsed_precise} (eta {eta})  {msg}")
@@ -41,7 +40,7 @@ pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(
     let mut results = Vec::with_capacity(data.len());
     for s in &data {
         bar.set_message(format!("{} group {}", s.kind.name(), s.group));
-        results.push(run_sample(s, &opts, &tour));
+        results.push(run_sample(s, &limits));
         bar.inc(1);
     }
     bar.finish_and_clear();
@@ -50,9 +49,9 @@ pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(
     let info = RunInfo { command, seed, per_group, cpus, seconds: start.elapsed().as_secs_f64() };
     let path = out.join("report.md");
     eprintln!("planning the moving-platform table...");
-    let mut text = report(&results, &info) + "\n" + &stepstare::experiment::motion::speed_table(&data, &opts, &tour);
+    let mut text = report(&results, &info) + "\n" + &stepstare::experiment::motion::speed_table(&data, &limits);
     eprintln!("planning the region table...");
-    let regions = stepstare::experiment::regions::run(seed, REGIONS_PER_FAMILY, &PlanOptions::default());
+    let regions = stepstare::experiment::regions::run(seed, REGIONS_PER_FAMILY, &Limits::default());
     text += "\n";
     text += &stepstare::experiment::regions::table(&regions, &format!("{} (seed {seed}, {REGIONS_PER_FAMILY} per family)", info.command));
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;

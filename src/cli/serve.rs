@@ -2,9 +2,13 @@
 
 use std::process::ExitCode;
 use stepstare::api::http::{AppState, ServiceConfig};
-use stepstare::api::plan::Limits;
 use stepstare::coverage::PlanOptions;
 use stepstare::path::TourOptions;
+
+/// The defaults of the flags: the service's own.
+fn defaults() -> ServiceConfig {
+    ServiceConfig::default()
+}
 
 /// Log line format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -28,16 +32,16 @@ pub struct ServeArgs {
     #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
     pub max_cells: usize,
     /// Largest request body, bytes (413 beyond).
-    #[arg(long, env = "STEPSTARE_BODY_LIMIT", default_value_t = 2 * 1024 * 1024)]
+    #[arg(long, env = "STEPSTARE_BODY_LIMIT", default_value_t = defaults().body_limit)]
     pub body_limit: usize,
     /// Largest batch (422 beyond).
-    #[arg(long, env = "STEPSTARE_MAX_BATCH", default_value_t = 100)]
+    #[arg(long, env = "STEPSTARE_MAX_BATCH", default_value_t = defaults().max_batch)]
     pub max_batch: usize,
     /// Answer every request within this many milliseconds (504 otherwise).
-    #[arg(long, env = "STEPSTARE_REQUEST_TIMEOUT_MS", default_value_t = 5000)]
+    #[arg(long, env = "STEPSTARE_REQUEST_TIMEOUT_MS", default_value_t = defaults().request_timeout.as_millis() as u64)]
     pub request_timeout_ms: u64,
     /// Requests in flight before new ones are shed with 503.
-    #[arg(long, env = "STEPSTARE_MAX_IN_FLIGHT", default_value_t = 256)]
+    #[arg(long, env = "STEPSTARE_MAX_IN_FLIGHT", default_value_t = defaults().max_in_flight)]
     pub max_in_flight: usize,
     /// Planner threads for cheap plans at once (default: the number of
     /// cores); more requests queue.
@@ -45,7 +49,7 @@ pub struct ServeArgs {
     pub planner_threads: Option<usize>,
     /// Planner threads for expensive work (pso, sidewinder, flood_fill,
     /// plans over 200 cells, batches), apart from the cheap ones.
-    #[arg(long, env = "STEPSTARE_EXPENSIVE_THREADS", default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, env = "STEPSTARE_EXPENSIVE_THREADS", default_value_t = defaults().expensive_threads as u16, value_parser = clap::value_parser!(u16).range(1..))]
     pub expensive_threads: u16,
     /// Perturbation rounds of the heuristic tour of plans beyond the exact
     /// range (16 cells): fewer answer faster with slightly longer tours
@@ -110,27 +114,21 @@ async fn shutdown_signal() {
 /// Run `stepstare serve`.
 pub fn run(args: ServeArgs) -> ExitCode {
     init_logs(args.log_format);
-    let defaults = ServiceConfig::default();
     let timeout = std::time::Duration::from_millis(args.request_timeout_ms.max(1));
-    let mut limits = Limits { max_cells: args.max_cells, ..Limits::default() };
-    limits.tour.kicks = args.tour_kicks;
-    // PSO stops searching in time to answer with its best plan so far
-    // rather than the deadline's 504.
-    limits.pso.time_budget = limits.pso.time_budget.min(timeout.mul_f64(0.5));
-    let cfg = ServiceConfig {
-        limits,
+    let defaults = defaults();
+    let mut cfg = ServiceConfig {
         body_limit: args.body_limit,
         max_batch: args.max_batch,
-        request_timeout: timeout,
-        // Planner work gives up a little before the request does, so the
-        // answer is the planner's own 504 problem.
-        plan_deadline: timeout.mul_f64(0.9),
         max_in_flight: args.max_in_flight.max(1),
         planner_threads: args.planner_threads.unwrap_or(defaults.planner_threads).max(1),
         expensive_threads: usize::from(args.expensive_threads),
         cors_origins: args.cors_origins.into_iter().map(|o| o.trim().to_string()).filter(|o| !o.is_empty()).collect(),
         api_token: args.api_token.filter(|t| !t.is_empty()),
-    };
+        ..defaults
+    }
+    .with_request_timeout(timeout);
+    cfg.limits.coverage.max_cells = args.max_cells;
+    cfg.limits.tour.kicks = args.tour_kicks;
     let store = match stepstare::store::open(&args.database) {
         Ok(s) => s,
         Err(e) => {

@@ -9,6 +9,7 @@
 //! so FF may leave gaps: it is not complete, and its coverage rate says so.
 
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene};
+use crate::budget::Budget;
 use crate::geometry::{Orientation, RoiClipper};
 use std::collections::HashMap;
 
@@ -31,7 +32,7 @@ fn roi_seeds(scene: &Scene) -> Vec<[f64; 2]> {
     }
 }
 
-pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
+pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result<Coverage, PlanError> {
     let cam = scene.camera();
     let platform = scene.platform();
     let (step_pitch, step_roll) = (cam.fov_pitch(), cam.fov_roll());
@@ -75,7 +76,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         .collect();
     while let Some((i, j)) = stack.pop() {
         // Every new cell costs a clipping: ask the budget at each run.
-        opts.budget.check()?;
+        budget.check()?;
         if filled.contains(&(i, j)) || !meets(i, j) {
             continue;
         }

@@ -185,9 +185,9 @@ impl Swarm<'_> {
     }
 }
 
-pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
+pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result<Coverage, PlanError> {
     let start = Instant::now();
-    let upper = super::calipers(scene, opts, super::ahg::Strides::Adaptive)?;
+    let upper = super::calipers(scene, opts, super::ahg::Strides::Adaptive, budget)?;
     let cam = scene.camera();
     let s = &scene.sphere;
     let g = scene.gimbal();
@@ -202,12 +202,12 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         hi,
         opts: opts.pso,
         deadline: start + opts.pso.time_budget,
-        budget: &opts.budget,
+        budget,
     };
     let mut best: Vec<Orientation> = upper.cells.iter().map(|c| c.orientation).collect();
     let (mut lo_n, mut hi_n) = (1usize, best.len());
     while lo_n < hi_n && Instant::now() < swarm.deadline {
-        opts.budget.check()?;
+        budget.check()?;
         let mid = (lo_n + hi_n) / 2;
         match swarm.run(mid, &upper.cells) {
             Some((x, _)) => {
@@ -219,7 +219,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     }
     // A swarm stopped by the budget returns no answer; the caller's request
     // is gone, so say so rather than answer with a shorter search.
-    opts.budget.check()?;
+    budget.check()?;
     best.sort_by(|a, b| a.pitch.total_cmp(&b.pitch).then(a.roll.total_cmp(&b.roll)));
     let cells: Vec<Cell> = best.into_iter().map(|orientation| Cell { orientation, zone: 0 }).collect();
     Ok(Coverage { zones: usize::from(!cells.is_empty()), cells })

@@ -167,7 +167,7 @@ impl Sweep<'_> {
 
 fn nadir_footprint(scene: &Scene) -> Result<[[f64; 2]; 4], PlanError> {
     scene.platform().footprint(scene.camera(), Orientation { pitch: 0.0, roll: 0.0 }).ok_or_else(|| {
-        PlanError::Invalid(vec![crate::geometry::FieldError::new("camera", "the nadir footprint is unbounded (field of view too wide)")])
+        crate::field::Invalid::says(crate::field::Field::Camera(None), "the nadir footprint is unbounded (field of view too wide)").into()
     })
 }
 
@@ -179,14 +179,14 @@ pub(crate) fn tile_estimate(scene: &Scene) -> Result<f64, PlanError> {
     Ok(scene.roi().area() / tile)
 }
 
-pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
+pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &crate::budget::Budget) -> Result<Coverage, PlanError> {
     let platform = scene.platform();
     let nadir = nadir_footprint(scene)?;
     let local: Vec<[f64; 2]> = nadir.iter().map(|&p| platform.to_local(p)).collect();
     let extent =
         |k: usize| local.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max) - local.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min);
     let center = platform.to_local(roi_center(scene));
-    let sweep = Sweep { scene, size: [extent(0), extent(1)], offset: center, budget: &opts.budget };
+    let sweep = Sweep { scene, size: [extent(0), extent(1)], offset: center, budget };
     let mut uncovered = roi_polygon(scene.roi()).map_coords(|c| {
         let l = platform.to_local([c.x, c.y]);
         geo::Coord { x: l[0] - center[0], y: l[1] - center[1] }
@@ -196,7 +196,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     let mut cells: Vec<Cell> = Vec::new();
     let mut zone = 0usize;
     while area(&uncovered) > done {
-        opts.budget.check()?;
+        budget.check()?;
         let Some(centroid) = uncovered.centroid() else { break };
         let mut tour = sweep.tour(&uncovered, [centroid.x(), centroid.y()], None)?;
         if tour.is_empty() {
@@ -209,7 +209,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         let mut last_row: Option<i64> = None;
         loop {
             // Each stare clips the uncovered area and searches a shift.
-            opts.budget.check()?;
+            budget.check()?;
             let tile = &tour[0];
             if last_row.is_some_and(|r| r != tile.row) {
                 zone += 1;

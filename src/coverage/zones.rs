@@ -96,7 +96,7 @@ pub(crate) enum StackError {
 ///
 /// The root is bracketed by `[0, θ_n(0) − last]`: at that λ the stack cannot
 /// reach `last` any more, because every term of the recursion is monotone
-/// (geometry.md, reading 4). Illinois regula falsi keeps the side that still
+/// (docs/geometry.md, reading 4). Illinois regula falsi keeps the side that still
 /// reaches `last`, so coverage never depends on the last rounding step.
 pub(crate) fn refine_stack(model: &ZoneModel, first: f64, last: f64, n: usize) -> Vec<f64> {
     let run = |lambda: f64, out: &mut Vec<f64>| {

@@ -135,7 +135,7 @@ pub struct Sample {
 
 /// The scene of a Table 1 sample: camera, platform, ±90° gimbal, 2 m threshold.
 pub fn table1_scene(roi: &RoiShape) -> Result<Scene, crate::coverage::PlanError> {
-    Scene::new(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi)
+    crate::planner::scene(Camera::table1(), Platform::table1(), GimbalLimits::default(), Some(2.0), roi)
 }
 
 /// Why a dataset could not be generated.

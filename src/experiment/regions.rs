@@ -3,11 +3,13 @@
 //! region's convex hull and against the parts planned alone; and
 //! `fewest_cells` on the same regions against AHG and the lower bound.
 
-use crate::coverage::{Method, PlanOptions, cell_count_lower_bound, plan};
+use super::table1_request;
+use crate::budget::Budget;
+use crate::coverage::Method;
 use crate::dataset::regions::{Family, generate};
-use crate::dataset::table1_scene;
 use crate::geometry::{Roi, RoiShape};
-use crate::metrics::coverage_rate;
+use crate::path::PathKind;
+use crate::planner::{Limits, Planned, plan};
 use std::fmt::Write as _;
 
 /// One region's measurements.
@@ -35,50 +37,47 @@ pub struct RegionResult {
     pub lower_bound: Option<usize>,
 }
 
-fn cells_of(shape: &RoiShape, opts: &PlanOptions) -> Option<usize> {
-    let scene = table1_scene(shape).ok()?;
-    plan(Method::Ahg, &scene, opts).ok().map(|c| c.cells.len())
+fn planned(shape: &RoiShape, method: Method, limits: &Limits) -> Option<Planned> {
+    plan(&table1_request(shape, method, PathKind::None), limits, &Budget::unlimited()).ok()
+}
+
+fn cells_of(shape: &RoiShape, limits: &Limits) -> Option<usize> {
+    planned(shape, Method::Ahg, limits).map(|p| p.coverage.cells.len())
 }
 
 /// Plan `shape` and its comparisons; `None` when it cannot be planned.
-pub fn measure(family: Family, shape: &RoiShape, opts: &PlanOptions) -> Option<RegionResult> {
-    let scene = table1_scene(shape).ok()?;
-    let t = std::time::Instant::now();
-    let cov = plan(Method::Ahg, &scene, opts).ok()?;
-    let time_us = t.elapsed().as_secs_f64() * 1e6;
-    let coverage_rate = coverage_rate(&scene, &cov);
-    let (hull_cells, parts_cells) = match scene.roi() {
+pub fn measure(family: Family, shape: &RoiShape, limits: &Limits) -> Option<RegionResult> {
+    let ahg = planned(shape, Method::Ahg, limits)?;
+    let (hull_cells, parts_cells) = match ahg.scene.roi() {
         Roi::Region(r) => {
-            let hull = cells_of(&RoiShape::Polygon { vertices: r.hull(), holes: vec![] }, opts)?;
+            let hull = cells_of(&RoiShape::Polygon { vertices: r.hull(), holes: vec![] }, limits)?;
             let parts = r
                 .parts()
                 .iter()
-                .map(|p| cells_of(&RoiShape::Polygon { vertices: p.outer.clone(), holes: p.holes.clone() }, opts))
+                .map(|p| cells_of(&RoiShape::Polygon { vertices: p.outer.clone(), holes: p.holes.clone() }, limits))
                 .sum::<Option<usize>>()?;
             (hull, parts)
         }
-        _ => (cov.cells.len(), cov.cells.len()),
+        _ => (ahg.coverage.cells.len(), ahg.coverage.cells.len()),
     };
-    let t = std::time::Instant::now();
-    let fewest = plan(Method::FewestCells, &scene, opts).ok()?;
-    let fewest_ms = t.elapsed().as_secs_f64() * 1e3;
+    let fewest = planned(shape, Method::FewestCells, limits)?;
     Some(RegionResult {
         family,
-        cells: cov.cells.len(),
+        cells: ahg.coverage.cells.len(),
         hull_cells,
         parts_cells,
-        coverage_rate,
-        time_us,
-        fewest_cells: fewest.cells.len(),
-        fewest_coverage_rate: crate::metrics::coverage_rate(&scene, &fewest),
-        fewest_ms,
-        lower_bound: cell_count_lower_bound(&scene),
+        coverage_rate: ahg.coverage_rate,
+        time_us: ahg.times.coverage.as_secs_f64() * 1e6,
+        fewest_cells: fewest.coverage.cells.len(),
+        fewest_coverage_rate: fewest.coverage_rate,
+        fewest_ms: fewest.times.coverage.as_secs_f64() * 1e3,
+        lower_bound: fewest.cell_count_lower_bound,
     })
 }
 
 /// Every family's regions from `seed`, measured.
-pub fn run(seed: u64, per_family: usize, opts: &PlanOptions) -> Vec<RegionResult> {
-    generate(seed, per_family).iter().filter_map(|(f, s)| measure(*f, s, opts)).collect()
+pub fn run(seed: u64, per_family: usize, limits: &Limits) -> Vec<RegionResult> {
+    generate(seed, per_family).iter().filter_map(|(f, s)| measure(*f, s, limits)).collect()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -92,7 +91,7 @@ pub fn table(results: &[RegionResult], command: &str) -> String {
     let _ = writeln!(out, "## Regions: concave, holes, several parts (beyond the paper)\n");
     let _ = writeln!(
         out,
-        "AHG generalised to regions (`coverage::region`) on generated regions in the Table 1 scene (`dataset::regions`), \
+        "AHG generalised to regions (`coverage/ahg/regions.rs`) on generated regions in the Table 1 scene (`dataset::regions`), \
 against AHG on each region's convex hull and the parts planned alone, and `fewest_cells` against AHG and the proven lower bound LB. \
 CR by exact clipping. Produced by `{command}`.\n"
     );

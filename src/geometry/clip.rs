@@ -67,7 +67,7 @@ fn ring_pieces(ring: &[[f64; 2]]) -> Vec<Vec<[f64; 2]>> {
     let poly = self::ring(ring.iter().copied());
     let area = poly.unsigned_area();
     let tris: Vec<Vec<[f64; 2]>> = poly.earcut_triangles().into_iter().map(|t| t.to_array().iter().map(|c| [c.x, c.y]).collect()).collect();
-    let sum: f64 = tris.iter().map(|t| super::input::signed_area(t).abs()).sum();
+    let sum: f64 = tris.iter().map(|t| super::planar::signed_area(t).abs()).sum();
     if (sum - area).abs() <= 1e-9 * area { tris } else { vec![ring.to_vec()] }
 }
 

@@ -13,7 +13,7 @@
 //! the pieces run out after a few footprints. The general boolean
 //! operations (geo) stay the test oracle.
 
-use super::input::{bbox, boxes_meet, signed_area as area};
+use super::planar::{bbox, boxes_meet, signed_area as area};
 use std::borrow::Cow;
 
 /// Pieces whose area is below this fraction of the ROI's are dropped as

@@ -1,8 +1,8 @@
 //! Regions of interest and their validation.
 
-use super::input::{FieldError, MAX_COORDINATE_M, REL_TOL, signed_area};
-use super::region::{PolygonShape, Region};
-use super::region_checks::validate_region;
+use super::planar::{MAX_COORDINATE_M, REL_TOL, signed_area};
+use super::region::{PolygonShape, Region, validate_region};
+use crate::field::{Field, Invalid, Reason, RoiField};
 
 /// An ROI as given, in world metres, before validation.
 #[derive(Debug, Clone, PartialEq)]
@@ -73,9 +73,8 @@ fn bounded(v: f64) -> bool {
     v.is_finite() && v.abs() <= MAX_COORDINATE_M
 }
 
-/// Validate an ROI. Errors name fields as `roi.center_m`, `roi.radius_m`,
-/// `roi.vertices_m[i]`, `roi.holes_m[k][i]`, `roi.polygons[p].vertices_m[i]`
-/// (indices into the input lists).
+/// Validate an ROI. Refusals name the centre, the radius, or the part,
+/// ring and vertex ([`RoiField`], indices into the input lists).
 ///
 /// A polygon that is convex and has no holes (or a multipolygon of one such
 /// part) is a [`Roi::Polygon`], planned exactly as the paper plans it;
@@ -84,6 +83,7 @@ fn bounded(v: f64) -> bool {
 /// # Examples
 ///
 /// ```
+/// use stepstare::field::{Field, RoiField};
 /// use stepstare::geometry::{Roi, RoiShape, validate_roi};
 ///
 /// // Clockwise and closed in, counter-clockwise without the repeat out.
@@ -94,35 +94,36 @@ fn bounded(v: f64) -> bool {
 /// let ell = RoiShape::Polygon { vertices: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]], holes: vec![] };
 /// assert!(matches!(validate_roi(&ell), Ok(Roi::Region(r)) if (r.area() - 3.0).abs() < 1e-12));
 /// let bad = RoiShape::Circle { center: [0.0, 0.0], radius: -5.0 };
-/// assert_eq!(validate_roi(&bad).unwrap_err()[0].field, "roi.radius_m");
+/// assert_eq!(validate_roi(&bad).unwrap_err()[0].field, Field::Roi(RoiField::Radius));
 /// ```
-pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<FieldError>> {
+pub fn validate_roi(shape: &RoiShape) -> Result<Roi, Vec<Invalid>> {
     match shape {
         RoiShape::Circle { center, radius } => {
             let mut errs = Vec::new();
+            let (center_field, radius_field) = (Field::Roi(RoiField::Center), Field::Roi(RoiField::Radius));
             if !(center[0].is_finite() && center[1].is_finite()) {
-                errs.push(FieldError::new("roi.center_m", "coordinates must be finite numbers"));
+                errs.push(Invalid::says(center_field, "coordinates must be finite numbers"));
             } else if !(bounded(center[0]) && bounded(center[1])) {
-                errs.push(FieldError::new("roi.center_m", format!("coordinates must lie within ±{MAX_COORDINATE_M:e} m")));
+                errs.push(Invalid::says(center_field, format!("coordinates must lie within ±{MAX_COORDINATE_M:e} m")));
             }
             if !radius.is_finite() {
-                errs.push(FieldError::new("roi.radius_m", "must be a finite number"));
+                errs.push(Invalid::new(radius_field, Reason::NotFinite));
             } else if *radius <= 0.0 {
-                errs.push(FieldError::new("roi.radius_m", format!("must be > 0, got {radius}")));
+                errs.push(Invalid::new(radius_field, Reason::NotPositive(*radius)));
             } else if *radius > MAX_COORDINATE_M {
-                errs.push(FieldError::new("roi.radius_m", format!("must be at most {MAX_COORDINATE_M:e} m, got {radius:e}")));
+                errs.push(Invalid::new(radius_field, Reason::AtMostGot { limit: MAX_COORDINATE_M, got: *radius }));
             }
             if errs.is_empty() { Ok(Roi::Circle { center: *center, radius: *radius }) } else { Err(errs) }
         }
         RoiShape::Polygon { vertices, holes } => {
             let shape = PolygonShape { vertices: vertices.clone(), holes: holes.clone() };
-            validate_region(std::slice::from_ref(&shape), |_| "roi.".to_string()).map(classify)
+            validate_region(std::slice::from_ref(&shape), false).map(classify)
         }
         RoiShape::MultiPolygon { polygons } => {
             if polygons.is_empty() {
-                return Err(vec![FieldError::new("roi.polygons", "a multipolygon needs at least one polygon")]);
+                return Err(vec![Invalid::says(Field::Roi(RoiField::Parts), "a multipolygon needs at least one polygon")]);
             }
-            validate_region(polygons, |p| format!("roi.polygons[{p}].")).map(classify)
+            validate_region(polygons, true).map(classify)
         }
     }
 }
@@ -153,7 +154,11 @@ fn classify(region: Region) -> Roi {
 mod tests {
     use super::*;
 
-    fn poly(v: &[[f64; 2]]) -> Result<Roi, Vec<FieldError>> {
+    use crate::field::Ring;
+
+    const OUTER: Ring = Ring { part: None, hole: None };
+
+    fn poly(v: &[[f64; 2]]) -> Result<Roi, Vec<Invalid>> {
         validate_roi(&RoiShape::Polygon { vertices: v.to_vec(), holes: vec![] })
     }
 
@@ -175,15 +180,16 @@ mod tests {
 
     #[test]
     fn names_the_field_of_each_defect() {
-        let f = |r: Result<Roi, Vec<FieldError>>| r.unwrap_err()[0].field.clone();
-        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [f64::NAN, 0.0], radius: 1.0 })), "roi.center_m");
-        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: 0.0 })), "roi.radius_m");
-        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: -2.0 })), "roi.radius_m");
-        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: f64::INFINITY })), "roi.radius_m");
-        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, f64::INFINITY], [1.0, 1.0]])), "roi.vertices_m[1]");
-        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0]])), "roi.vertices_m");
-        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])), "roi.vertices_m");
-        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])), "roi.vertices_m");
+        let f = |r: Result<Roi, Vec<Invalid>>| r.unwrap_err()[0].field;
+        let (center, radius, outer) = (Field::Roi(RoiField::Center), Field::Roi(RoiField::Radius), Field::Roi(RoiField::Ring(OUTER)));
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [f64::NAN, 0.0], radius: 1.0 })), center);
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: 0.0 })), radius);
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: -2.0 })), radius);
+        assert_eq!(f(validate_roi(&RoiShape::Circle { center: [0.0, 0.0], radius: f64::INFINITY })), radius);
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, f64::INFINITY], [1.0, 1.0]])), Field::Roi(RoiField::Vertex(OUTER, 1)));
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0]])), outer);
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 0.0]])), outer);
+        assert_eq!(f(poly(&[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])), outer);
         // A dart is concave, and valid: a region.
         assert!(matches!(poly(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [1.0, 2.0]]), Ok(Roi::Region(_))));
         // Self-intersecting: a pentagram has all turns of one sign.
@@ -194,8 +200,8 @@ mod tests {
             })
             .collect();
         let e = poly(&star).unwrap_err();
-        assert!(e[0].field.starts_with("roi.vertices_m["), "{e:?}");
-        assert!(e[0].message.contains("intersects itself"));
+        assert!(matches!(e[0].field, Field::Roi(RoiField::Vertex(OUTER, _))), "{e:?}");
+        assert!(matches!(&e[0].reason, Reason::Says(s) if s.contains("intersects itself")));
         // A bow tie is caught as non-convex.
         assert!(poly(&[[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]).is_err());
     }

@@ -37,6 +37,30 @@ pub enum PathKind {
     Tour,
 }
 
+/// What a path minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum PathCost {
+    /// Chebyshev angle (Eq. 38).
+    #[default]
+    Angle,
+    /// Seconds of the gimbal's steps (rest-to-rest moves, both axes at once).
+    Time,
+}
+
+/// Whether `order` visits each of the cells `0..n` exactly once.
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::path::is_permutation;
+/// assert!(is_permutation(&[2, 0, 1], 3));
+/// assert!(!is_permutation(&[0, 0, 1], 3) && !is_permutation(&[0, 1], 3));
+/// ```
+pub fn is_permutation(order: &[usize], n: usize) -> bool {
+    let mut seen = vec![false; n];
+    order.len() == n && order.iter().all(|&v| v < n && !std::mem::replace(&mut seen[v], true))
+}
+
 /// A path through the cells.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Path {

@@ -1,22 +1,9 @@
 //! Reference answers to check the solvers against: exhaustive search and
-//! the permutation property. Exponential, for small instances only; the
-//! unit and integration tests share them.
+//! a seeded generator of random instances. Exponential, for small
+//! instances only; the unit and integration tests share them, and no
+//! production code calls them.
 
 use super::{CostMatrix, path_length};
-
-/// Whether `order` visits each of the cells `0..n` exactly once.
-///
-/// # Examples
-///
-/// ```
-/// use stepstare::path::oracle::is_permutation;
-/// assert!(is_permutation(&[2, 0, 1], 3));
-/// assert!(!is_permutation(&[0, 0, 1], 3) && !is_permutation(&[0, 1], 3));
-/// ```
-pub fn is_permutation(order: &[usize], n: usize) -> bool {
-    let mut seen = vec![false; n];
-    order.len() == n && order.iter().all(|&v| v < n && !std::mem::replace(&mut seen[v], true))
-}
 
 /// The length of the shortest closed tour by trying every order of the
 /// cells after cell 0 (Heap's algorithm): `(n − 1)!` tours.

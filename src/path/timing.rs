@@ -1,5 +1,5 @@
 //! Time: the gimbal's rest-to-rest moves, the slew-time path metric and the
-//! scan schedule (geometry.md, "Time").
+//! scan schedule (docs/geometry.md, "Time").
 //!
 //! Per axis, a move of `d` radians with rate limit `w` and acceleration
 //! limit `a` takes `d / w` without an acceleration limit, `2 sqrt(d / a)`

@@ -1,6 +1,6 @@
-//! Request and answer bodies, field for field as in `shared/docs/api.md`.
+//! Request and answer bodies, field for field as `docs/api.md` fixes them.
 //! Degrees and millimetres live here only: the library sees radians and
-//! metres.
+//! metres (`api/convert.rs`).
 
 mod profile;
 mod request;
@@ -8,7 +8,7 @@ mod response;
 
 pub use profile::{CameraDto, GimbalDto, Profile};
 pub use request::{
-    GeoJsonPolygon, MissionOptions, OutputFormat, PathCost, PathKind, PlanRequest, PlatformDto, Pointing, RoiDto, method_schema,
-    path_kind_schema,
+    GeoJsonPolygon, MissionOptions, OutputFormat, PathCost, PathKind, PlanRequest, PlatformDto, Pointing, PolygonDto, RoiDto,
+    method_schema, path_kind_schema,
 };
 pub use response::{CellDto, MetricsDto, PathDto, PlanResponse};

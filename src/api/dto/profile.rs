@@ -1,7 +1,5 @@
 //! Camera, gimbal and profile bodies.
 
-use crate::geometry::{Camera, FieldError, GimbalLimits};
-use crate::path::Timing;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -25,18 +23,6 @@ pub struct CameraDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(minimum = 0.0, example = 0.01)]
     pub exposure_s: Option<f64>,
-}
-
-impl CameraDto {
-    /// Convert to SI units.
-    pub fn to_domain(&self) -> Camera {
-        Camera {
-            focal_length: self.focal_length_mm * 1e-3,
-            pixel_size: self.pixel_size_um * 1e-6,
-            pixels_x: self.pixels_x,
-            pixels_y: self.pixels_y,
-        }
-    }
 }
 
 /// Gimbal limits and dynamics; every field optional.
@@ -90,53 +76,4 @@ pub struct Profile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(exclusive_minimum = 0.0, example = 2.0)]
     pub resolution_threshold_m: Option<f64>,
-}
-
-impl Profile {
-    /// Gimbal limits in radians, defaults filled in.
-    pub fn gimbal_limits(&self) -> GimbalLimits {
-        let d = GimbalLimits::default();
-        let g = self.gimbal.clone().unwrap_or_default();
-        let rad = |l: [f64; 2]| [l[0].to_radians(), l[1].to_radians()];
-        GimbalLimits { pitch: g.pitch_limits_deg.map(rad).unwrap_or(d.pitch), roll: g.roll_limits_deg.map(rad).unwrap_or(d.roll) }
-    }
-
-    /// The timing model (geometry.md, "Time") in SI units: `None` without
-    /// `gimbal.max_rate_deg_s`. Errors name the fields as in a stored
-    /// profile (`gimbal.max_rate_deg_s`, `camera.exposure_s`, …).
-    pub fn timing(&self) -> Result<Option<Timing>, Vec<FieldError>> {
-        let g = self.gimbal.clone().unwrap_or_default();
-        let mut errs = Vec::new();
-        let positive_pair = |field: &str, v: [f64; 2], errs: &mut Vec<FieldError>| {
-            if !v.iter().all(|x| x.is_finite() && *x > 0.0) {
-                errs.push(FieldError::new(field, "both values must be finite and > 0"));
-            }
-        };
-        let non_negative = |field: &str, v: Option<f64>, errs: &mut Vec<FieldError>| {
-            if v.is_some_and(|x| !(x.is_finite() && x >= 0.0)) {
-                errs.push(FieldError::new(field, "must be a finite number ≥ 0"));
-            }
-        };
-        if let Some(r) = g.max_rate_deg_s {
-            positive_pair("gimbal.max_rate_deg_s", r, &mut errs);
-        }
-        if let Some(a) = g.max_accel_deg_s2 {
-            positive_pair("gimbal.max_accel_deg_s2", a, &mut errs);
-            if g.max_rate_deg_s.is_none() {
-                errs.push(FieldError::new("gimbal.max_accel_deg_s2", "an acceleration limit needs max_rate_deg_s too"));
-            }
-        }
-        non_negative("gimbal.settle_s", g.settle_s, &mut errs);
-        non_negative("camera.exposure_s", self.camera.exposure_s, &mut errs);
-        if !errs.is_empty() {
-            return Err(errs);
-        }
-        let rad = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
-        Ok(g.max_rate_deg_s.map(|r| Timing {
-            rate: rad(r),
-            accel: g.max_accel_deg_s2.map(rad),
-            settle: g.settle_s.unwrap_or(0.0),
-            exposure: self.camera.exposure_s.unwrap_or(0.0),
-        }))
-    }
 }

@@ -2,7 +2,7 @@
 
 use super::Profile;
 use crate::coverage::Method;
-use crate::geometry::{FieldError, LocalPlane, Platform, PolygonShape, RoiShape};
+use crate::geometry::RoiShape;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 use utoipa::openapi::RefOr;
@@ -36,25 +36,6 @@ pub struct PlatformDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2, example = json!([60.0, 0.0]))]
     pub velocity_m_s: Option<[f64; 2]>,
-}
-
-impl PlatformDto {
-    /// Convert to SI units (a geodetic platform sits at the origin of its
-    /// own tangent plane).
-    pub fn to_domain(&self) -> Platform {
-        Platform { position: self.position_m.unwrap_or_default(), altitude: self.altitude_m, heading: self.heading_deg.to_radians() }
-    }
-
-    /// The tangent plane of a geodetic platform, `None` for a metric one.
-    pub fn plane(&self) -> Result<Option<LocalPlane>, Vec<FieldError>> {
-        match (self.position_m, self.position_wgs84) {
-            (Some(_), Some(_)) => {
-                Err(vec![FieldError::new("platform.position_wgs84", "give either position_m or position_wgs84, not both")])
-            }
-            (_, None) => Ok(None),
-            (None, Some(p)) => LocalPlane::new(p).map(Some).map_err(|m| vec![FieldError::new("platform.position_wgs84", m)]),
-        }
-    }
 }
 
 /// Region of interest in world metres.
@@ -114,93 +95,39 @@ pub struct PolygonDto {
     pub holes_m: Vec<Vec<[f64; 2]>>,
 }
 
-/// A GeoJSON geometry object, of which `Polygon` and `MultiPolygon` are accepted.
+/// A GeoJSON geometry object, of which `Polygon` and `MultiPolygon` are
+/// accepted, or a `Feature` holding one (its other members are ignored).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 pub struct GeoJsonPolygon {
-    /// `Polygon` or `MultiPolygon`.
+    /// `Polygon`, `MultiPolygon` or `Feature`.
     #[serde(rename = "type")]
     #[schema(example = "Polygon")]
     pub kind: String,
     /// For a `Polygon`, linear rings of `[lon, lat]` or `[lon, lat, alt]`
     /// positions, each closed (last = first), the first the outer ring and
     /// the others holes; for a `MultiPolygon`, an array of such polygons.
-    #[schema(value_type = Vec<serde_json::Value>)]
-    pub coordinates: serde_json::Value,
-}
-
-fn lon_lat(v: &serde_json::Value, field: &str) -> Result<[f64; 2], FieldError> {
-    let nums: Option<Vec<f64>> = v.as_array().and_then(|a| a.iter().map(|x| x.as_f64()).collect());
-    match nums.as_deref() {
-        Some([lon, lat]) | Some([lon, lat, _]) => {
-            let p = [*lon, *lat];
-            crate::geometry::check_lon_lat(p).map(|_| p).map_err(|m| FieldError::new(field, m))
-        }
-        _ => Err(FieldError::new(field, "a position is [lon, lat] or [lon, lat, altitude] (numbers)")),
-    }
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Vec<serde_json::Value>>)]
+    pub coordinates: Option<serde_json::Value>,
+    /// A `Feature`'s geometry: a `Polygon` or `MultiPolygon`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(value_type = Option<Object>, no_recursion)]
+    pub geometry: Option<Box<GeoJsonPolygon>>,
 }
 
 impl GeoJsonPolygon {
-    /// The polygons in WGS84 (closing repeats dropped), named as
-    /// `roi.geometry.coordinates[…]` in errors.
-    pub fn polygons(&self) -> Result<Vec<PolygonShape>, Vec<FieldError>> {
-        let f = "roi.geometry";
-        let array = |v: &serde_json::Value, field: String, what: &str| {
-            v.as_array().cloned().ok_or_else(|| vec![FieldError::new(field, format!("must be an array of {what}"))])
-        };
-        let coords = format!("{f}.coordinates");
-        match self.kind.as_str() {
-            "Polygon" => Ok(vec![polygon(&array(&self.coordinates, coords.clone(), "linear rings")?, &coords)?]),
-            "MultiPolygon" => {
-                let polys = array(&self.coordinates, coords.clone(), "polygons")?;
-                if polys.is_empty() {
-                    return Err(vec![FieldError::new(coords, "a MultiPolygon needs at least one polygon")]);
-                }
-                let mut out = Vec::with_capacity(polys.len());
-                for (p, poly) in polys.iter().enumerate() {
-                    let field = format!("{coords}[{p}]");
-                    out.push(polygon(&array(poly, field.clone(), "linear rings")?, &field)?);
-                }
-                Ok(out)
-            }
-            other => Err(vec![FieldError::new(
-                format!("{f}.type"),
-                format!("only \"Polygon\" and \"MultiPolygon\" geometries are accepted, got {other:?}"),
-            )]),
+    /// The geometry itself: a `Feature`'s, or this one.
+    pub fn geometry(&self) -> &GeoJsonPolygon {
+        match (&self.geometry, self.kind.as_str()) {
+            (Some(g), "Feature") => g,
+            _ => self,
         }
     }
-}
 
-/// A GeoJSON polygon's rings; `field` names its coordinates array.
-fn polygon(rings: &[serde_json::Value], field: &str) -> Result<PolygonShape, Vec<FieldError>> {
-    if rings.is_empty() {
-        return Err(vec![FieldError::new(field, "must hold the outer ring, an array of positions")]);
+    /// Whether it is a `Feature`.
+    pub fn is_feature(&self) -> bool {
+        self.kind == "Feature"
     }
-    let mut out = Vec::with_capacity(rings.len());
-    let mut errs = Vec::new();
-    for (k, ring) in rings.iter().enumerate() {
-        let rf = format!("{field}[{k}]");
-        let Some(ring) = ring.as_array() else {
-            errs.push(FieldError::new(rf, "a linear ring is an array of positions"));
-            continue;
-        };
-        let mut pts = Vec::with_capacity(ring.len());
-        for (i, v) in ring.iter().enumerate() {
-            match lon_lat(v, &format!("{rf}[{i}]")) {
-                Ok(p) => pts.push(p),
-                Err(e) => errs.push(e),
-            }
-        }
-        if pts.len() == ring.len() && (pts.len() < 4 || pts.first() != pts.last()) {
-            errs.push(FieldError::new(rf, "a linear ring has at least 4 positions and ends where it starts (RFC 7946, 3.1.6)"));
-        }
-        pts.pop();
-        out.push(pts);
-    }
-    if !errs.is_empty() {
-        return Err(errs);
-    }
-    let mut rings = out.into_iter();
-    Ok(PolygonShape { vertices: rings.next().unwrap_or_default(), holes: rings.collect() })
 }
 
 impl RoiDto {
@@ -212,49 +139,6 @@ impl RoiDto {
             RoiShape::MultiPolygon { polygons } => RoiDto::Multipolygon {
                 polygons: polygons.iter().map(|p| PolygonDto { vertices_m: p.vertices.clone(), holes_m: p.holes.clone() }).collect(),
             },
-        }
-    }
-
-    /// The library's unvalidated shape in world metres; WGS84 coordinates
-    /// go through `plane`, the platform's tangent plane.
-    pub fn to_domain(&self, plane: Option<&LocalPlane>) -> Result<RoiShape, Vec<FieldError>> {
-        let need_plane =
-            |field: &str| FieldError::new(field, "WGS84 coordinates need the platform's position in WGS84 too (platform.position_wgs84)");
-        match self {
-            RoiDto::Circle { center_m, center_wgs84, radius_m } => {
-                let center = match (center_m, center_wgs84, plane) {
-                    (Some(_), Some(_), _) => {
-                        return Err(vec![FieldError::new("roi.center_wgs84", "give either center_m or center_wgs84, not both")]);
-                    }
-                    (None, None, _) => return Err(vec![FieldError::new("roi.center_m", "a circle needs center_m or center_wgs84")]),
-                    (Some(c), None, _) => *c,
-                    (None, Some(_), None) => return Err(vec![need_plane("roi.center_wgs84")]),
-                    (None, Some(c), Some(plane)) => {
-                        crate::geometry::check_lon_lat(*c).map_err(|m| vec![FieldError::new("roi.center_wgs84", m)])?;
-                        plane.to_local(*c)
-                    }
-                };
-                Ok(RoiShape::Circle { center, radius: *radius_m })
-            }
-            RoiDto::Polygon { vertices_m, holes_m } => Ok(RoiShape::Polygon { vertices: vertices_m.clone(), holes: holes_m.clone() }),
-            RoiDto::Multipolygon { polygons } => Ok(RoiShape::MultiPolygon {
-                polygons: polygons.iter().map(|p| PolygonShape { vertices: p.vertices_m.clone(), holes: p.holes_m.clone() }).collect(),
-            }),
-            RoiDto::Geojson { geometry } => {
-                let Some(plane) = plane else { return Err(vec![need_plane("roi.geometry")]) };
-                let local = |ring: Vec<[f64; 2]>| ring.into_iter().map(|p| plane.to_local(p)).collect::<Vec<_>>();
-                let mut polygons: Vec<PolygonShape> = geometry
-                    .polygons()?
-                    .into_iter()
-                    .map(|p| PolygonShape { vertices: local(p.vertices), holes: p.holes.into_iter().map(local).collect() })
-                    .collect();
-                if geometry.kind == "Polygon" {
-                    let p = polygons.remove(0);
-                    Ok(RoiShape::Polygon { vertices: p.vertices, holes: p.holes })
-                } else {
-                    Ok(RoiShape::MultiPolygon { polygons })
-                }
-            }
         }
     }
 }
@@ -348,6 +232,24 @@ pub enum PathCost {
     Angle,
     /// Seconds of the gimbal's steps (rest-to-rest moves, both axes at once).
     Time,
+}
+
+impl From<PathCost> for crate::path::PathCost {
+    fn from(c: PathCost) -> Self {
+        match c {
+            PathCost::Angle => crate::path::PathCost::Angle,
+            PathCost::Time => crate::path::PathCost::Time,
+        }
+    }
+}
+
+impl From<crate::path::PathCost> for PathCost {
+    fn from(c: crate::path::PathCost) -> Self {
+        match c {
+            crate::path::PathCost::Angle => PathCost::Angle,
+            crate::path::PathCost::Time => PathCost::Time,
+        }
+    }
 }
 
 /// Answer formats of a plan request.

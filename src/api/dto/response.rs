@@ -1,11 +1,7 @@
-//! The plan answer as JSON: the renderer of a [`Planned`] that the other
-//! formats (GeoJSON, SVG) share their numbers with.
+//! The plan answer's JSON shape (`api/render/json.rs` fills it in).
 
 use super::{PathCost, PathKind, method_schema, path_kind_schema};
-use crate::api::error::ApiError;
-use crate::api::plan::Planned;
 use crate::coverage::Method;
-use crate::path::{Chebyshev, PathMetric, length_along};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
@@ -111,73 +107,4 @@ pub struct PlanResponse {
     pub path: Option<PathDto>,
     /// Metrics.
     pub metrics: MetricsDto,
-}
-
-fn finite(field: &str, v: f64) -> Result<f64, ApiError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(ApiError::Internal(format!("the planner produced a non-finite {field}; please report this input")))
-    }
-}
-
-impl PlanResponse {
-    /// Render `p` in degrees, refusing to emit a non-finite number.
-    pub fn from_planned(p: &Planned) -> Result<Self, ApiError> {
-        let mut cells = Vec::with_capacity(p.coverage.cells.len());
-        for (index, (c, fp)) in p.coverage.cells.iter().zip(&p.footprints).enumerate() {
-            let time_s = p.schedule.as_ref().map(|s| finite("time", s.time[index])).transpose()?;
-            cells.push(CellDto {
-                index,
-                pitch_deg: finite("pitch", c.orientation.pitch.to_degrees())?,
-                roll_deg: finite("roll", c.orientation.roll.to_degrees())?,
-                zone: c.zone,
-                footprint_m: p.include_footprints.then_some(*fp),
-                time_s,
-                platform_m: time_s.map(|_| p.platform_at(index)),
-            });
-        }
-        let along = |metric: &dyn PathMetric, order: &[usize], closed: bool| length_along(metric, &p.coverage.cells, order, closed);
-        let path = match &p.path {
-            None => None,
-            Some(path) => {
-                let by_time = p.path_cost == PathCost::Time;
-                let (length_rad, length_s) = match (by_time, &p.timing) {
-                    (true, _) => (along(&Chebyshev, &path.order, path.closed), Some(path.length)),
-                    (false, Some(t)) => (path.length, Some(along(t, &path.order, path.closed))),
-                    (false, None) => (path.length, None),
-                };
-                Some(PathDto {
-                    kind: path.kind,
-                    order: path.order.clone(),
-                    closed: path.closed,
-                    length_deg: finite("path length", length_rad.to_degrees())?,
-                    optimal: path.optimal,
-                    lower_bound_deg: path.lower_bound.filter(|_| !by_time).map(|b| finite("lower bound", b.to_degrees())).transpose()?,
-                    cost: p.path_cost,
-                    length_s: length_s.map(|v| finite("path time", v)).transpose()?,
-                    lower_bound_s: path.lower_bound.filter(|_| by_time).map(|b| finite("lower bound", b)).transpose()?,
-                })
-            }
-        };
-        let coverage_time_us = finite("time", p.coverage_time_us)?;
-        let path_time_us = finite("time", p.path_time_us)?;
-        Ok(PlanResponse {
-            method: p.method,
-            cells,
-            metrics: MetricsDto {
-                cell_count: p.coverage.cells.len(),
-                coverage_rate: finite("coverage rate", p.coverage_rate)?,
-                cell_count_lower_bound: p.cell_count_lower_bound,
-                cell_count_optimal: p.cell_count_lower_bound.map(|b| b >= p.coverage.cells.len()),
-                path_length_deg: path.as_ref().map(|p| p.length_deg),
-                coverage_time_us,
-                path_time_us: path.as_ref().map(|_| path_time_us),
-                total_time_us: coverage_time_us + if path.is_some() { path_time_us } else { 0.0 },
-                scan_time_s: p.schedule.as_ref().map(|s| finite("scan time", s.scan_time)).transpose()?,
-                revisit_s: p.schedule.as_ref().and_then(|s| s.revisit).map(|v| finite("revisit", v)).transpose()?,
-            },
-            path,
-        })
-    }
 }

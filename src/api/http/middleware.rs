@@ -11,7 +11,7 @@ use axum::response::{IntoResponse, Response};
 impl IntoResponse for Problem {
     fn into_response(self) -> Response {
         let status = StatusCode::from_u16(self.status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
-        let mut r = (status, self.to_json()).into_response();
+        let mut r = (status, self.to_body()).into_response();
         r.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/problem+json"));
         if status == StatusCode::UNAUTHORIZED {
             r.headers_mut().insert(header::WWW_AUTHENTICATE, HeaderValue::from_static("Bearer"));
@@ -59,7 +59,7 @@ pub async fn problem_bodies(req: Request, next: axum::middleware::Next) -> Respo
     parts.status = StatusCode::from_u16(p.status).unwrap_or(status);
     parts.headers.insert(header::CONTENT_TYPE, HeaderValue::from_static("application/problem+json"));
     parts.headers.remove(header::CONTENT_LENGTH);
-    Response::from_parts(parts, Body::from(p.to_json()))
+    Response::from_parts(parts, Body::from(p.to_body()))
 }
 
 /// What a panicking handler answers (the server keeps serving).

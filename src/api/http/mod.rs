@@ -1,13 +1,19 @@
 //! The HTTP service: a router per resource (`profiles`, `plans`,
 //! `ops`), merged here under one middleware stack, and the server loop.
-//! Handlers stay thin: extractors, one call, `?`.
+//! Handlers stay thin: extractors, one call, `?`. What only HTTP needs
+//! lives here too: the metrics, the OpenAPI document, the documentation
+//! and the preview page.
 
+mod docs;
 mod extract;
 mod middleware;
+mod openapi;
 mod ops;
 mod plans;
+mod preview;
 mod profiles;
 mod state;
+mod telemetry;
 
 pub use extract::{AcceptGeoJson, EntityTag, IfMatch, JsonBody, quality};
 pub use ops::Status;
@@ -15,7 +21,7 @@ pub use plans::{BatchItem, BatchRequest, BatchResponse};
 pub use profiles::StoredProfile;
 pub use state::{AppState, Lane};
 
-use crate::api::plan::Limits;
+use crate::planner::Limits;
 use axum::extract::DefaultBodyLimit;
 use axum::http::{HeaderValue, Method, header};
 use std::time::Duration;
@@ -49,19 +55,35 @@ pub struct ServiceConfig {
 }
 
 impl Default for ServiceConfig {
+    /// The service's defaults, the ones `stepstare serve` documents.
     fn default() -> Self {
         ServiceConfig {
             limits: Limits::default(),
             body_limit: 2 * 1024 * 1024,
             max_batch: 100,
-            request_timeout: Duration::from_secs(5),
-            plan_deadline: Duration::from_millis(4500),
+            request_timeout: Duration::ZERO,
+            plan_deadline: Duration::ZERO,
             max_in_flight: 256,
             planner_threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
             expensive_threads: 1,
             cors_origins: Vec::new(),
             api_token: None,
         }
+        .with_request_timeout(Duration::from_secs(5))
+    }
+}
+
+impl ServiceConfig {
+    /// This configuration answering every request within `timeout`: the
+    /// planner gives up a little before (90 %), so the answer is its own
+    /// 504 problem, and PSO stops searching at half of it to answer with
+    /// its best plan so far rather than the deadline's 504.
+    pub fn with_request_timeout(mut self, timeout: Duration) -> Self {
+        self.request_timeout = timeout;
+        self.plan_deadline = timeout.mul_f64(0.9);
+        let pso = &mut self.limits.coverage.pso;
+        pso.time_budget = crate::coverage::PsoOptions::default().time_budget.min(timeout.mul_f64(0.5));
+        self
     }
 }
 
@@ -101,8 +123,7 @@ impl Modify for TransportProblems {
 /// The OpenAPI document and the routes: the limited API and the
 /// operations routes apart (they sit outside the in-flight limit).
 fn routers() -> (axum::Router<AppState>, axum::Router<AppState>, utoipa::openapi::OpenApi) {
-    let (api, mut doc) =
-        OpenApiRouter::with_openapi(super::openapi::base()).merge(profiles::router()).merge(plans::router()).split_for_parts();
+    let (api, mut doc) = OpenApiRouter::with_openapi(openapi::base()).merge(profiles::router()).merge(plans::router()).split_for_parts();
     let (ops, ops_doc) = ops::router().split_for_parts();
     doc.merge(ops_doc);
     TransportProblems.modify(&mut doc);
@@ -150,8 +171,8 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
                 async move { ([(header::CONTENT_TYPE, "application/json")], spec) }
             }),
         )
-        .merge(super::docs::router())
-        .merge(super::preview::router())
+        .merge(docs::router())
+        .merge(preview::router())
         .merge(extra)
         .layer(
             ServiceBuilder::new()
@@ -165,7 +186,7 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
         .merge(ops::metrics(&state))
         .merge(limited)
         .fallback(middleware::not_found)
-        .layer(axum::middleware::from_fn_with_state(metrics, super::telemetry::observe))
+        .layer(axum::middleware::from_fn_with_state(metrics, telemetry::observe))
         .layer(DefaultBodyLimit::max(cfg.body_limit))
         .with_state(state)
         .layer(

@@ -3,8 +3,8 @@
 //! while the service sheds plan requests under overload.
 
 use super::state::AppState;
+use super::telemetry;
 use crate::api::error::{ApiError, Problem};
-use crate::api::telemetry;
 use axum::extract::State;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;

@@ -3,11 +3,13 @@
 use super::extract::{AcceptGeoJson, JsonBody};
 use super::profiles::load;
 use super::state::{AppState, Lane};
+use crate::api::convert::{Converted, ProfileSource, convert, profile_source};
 use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse, Profile};
 use crate::api::error::{ApiError, Problem};
-use crate::api::plan::{Cost, Planned, Prepared, ProfileSource, Quick, prepare, prepare_quick, profile_source};
-use crate::api::{Rendered, Shape, parse_value, render};
+use crate::api::render::{Rendered, render, svg};
+use crate::api::{Shape, parse_value};
 use crate::budget::Budget;
+use crate::planner::{Cost, Planned, Prepared, Quick, prepare, prepare_quick};
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -29,43 +31,53 @@ async fn resolve(state: &AppState, req: &PlanRequest) -> Result<Profile, ApiErro
     }
 }
 
+/// `req` with its profile in the planner's terms.
+async fn converted(state: &AppState, req: &PlanRequest, accepted: Option<OutputFormat>) -> Result<Converted, ApiError> {
+    let profile = resolve(state, req).await?;
+    convert(req, &profile, accepted)
+}
+
 impl AppState {
     fn record(&self, p: &Planned) {
-        self.metrics.plan(p.method.name(), p.coverage.cells.len(), (p.coverage_time_us + p.path_time_us) * 1e-6);
+        self.metrics.plan(p.method.name(), p.coverage.cells.len(), (p.times.coverage + p.times.path).as_secs_f64());
     }
 
     /// Plan one request where its cost calls for: a quick plan on this
     /// worker thread; otherwise validation and the estimate run in the
     /// interactive lane, a cheap plan finishes there, an expensive one moves
     /// to the expensive lane.
-    async fn planned(&self, req: PlanRequest, profile: Profile) -> Result<Planned, ApiError> {
-        let limits = self.cfg.limits;
-        let quick = prepare_quick(&req, &profile, &limits)?;
+    async fn planned(&self, c: &Converted) -> Result<Planned, ApiError> {
+        let (limits, names) = (self.cfg.limits, c.names);
+        let quick = prepare_quick(&c.request, &limits).map_err(|e| names.plan_error(e))?;
         if let Quick::Ready(prepared) = quick {
             // It cannot be abandoned halfway (no await inside), but it ends
             // within about a millisecond at worst (the exact tour of 16
             // cells), and it still stops at the deadline.
             let budget = Budget::until(std::time::Instant::now() + self.cfg.plan_deadline);
-            let planned = prepared.run(&budget)?;
+            let planned = prepared.run(&budget).map_err(|e| names.plan_error(e))?;
             self.record(&planned);
             return Ok(planned);
         }
+        let req = c.request.clone();
         let step = self
             .plan(Lane::Interactive, move |budget| {
                 let prepared = match quick {
                     Quick::Estimated(p) => *p,
-                    Quick::Validated(p) => p.estimated(&req, &limits)?,
-                    _ => prepare(&req, &profile, &limits)?,
+                    Quick::Validated(p) => p.estimated(&limits)?,
+                    _ => prepare(&req, &limits)?,
                 };
                 match prepared.cost() {
                     Cost::Cheap => prepared.run(budget).map(|p| Step::Done(Box::new(p))),
                     Cost::Expensive => Ok(Step::Expensive(Box::new(prepared))),
                 }
             })
-            .await??;
+            .await?
+            .map_err(|e| names.plan_error(e))?;
         let planned = match step {
             Step::Done(p) => *p,
-            Step::Expensive(prepared) => self.plan(Lane::Expensive, move |budget| prepared.run(budget)).await??,
+            Step::Expensive(prepared) => {
+                self.plan(Lane::Expensive, move |budget| prepared.run(budget)).await?.map_err(|e| names.plan_error(e))?
+            }
         };
         self.record(&planned);
         Ok(planned)
@@ -99,10 +111,9 @@ async fn create_plan(
     accept: AcceptGeoJson,
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
-    let profile = resolve(&state, &req).await?;
-    let format = req.format.unwrap_or(if accept.0 { OutputFormat::Geojson } else { OutputFormat::Json });
-    let planned = state.planned(req, profile).await?;
-    Ok(answer(render(&planned, format)?))
+    let c = converted(&state, &req, accept.0.then_some(OutputFormat::Geojson)).await?;
+    let planned = state.planned(&c).await?;
+    Ok(answer(render(&planned, &c.output)?))
 }
 
 /// The plan of one ROI as an SVG picture: ROI, footprints, centres in
@@ -117,9 +128,9 @@ async fn create_plan(
     )
 )]
 async fn create_plan_svg(State(state): State<AppState>, JsonBody(req): JsonBody<PlanRequest>) -> Result<Response, ApiError> {
-    let profile = resolve(&state, &req).await?;
-    let planned = state.planned(req, profile).await?;
-    Ok(([(header::CONTENT_TYPE, "image/svg+xml")], crate::api::svg::render(&planned)?).into_response())
+    let c = converted(&state, &req, None).await?;
+    let planned = state.planned(&c).await?;
+    Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg::render(&planned)?).into_response())
 }
 
 /// A batch of plan requests.
@@ -176,10 +187,10 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
     }
     // Resolve every item's profile first (store access is async), then plan
     // all of them in one blocking job.
-    let mut items: Vec<Result<(PlanRequest, Profile), ApiError>> = Vec::with_capacity(batch.requests.len());
+    let mut items: Vec<Result<Converted, ApiError>> = Vec::with_capacity(batch.requests.len());
     for v in batch.requests {
         let item = match parse_value::<PlanRequest>(v) {
-            Ok(req) => resolve(&state, &req).await.map(|p| (req, p)),
+            Ok(req) => converted(&state, &req, None).await,
             Err(e) => Err(e),
         };
         items.push(item);
@@ -200,10 +211,9 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
                     let result = if budget.is_spent() {
                         Err(ApiError::Timeout("the batch's planning deadline passed before this item".into()))
                     } else {
-                        item.and_then(|(req, profile)| {
-                            let format = req.format.unwrap_or(OutputFormat::Json);
-                            let planned = prepare(&req, &profile, &limits)?.run(&budget)?;
-                            Ok((render(&planned, format)?, planned))
+                        item.and_then(|c| {
+                            let planned = prepare(&c.request, &limits).and_then(|p| p.run(&budget)).map_err(|e| c.names.plan_error(e))?;
+                            Ok((render(&planned, &c.output)?, planned))
                         })
                     };
                     result.map_err(|e| e.problem().in_batch(i))
@@ -216,12 +226,16 @@ async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<B
         let text = match r {
             Ok((rendered, planned)) => {
                 state.record(&planned);
-                rendered.body
+                let mut body = rendered.body;
+                // An item of the array, not a document: no newline of its own.
+                body.truncate(body.trim_end().len());
+                body
             }
             Err(p) => p.to_json(),
         };
         out.push(serde_json::value::RawValue::from_string(text).map_err(|e| ApiError::Internal(e.to_string()))?);
     }
-    let body = serde_json::to_string(&BatchResponse { results: out }).map_err(|e| ApiError::Internal(e.to_string()))?;
+    let mut body = serde_json::to_string(&BatchResponse { results: out }).map_err(|e| ApiError::Internal(e.to_string()))?;
+    body.push('\n');
     Ok(answer(Rendered { content_type: "application/json", body }))
 }

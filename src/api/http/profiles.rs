@@ -2,6 +2,7 @@
 
 use super::extract::{IfMatch, JsonBody, WriteToken};
 use super::state::AppState;
+use crate::api::convert::stored_profile;
 use crate::api::dto::{CameraDto, GimbalDto, Profile};
 use crate::api::error::{ApiError, Problem};
 use crate::store::{ProfileRecord, StoreError};
@@ -81,24 +82,6 @@ fn with_etag(status: StatusCode, r: &ProfileRecord) -> Result<Response, ApiError
     Ok(resp)
 }
 
-fn validate(p: &Profile) -> Result<(String, String), ApiError> {
-    let mut errs = crate::coverage::validate_equipment(&p.camera.to_domain(), &p.gimbal_limits(), p.resolution_threshold_m);
-    if let Err(e) = p.timing() {
-        errs.extend(e);
-    }
-    let name = p.name.clone().unwrap_or_default();
-    if name.trim().is_empty() {
-        errs.insert(0, crate::geometry::FieldError::new("name", "a stored profile needs a non-empty name"));
-    } else if name.chars().count() > 200 {
-        errs.insert(0, crate::geometry::FieldError::new("name", "at most 200 characters"));
-    }
-    if !errs.is_empty() {
-        return Err(ApiError::Invalid(errs));
-    }
-    let body = serde_json::to_string(&Profile { name: None, ..p.clone() }).map_err(|e| ApiError::Internal(e.to_string()))?;
-    Ok((name, body))
-}
-
 fn not_found(id: &str) -> ApiError {
     ApiError::NotFound(format!("no profile with id {id:?}"))
 }
@@ -136,7 +119,7 @@ fn store_err(id: &str) -> impl Fn(ApiError) -> ApiError + '_ {
     )
 )]
 async fn create_profile(State(state): State<AppState>, _: WriteToken, JsonBody(p): JsonBody<Profile>) -> Result<Response, ApiError> {
-    let (name, body) = validate(&p)?;
+    let (name, body) = stored_profile(&p)?;
     let rec = state.store(move |s| s.create(&name, &body)).await?;
     let mut resp = with_etag(StatusCode::CREATED, &rec)?;
     let loc = HeaderValue::from_str(&format!("/v1/profiles/{}", rec.id)).map_err(|e| ApiError::Internal(e.to_string()))?;
@@ -196,7 +179,7 @@ async fn replace_profile(
     cond: IfMatch,
     JsonBody(p): JsonBody<Profile>,
 ) -> Result<Response, ApiError> {
-    let (name, body) = validate(&p)?;
+    let (name, body) = stored_profile(&p)?;
     let version = precondition(&state, &id, &cond).await?;
     let key = id.clone();
     let rec = state.store(move |s| s.replace(&key, &name, &body, version)).await.map_err(store_err(&id))?;

@@ -2,8 +2,8 @@
 //! metrics and the two planner lanes.
 
 use super::ServiceConfig;
+use super::telemetry::Metrics;
 use crate::api::error::ApiError;
-use crate::api::telemetry::Metrics;
 use crate::budget::Budget;
 use crate::store::{ProfileRecord, ProfileStore, StoreError};
 use std::sync::Arc;

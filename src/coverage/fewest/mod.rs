@@ -48,7 +48,7 @@
 //! Packing: boundary points whose lines of sight are pairwise further apart
 //! than the sensor's diagonal angle need one stare each.
 
-use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, cell_problem, check_cells};
+use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, check_cells};
 use crate::budget::Budget;
 use crate::geometry::{ConvexCover, Orientation, RoiClipper, bbox, boxes_meet};
 use std::time::{Duration, Instant};
@@ -209,7 +209,7 @@ impl Search<'_> {
     /// The shrunk footprint of `o` in local coordinates, if `o` is inside
     /// `range` and may be a cell of the answer.
     fn quad(&self, o: Orientation, range: &Range) -> Option<Quad> {
-        if !range.contains(o) || cell_problem(self.scene, o).is_some() {
+        if !range.contains(o) || self.scene.cell_problem(o).is_some() {
             return None;
         }
         let q = self.scene.platform().footprint(self.scene.camera(), o)?;
@@ -219,8 +219,8 @@ impl Search<'_> {
 
 /// Plan `scene` with as few cells as the bounded search finds, never more
 /// than AHG's and always covering completely.
-pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanError> {
-    let ahg = calipers(scene, opts, Strides::Adaptive)?;
+pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result<Coverage, PlanError> {
+    let ahg = calipers(scene, opts, Strides::Adaptive, budget)?;
     let n = ahg.cells.len();
     if n <= 1 {
         return Ok(ahg);
@@ -233,7 +233,8 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     turned.heading += std::f64::consts::PI;
     let mirrored = scene
         .seen_from(*scene.camera(), turned)
-        .and_then(|s| calipers(&s, opts, Strides::Adaptive))
+        .map_err(PlanError::from)
+        .and_then(|s| calipers(&s, opts, Strides::Adaptive, budget))
         .ok()
         .map(|c| Coverage {
             cells: c
@@ -256,7 +257,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
         limit: 0,
         opts: opts.fewest,
         deadline: start + opts.fewest.time_budget,
-        budget: &opts.budget,
+        budget,
     };
     let starts: Vec<&Coverage> = std::iter::once(&ahg).chain(mirrored.as_ref()).collect();
     let mut best: Option<Vec<Cell>> = None;
@@ -300,7 +301,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions) -> Result<Coverage, PlanEr
     // The certificate on the real footprints (they contain the shrunk ones),
     // by the same routine as the answer's coverage rate.
     let real: Vec<Quad> = cells.iter().filter_map(|c| scene.platform().footprint(scene.camera(), c.orientation)).collect();
-    if real.len() != cells.len() || search.clipper.uncovered_within(&real, &opts.budget)? != 0.0 {
+    if real.len() != cells.len() || search.clipper.uncovered_within(&real, budget)? != 0.0 {
         return Ok(ahg);
     }
     Ok(zoned(cells))

@@ -88,7 +88,7 @@ impl SphereRoi {
     ///
     /// Returns `(roll_w, roll_e)`: the rolls of the extreme cameras by the
     /// Step 3 formula with the half-width on the inside of each support point
-    /// (geometry.md, reading 1), `roll_w = min(lon + g(lat)/2)` and
+    /// (docs/geometry.md, reading 1), `roll_w = min(lon + g(lat)/2)` and
     /// `roll_e = max(lon − g(lat)/2)` over the candidate support points
     /// (reading 6): vertices inside the band, crossings of the boundary with
     /// the two parallels, the latitude extremes, and for a circle the points

@@ -202,7 +202,8 @@ fn search(c: &CostMatrix, pi: &[f64], order: &[usize], len: f64, limit: usize, b
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::path::oracle::{brute_force_tour, is_permutation};
+    use crate::path::is_permutation;
+    use crate::path::oracle::brute_force_tour;
     use crate::path::path_length;
     use crate::path::tour::tests::random_matrix;
 

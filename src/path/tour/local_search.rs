@@ -3,7 +3,7 @@
 //! range, and as the incumbent of branch and bound).
 
 use super::{Budget, Cancelled, CostMatrix, Instant, TourOptions, path_length, tolerance};
-use crate::path::oracle::is_permutation;
+use crate::path::is_permutation;
 
 /// Candidate neighbours per cell for the local search.
 const NEIGHBOURS: usize = 10;

@@ -109,7 +109,8 @@ fn proves(bound: f64, len: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::path::oracle::{brute_force_tour as brute_force, is_permutation};
+    use crate::path::is_permutation;
+    use crate::path::oracle::brute_force_tour as brute_force;
     use one_tree::bound as one_tree_bound;
 
     pub(super) fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {

@@ -1,0 +1,70 @@
+//! A plan as the JSON answer (`PlanResponse`), and the pieces the other
+//! formats share: degrees, microseconds and the metrics object.
+
+use super::finite;
+use crate::api::convert::Output;
+use crate::api::dto::{CellDto, MetricsDto, PathDto, PlanResponse};
+use crate::api::error::ApiError;
+use crate::path::PathCost;
+use crate::planner::Planned;
+use std::time::Duration;
+
+/// Microseconds of `d`, exact to the nanosecond (no float noise in
+/// answers: 61194 ns is `61.194`).
+pub fn micros(d: Duration) -> f64 {
+    d.as_nanos() as f64 / 1e3
+}
+
+/// The metrics of `p` (paper Sec. 5.2), every number finite.
+pub fn metrics(p: &Planned) -> Result<MetricsDto, ApiError> {
+    let has_path = p.path.is_some();
+    let path_length_deg = p.path_length.map(|l| finite("path length", l.angle.to_degrees())).transpose()?;
+    let total = p.times.coverage + if has_path { p.times.path } else { Duration::ZERO };
+    Ok(MetricsDto {
+        cell_count: p.coverage.cells.len(),
+        coverage_rate: finite("coverage rate", p.coverage_rate)?,
+        cell_count_lower_bound: p.cell_count_lower_bound,
+        cell_count_optimal: p.cell_count_lower_bound.map(|b| b >= p.coverage.cells.len()),
+        path_length_deg,
+        coverage_time_us: micros(p.times.coverage),
+        path_time_us: has_path.then(|| micros(p.times.path)),
+        total_time_us: micros(total),
+        scan_time_s: p.schedule.as_ref().map(|s| finite("scan time", s.scan_time)).transpose()?,
+        revisit_s: p.schedule.as_ref().and_then(|s| s.revisit).map(|v| finite("revisit", v)).transpose()?,
+    })
+}
+
+/// The path of `p` in degrees and seconds.
+fn path(p: &Planned) -> Result<Option<PathDto>, ApiError> {
+    let (Some(path), Some(length)) = (&p.path, &p.path_length) else { return Ok(None) };
+    let by_time = p.path_cost == PathCost::Time;
+    Ok(Some(PathDto {
+        kind: path.kind,
+        order: path.order.clone(),
+        closed: path.closed,
+        length_deg: finite("path length", length.angle.to_degrees())?,
+        optimal: path.optimal,
+        lower_bound_deg: path.lower_bound.filter(|_| !by_time).map(|b| finite("lower bound", b.to_degrees())).transpose()?,
+        cost: p.path_cost.into(),
+        length_s: length.time.map(|v| finite("path time", v)).transpose()?,
+        lower_bound_s: path.lower_bound.filter(|_| by_time).map(|b| finite("lower bound", b)).transpose()?,
+    }))
+}
+
+/// The answer of `p`, footprints included when `out` asks for them.
+pub fn response(p: &Planned, out: &Output) -> Result<PlanResponse, ApiError> {
+    let mut cells = Vec::with_capacity(p.coverage.cells.len());
+    for (index, (c, fp)) in p.coverage.cells.iter().zip(&p.footprints).enumerate() {
+        let time_s = p.schedule.as_ref().map(|s| finite("time", s.time[index])).transpose()?;
+        cells.push(CellDto {
+            index,
+            pitch_deg: finite("pitch", c.orientation.pitch.to_degrees())?,
+            roll_deg: finite("roll", c.orientation.roll.to_degrees())?,
+            zone: c.zone,
+            footprint_m: out.include_footprints.then_some(*fp),
+            time_s,
+            platform_m: time_s.map(|_| p.platform_at(index).position),
+        });
+    }
+    Ok(PlanResponse { method: p.method, cells, path: path(p)?, metrics: metrics(p)? })
+}

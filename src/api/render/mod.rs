@@ -1,0 +1,54 @@
+//! Renderers: each formats a [`Planned`] as one answer format, computing
+//! nothing the planner has not (degrees and units only).
+//!
+//! - [`json`]: the plan answer (`PlanResponse`);
+//! - [`geojson`]: an RFC 7946 FeatureCollection in WGS84;
+//! - [`svg`]: a picture;
+//! - [`qgc`]: a QGroundControl `.plan` mission.
+
+pub mod geojson;
+pub mod json;
+pub mod qgc;
+pub mod svg;
+
+use super::convert::Output;
+use super::dto::OutputFormat;
+use super::error::ApiError;
+use crate::planner::Planned;
+
+/// A rendered answer: the body and its media type.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rendered {
+    /// `application/json`, `application/geo+json` or `image/svg+xml`.
+    pub content_type: &'static str,
+    /// The body.
+    pub body: String,
+}
+
+/// Render `p` as `out` says: a plan answer, an RFC 7946 FeatureCollection
+/// or a QGroundControl mission. Text bodies end with a newline.
+pub fn render(p: &Planned, out: &Output) -> Result<Rendered, ApiError> {
+    let (content_type, mut body) = match out.format {
+        OutputFormat::Geojson => ("application/geo+json", geojson::feature_collection(p, out)?.to_string()),
+        OutputFormat::QgcPlan => ("application/json", qgc::plan_file(p, out)?.to_string()),
+        OutputFormat::Json => {
+            let answer = json::response(p, out)?;
+            (
+                "application/json",
+                serde_json::to_string(&answer).map_err(|e| ApiError::Internal(format!("the answer did not serialise: {e}")))?,
+            )
+        }
+    };
+    body.push('\n');
+    Ok(Rendered { content_type, body })
+}
+
+/// `v`, or a 500 naming `what` when the planner produced a non-finite
+/// number (an answer never carries one).
+pub(crate) fn finite(what: &str, v: f64) -> Result<f64, ApiError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(ApiError::Internal(format!("the planner produced a non-finite {what}; please report this input")))
+    }
+}

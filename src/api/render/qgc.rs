@@ -1,0 +1,134 @@
+//! A plan as a QGroundControl `.plan` mission (the file PX4 and ArduPilot
+//! ground stations and MAVSDK's importer read), so the scan can be flown.
+//!
+//! Items, all `SimpleItem`s: a `NAV_WAYPOINT` (16) where the scan starts at
+//! the platform's altitude (frame 3, altitude relative to home, the ground
+//! taken to be at home altitude); then per stare in visiting order the
+//! pointing command, a `CONDITION_DELAY` (112) for the schedule's step +
+//! settle before the capture, and `IMAGE_START_CAPTURE` (2000, one image),
+//! with a delay of one exposure after each capture (with a timing model);
+//! for a moving platform a `NAV_WAYPOINT` where the scan ends; then
+//! `DO_SET_ROI_NONE` (197). The delays add up to the scan time.
+//!
+//! Pointing `roi_location` (default) is `DO_SET_ROI_LOCATION` (195) at the
+//! ground point on the cell's line of sight, seen from where the platform
+//! is at that stare: any gimbal the autopilot drives can follow it, and
+//! tracking a ground point also compensates the motion during the stare.
+//! `mount_control` is `DO_MOUNT_CONTROL` (205) with the cell's orientation as
+//! MAVLink mount Euler angles (see [`mount_angles`]). Only a roll/pitch
+//! gimbal reproduces our footprints exactly: a pan/tilt gimbal pointed at
+//! the same ground point sees the image turned about the line of sight.
+
+use super::{ApiError, Planned};
+use crate::api::convert::{Output, needs_wgs84};
+use crate::api::dto::{OutputFormat, Pointing};
+use crate::geometry::mount_angles;
+use serde_json::{Value, json};
+
+/// `MAV_CMD` numbers used.
+mod cmd {
+    pub const NAV_WAYPOINT: u32 = 16;
+    pub const CONDITION_DELAY: u32 = 112;
+    pub const DO_SET_ROI_LOCATION: u32 = 195;
+    pub const DO_SET_ROI_NONE: u32 = 197;
+    pub const DO_MOUNT_CONTROL: u32 = 205;
+    pub const IMAGE_START_CAPTURE: u32 = 2000;
+}
+
+/// `MAV_FRAME_MISSION`: the item has no position.
+const FRAME_MISSION: u32 = 2;
+/// `MAV_FRAME_GLOBAL_RELATIVE_ALT`: latitude, longitude, altitude above home.
+const FRAME_RELATIVE_ALT: u32 = 3;
+/// `MAV_MOUNT_MODE_MAVLINK_TARGETING`.
+const MOUNT_MODE_TARGETING: f64 = 2.0;
+
+fn item(id: usize, command: u32, frame: u32, params: [Option<f64>; 7]) -> Value {
+    json!({"type": "SimpleItem", "autoContinue": true, "command": command, "doJumpId": id, "frame": frame, "params": params})
+}
+
+/// The `.plan` file of `planned`, pointing the gimbal as `out` says (a
+/// geodetic platform is needed).
+pub fn plan_file(planned: &Planned, out: &Output) -> Result<Value, ApiError> {
+    let Some(plane) = out.plane.as_ref() else { return Err(needs_wgs84(OutputFormat::QgcPlan)) };
+    let platform = *planned.scene.platform();
+    let h = platform.altitude;
+    let latlon = |p: [f64; 2]| {
+        let g = plane.to_wgs84(p);
+        (g[1], g[0])
+    };
+    let finite = |v: f64| if v.is_finite() { Ok(v) } else { Err(ApiError::Internal("a non-finite number in the mission".into())) };
+    let order = planned.order();
+    let mut items = Vec::new();
+    let mut push = |command: u32, frame: u32, params: [Option<f64>; 7]| {
+        items.push(item(items.len() + 1, command, frame, params));
+    };
+    let (lat0, lon0) = latlon(platform.position);
+    push(cmd::NAV_WAYPOINT, FRAME_RELATIVE_ALT, [Some(0.0), Some(0.0), Some(0.0), None, Some(lat0), Some(lon0), Some(h)]);
+    let schedule = planned.schedule.as_ref();
+    let exposure = planned.timing.map_or(0.0, |t| t.exposure);
+    let start_of = |i: usize| schedule.map(|s| s.time[i] - exposure / 2.0);
+    for (k, &i) in order.iter().enumerate() {
+        // Wait out the previous stare's exposure before turning the gimbal.
+        if k > 0 && schedule.is_some() && exposure > 0.0 {
+            push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(exposure), None, None, None, None, None, None]);
+        }
+        let o = planned.coverage.cells[i].orientation;
+        match out.pointing {
+            Pointing::RoiLocation => {
+                let ground = planned
+                    .platform_at(i)
+                    .ground_point(o)
+                    .ok_or_else(|| ApiError::Internal("a cell's line of sight misses the ground".into()))?;
+                let (lat, lon) = latlon(ground);
+                push(
+                    cmd::DO_SET_ROI_LOCATION,
+                    FRAME_RELATIVE_ALT,
+                    [Some(0.0), None, None, None, Some(finite(lat)?), Some(finite(lon)?), Some(0.0)],
+                );
+            }
+            Pointing::MountControl => {
+                let [p, r, y] = mount_angles(o);
+                push(cmd::DO_MOUNT_CONTROL, FRAME_MISSION, [Some(p), Some(r), Some(y), None, None, None, Some(MOUNT_MODE_TARGETING)]);
+            }
+        }
+        // The step and the settling before the capture (the schedule's; at
+        // time 0 the gimbal rests on the first cell, settled).
+        if k > 0
+            && let (Some(now), Some(before)) = (start_of(i), start_of(order[k - 1]))
+        {
+            push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(finite(now - before - exposure)?), None, None, None, None, None, None]);
+        }
+        push(cmd::IMAGE_START_CAPTURE, FRAME_MISSION, [Some(0.0), Some(0.0), Some(1.0), None, None, None, None]);
+    }
+    if schedule.is_some() && exposure > 0.0 && !order.is_empty() {
+        push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(exposure), None, None, None, None, None, None]);
+    }
+    let mut cruise = 15.0;
+    if let (Some(v), Some(end)) = (planned.velocity, planned.track_end()) {
+        // Fly the track the plan assumed: on to where the scan ends.
+        cruise = v[0].hypot(v[1]);
+        let (lat, lon) = latlon(end);
+        push(
+            cmd::NAV_WAYPOINT,
+            FRAME_RELATIVE_ALT,
+            [Some(0.0), Some(0.0), Some(0.0), None, Some(finite(lat)?), Some(finite(lon)?), Some(h)],
+        );
+    }
+    push(cmd::DO_SET_ROI_NONE, FRAME_MISSION, [Some(0.0), None, None, None, None, None, None]);
+    Ok(json!({
+        "fileType": "Plan",
+        "version": 1,
+        "groundStation": "stepstare",
+        "mission": {
+            "version": 2,
+            "firmwareType": 12,
+            "vehicleType": 1,
+            "cruiseSpeed": cruise,
+            "hoverSpeed": 5.0,
+            "plannedHomePosition": [lat0, lon0, 0.0],
+            "items": items,
+        },
+        "geoFence": {"version": 2, "circles": [], "polygons": []},
+        "rallyPoints": {"version": 2, "points": []},
+    }))
+}

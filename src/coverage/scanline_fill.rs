@@ -1,0 +1,92 @@
+//! Grid + scanline fill planners (the ablations without dual calipers).
+//!
+//! Rows of equal pitch are laid over the ROI's latitude range; in each row
+//! the roll lattice `j · step` (anchored at roll 0, the ground track) is
+//! scanned across the ROI's roll range and every cell whose footprint meets
+//! the ROI with positive area is kept. For a convex ROI the kept cells of a
+//! row are one contiguous run, so this is the scanline flood fill seeded in
+//! every row.
+
+use super::ahg::stack_error;
+use super::zones::{ZoneModel, seamless_stack};
+use super::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene};
+use crate::budget::Budget;
+use crate::geometry::Orientation;
+
+/// Which grid the fill runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Grid {
+    /// `shg_fill`: the seamless stack of Eq. 17 from the ROI's southern
+    /// extreme (no λ refinement), roll step `g(θ_base_l)` per zone.
+    Seamless,
+    /// `grid_fill`: rows `θ_y` apart from the ROI's southern extreme (first
+    /// row centred `θ_y/2` above it), roll step `θ_x`.
+    Fixed,
+}
+
+pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budget) -> Result<Coverage, PlanError> {
+    let cam = &scene.camera;
+    let s = &scene.sphere;
+    let (lo, hi) = (s.lat_min - MARGIN, s.lat_max + MARGIN);
+    let rows: Vec<(f64, f64)> = match grid {
+        Grid::Seamless => {
+            let model = ZoneModel::new(cam);
+            let first = model.pitch_for_band_start(lo);
+            seamless_stack(&model, first, hi, opts.max_cells)
+                .map_err(|e| stack_error(e, opts))?
+                .into_iter()
+                .map(|t| (t, cam.zonal_step(model.base_low(t))))
+                .collect()
+        }
+        Grid::Fixed => {
+            let (fy, fx) = (cam.fov_pitch(), cam.fov_roll());
+            let n = ((hi - lo) / fy).ceil().max(1.0);
+            if n > opts.max_cells as f64 {
+                return Err(PlanError::TooManyCells { limit: opts.max_cells });
+            }
+            (0..n as usize).map(|k| (lo + fy / 2.0 + fy * k as f64, fx)).collect()
+        }
+    };
+    let h = scene.platform.altitude;
+    let corners = cam.sensor_corners();
+    let mut cells = Vec::new();
+    let mut zone = 0;
+    for &(pitch, step) in &rows {
+        budget.check()?;
+        let j0 = (s.lon_min / step).floor() as i64 - 2;
+        let j1 = (s.lon_max / step).ceil() as i64 + 2;
+        let before = cells.len();
+        for j in j0..=j1 {
+            // A narrow field of view makes rows of millions of lattice points.
+            if (j - j0) % 1024 == 1023 {
+                budget.check()?;
+            }
+            let o = Orientation { pitch, roll: step * j as f64 };
+            let r = o.rotation();
+            let mut quad = [[0.0; 2]; 4];
+            let mut bounded = true;
+            for (q, c) in quad.iter_mut().zip(&corners) {
+                let d = r * c;
+                if !crate::geometry::meets_ground(&d) {
+                    bounded = false;
+                    break;
+                }
+                *q = [h * d.x / d.z, h * d.y / d.z];
+            }
+            // A footprint reaching the horizon is never a valid cell. Where
+            // the ROI needs one (its roll is over the ROI), keep it so that the
+            // horizon check refuses the plan instead of leaving a silent hole.
+            let over_roi = o.roll >= s.lon_min - step && o.roll <= s.lon_max + step;
+            if if bounded { s.meets(&quad) } else { over_roi } {
+                if cells.len() >= opts.max_cells {
+                    return Err(PlanError::TooManyCells { limit: opts.max_cells });
+                }
+                cells.push(Cell { orientation: o, zone });
+            }
+        }
+        if cells.len() > before {
+            zone += 1;
+        }
+    }
+    Ok(Coverage { cells, zones: zone })
+}

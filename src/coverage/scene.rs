@@ -1,0 +1,80 @@
+//! The planning problem every coverage method takes: camera, platform,
+//! gimbal and ROI, with the ROI seen on the virtual scanning sphere.
+
+use super::slice::SphereRoi;
+use crate::field::{Axis, Field, Invalid, Reason};
+use crate::geometry::{Camera, GimbalLimits, Orientation, Platform, Roi};
+
+/// A planning problem whose ROI the gimbal can reach: camera, platform,
+/// gimbal limits and ROI.
+///
+/// Its parts are validated before (`planner::scene` and the planner's
+/// validation check every value); [`Scene::new`] adds what only the
+/// sphere shows, that the gimbal reaches every part of the ROI.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub(super) camera: Camera,
+    pub(super) platform: Platform,
+    pub(super) gimbal: GimbalLimits,
+    pub(super) roi: Roi,
+    pub(super) sphere: SphereRoi,
+}
+
+impl Scene {
+    /// The scene of validated parts, or why the gimbal cannot reach the ROI
+    /// (the pitch and roll ranges seeing it needs, beyond the limits).
+    pub fn new(camera: Camera, platform: Platform, gimbal: GimbalLimits, roi: Roi) -> Result<Scene, Vec<Invalid>> {
+        let sphere = SphereRoi::new(&platform, &roi);
+        let mut out = Vec::new();
+        let reach =
+            [(Axis::Pitch, sphere.lat_min, sphere.lat_max, gimbal.pitch), (Axis::Roll, sphere.lon_min, sphere.lon_max, gimbal.roll)];
+        for (axis, lo, hi, limits) in reach {
+            if lo < limits[0] || hi > limits[1] {
+                out.push(Invalid::new(Field::ROI, Reason::BeyondReach { axis, need: [lo, hi], limits }));
+            }
+        }
+        if !out.is_empty() {
+            return Err(out);
+        }
+        Ok(Scene { camera, platform, gimbal, roi, sphere })
+    }
+
+    /// The validated ROI seen from `platform` with `camera` (a moving
+    /// platform's reference position, a shrunk virtual sensor): the gimbal
+    /// reach is checked again, nothing else needs to be.
+    pub fn seen_from(&self, camera: Camera, platform: Platform) -> Result<Scene, Vec<Invalid>> {
+        Scene::new(camera, platform, self.gimbal, self.roi.clone())
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+    /// The platform.
+    pub fn platform(&self) -> &Platform {
+        &self.platform
+    }
+    /// The gimbal limits.
+    pub fn gimbal(&self) -> &GimbalLimits {
+        &self.gimbal
+    }
+    /// The validated ROI (world coordinates, polygons counter-clockwise).
+    pub fn roi(&self) -> &Roi {
+        &self.roi
+    }
+
+    /// Why `o` cannot be a cell of this scene's plans: beyond the gimbal
+    /// limits, or a footprint reaching the horizon.
+    pub(crate) fn cell_problem(&self, o: Orientation) -> Option<Invalid> {
+        let why = if !self.gimbal.contains(o) {
+            "beyond the gimbal limits"
+        } else {
+            let r = o.rotation();
+            if self.camera.sensor_corners().iter().all(|c| crate::geometry::meets_ground(&(r * c))) {
+                return None;
+            }
+            "whose footprint reaches the horizon"
+        };
+        Some(Invalid::new(Field::ROI, Reason::BadCell { orientation: o, why }))
+    }
+}

@@ -1,0 +1,209 @@
+//! The planning pipeline, once: a request in SI units in, a [`Planned`]
+//! (the plan's facts) or a [`PlanError`] out. No HTTP, no JSON: the
+//! service, the CLI and the experiments all call this.
+//!
+//! Planning runs in two steps so that the service can choose where to run
+//! the expensive part: [`prepare`] checks everything ([`validate`]) and
+//! estimates the work (microseconds, bounded by the cell cap), refusing
+//! what cannot be planned; [`Prepared::run`] plans the coverage, solves the
+//! path, schedules it and measures the coverage under a [`Budget`], the
+//! one way a deadline reaches the planners. [`prepare_quick`] is
+//! [`prepare`] for the plans small enough to make on a request's own
+//! thread ([`cost`]); [`moving`] plans for a platform that moves.
+
+pub mod cost;
+pub mod moving;
+mod planned;
+mod request;
+pub mod validate;
+
+pub use crate::coverage::PlanError;
+pub use cost::{CHEAP_CELLS, CHEAP_VERTICES, Cost, QUICK_CELLS, QUICK_ESTIMATE_CELLS, QUICK_VERTICES, Quick, prepare_quick};
+pub use planned::{PathLength, Planned, StageTimes};
+pub use request::{Equipment, Limits, Request};
+pub use validate::scene;
+
+use crate::budget::Budget;
+use crate::coverage::{self, Coverage, Method, PlanOptions, Scene};
+use crate::path::{self, Chebyshev, Path, PathCost, PathKind, PathMetric, Timing};
+use std::time::Instant;
+
+/// A validated request with its scene and estimate, ready to plan.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    method: Method,
+    path: PathKind,
+    path_cost: PathCost,
+    timing: Option<Timing>,
+    velocity: Option<[f64; 2]>,
+    scene: Scene,
+    limits: Limits,
+    estimate: usize,
+    /// The plan of a static `ahg` request, made by the estimate.
+    ahg: Option<Coverage>,
+    start: Instant,
+}
+
+/// Check `req` and estimate its work under `limits`, refusing whatever
+/// cannot be planned: bad values, an ROI beyond the horizon, the gimbal
+/// limits or the resolution disk, a plan over the cell cap.
+pub fn prepare(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
+    checked(req, limits)?.estimated(limits)
+}
+
+/// Everything [`prepare`] checks but the estimate.
+fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
+    // Coverage time counts validation too: it includes the meridional caliper.
+    let start = Instant::now();
+    let validate::Checked { timing, scene } = validate::request(req)?;
+    let mut limits = *limits;
+    if let Some(seed) = req.seed {
+        limits.coverage.pso.seed = seed;
+        limits.coverage.fewest.seed = seed;
+    }
+    Ok(Prepared {
+        method: req.method,
+        path: req.path,
+        path_cost: req.path_cost,
+        timing,
+        velocity: req.moves().then_some(req.velocity),
+        scene,
+        limits,
+        estimate: 0,
+        ahg: None,
+        start,
+    })
+}
+
+impl Prepared {
+    /// The checked request with [`prepare`]'s estimate under `limits`'s
+    /// cell cap (for a request [`prepare_quick`] checked and left to a lane).
+    pub fn estimated(mut self, limits: &Limits) -> Result<Prepared, PlanError> {
+        self.estimate(limits.coverage.max_cells)?;
+        Ok(self)
+    }
+
+    /// Estimate the work by AHG's plan, refusing plans of more than
+    /// `max_cells`: for a static AHG request the estimate is the plan
+    /// itself, kept for [`Prepared::run`] rather than made twice.
+    fn estimate(&mut self, max_cells: usize) -> Result<(), PlanError> {
+        let opts = PlanOptions { max_cells, ..self.limits.coverage };
+        if self.method == Method::Ahg && self.velocity.is_none() {
+            let cov = coverage::plan(Method::Ahg, &self.scene, &opts)?;
+            self.estimate = cov.cells.len();
+            self.ahg = Some(cov);
+        } else {
+            self.estimate = coverage::estimate(self.method, &self.scene, &opts)?;
+        }
+        Ok(())
+    }
+
+    /// Plan, solve the path and measure the coverage, giving up with
+    /// [`PlanError::Cancelled`] when `budget` runs out.
+    pub fn run(self, budget: &Budget) -> Result<Planned, PlanError> {
+        let mut opts = self.limits.coverage;
+        // PSO answers with its best plan when its own budget ends: keep that
+        // well inside the request's deadline, leaving time for the tour and
+        // the coverage rate.
+        if let Some(left) = budget.remaining() {
+            opts.pso.time_budget = opts.pso.time_budget.min(left.mul_f64(0.8));
+            opts.fewest.time_budget = opts.fewest.time_budget.min(left.mul_f64(0.8));
+        }
+        if let (Some(velocity), Some(timing)) = (self.velocity, self.timing) {
+            let motion = moving::Motion { velocity, timing, path: self.path, path_cost: self.path_cost };
+            let m = moving::plan_moving(&self.scene, &motion, &opts, &self.limits.tour, budget)?;
+            let total = self.start.elapsed();
+            let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing)));
+            return Ok(Planned {
+                method: self.method,
+                scene: self.scene,
+                coverage: m.coverage,
+                footprints: m.footprints,
+                coverage_rate: m.coverage_rate,
+                cell_count_lower_bound: None,
+                path: m.path,
+                path_length,
+                path_cost: self.path_cost,
+                timing: Some(timing),
+                schedule: Some(m.schedule),
+                velocity: Some(velocity),
+                // Planning, ordering and aiming are one loop: its path
+                // solving is the path's time, the rest the coverage's.
+                times: StageTimes { coverage: total.saturating_sub(m.path_time), path: m.path_time },
+            });
+        }
+        let cov = match self.ahg {
+            Some(cov) => cov,
+            None => coverage::plan_within(self.method, &self.scene, &opts, budget)?,
+        };
+        // Part of planning, for the method that reports it.
+        let cell_count_lower_bound = (self.method == Method::FewestCells).then(|| coverage::cell_count_lower_bound(&self.scene)).flatten();
+        let coverage_time = self.start.elapsed();
+        let start = Instant::now();
+        let metric: &dyn PathMetric = match (self.path_cost, &self.timing) {
+            (PathCost::Time, Some(t)) => t,
+            _ => &Chebyshev,
+        };
+        let path = path::solve(self.path, &cov.cells, metric, &self.limits.tour, budget)?;
+        let schedule = self.timing.map(|t| {
+            let orientations: Vec<_> = cov.cells.iter().map(|c| c.orientation).collect();
+            let order: Vec<usize> = path.as_ref().map_or_else(|| (0..orientations.len()).collect(), |p| p.order.clone());
+            path::schedule(&orientations, &order, &t, path.as_ref().is_some_and(|p| p.closed))
+        });
+        let path_length = path.as_ref().map(|p| lengths(p, &cov, self.path_cost, self.timing.as_ref()));
+        let path_time = start.elapsed();
+        let footprints = crate::metrics::footprints(&self.scene, &cov);
+        if footprints.len() != cov.cells.len() {
+            return Err(PlanError::Bug("a planned cell has no bounded footprint; please report this input"));
+        }
+        let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?;
+        Ok(Planned {
+            method: self.method,
+            scene: self.scene,
+            coverage: cov,
+            footprints,
+            coverage_rate,
+            cell_count_lower_bound,
+            path,
+            path_length,
+            path_cost: self.path_cost,
+            timing: self.timing,
+            schedule,
+            velocity: None,
+            times: StageTimes { coverage: coverage_time, path: path_time },
+        })
+    }
+}
+
+/// The length of `p` through `cov` in both units: the solved one as the
+/// solver gave it, the other along the same order.
+fn lengths(p: &Path, cov: &Coverage, cost: PathCost, timing: Option<&Timing>) -> PathLength {
+    let along = |metric: &dyn PathMetric| path::length_along(metric, &cov.cells, &p.order, p.closed);
+    match (cost, timing) {
+        (PathCost::Time, _) => PathLength { angle: along(&Chebyshev), time: Some(p.length) },
+        (PathCost::Angle, Some(t)) => PathLength { angle: p.length, time: Some(along(t)) },
+        (PathCost::Angle, None) => PathLength { angle: p.length, time: None },
+    }
+}
+
+/// Plan `req` under `limits` and `budget`: [`prepare`] then
+/// [`Prepared::run`].
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::budget::Budget;
+/// use stepstare::geometry::{Platform, RoiShape};
+/// use stepstare::path::PathKind;
+/// use stepstare::planner::{Equipment, Limits, Request, plan};
+///
+/// let roi = RoiShape::Circle { center: [1200.0, -300.0], radius: 900.0 };
+/// let req = Request { path: PathKind::Tour, ..Request::new(Equipment::table1(), Platform::table1(), roi) };
+/// let planned = plan(&req, &Limits::default(), &Budget::unlimited()).unwrap();
+/// assert!(planned.coverage_rate >= 1.0 - 1e-9);
+/// assert_eq!(planned.footprints.len(), planned.coverage.cells.len());
+/// assert!(planned.path.unwrap().optimal);
+/// ```
+pub fn plan(req: &Request, limits: &Limits, budget: &Budget) -> Result<Planned, PlanError> {
+    prepare(req, limits)?.run(budget)
+}

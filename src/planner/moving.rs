@@ -1,0 +1,174 @@
+//! Planning from a moving platform (docs/geometry.md, "Time"): AHG plans on a
+//! virtual sensor shrunk by a factor `s`, at the platform's mid-scan
+//! position; the cells are ordered, scheduled, and each is re-aimed at its
+//! ground target from where the platform is at its stare (a fixed point:
+//! the times depend on the angles); the plan is accepted when the real
+//! sensor's footprints, seen from those positions, cover the ROI by exact
+//! clipping. `s` goes down from 1 in steps of 0.01 until a plan verifies.
+
+use crate::budget::Budget;
+use crate::coverage::{self, Cell, Coverage, Method, PlanError, PlanOptions, Scene};
+use crate::field::{Field, Invalid, PlatformField, Reason};
+use crate::geometry::{Orientation, Platform};
+use crate::path::{self, Chebyshev, Path, PathCost, PathKind, PathMetric, Schedule, Timing, TourOptions};
+use std::time::{Duration, Instant};
+
+/// Smallest shrink factor tried before giving up.
+const MIN_SHRINK: f64 = 0.6;
+/// Fixed-point iterations of the schedule and the aiming.
+const AIM_ITERATIONS: usize = 50;
+
+/// A plan flown while the platform moves.
+#[derive(Debug, Clone)]
+pub struct MovingPlan {
+    /// The re-aimed cells, in the planner's zone order.
+    pub coverage: Coverage,
+    /// The path through them (`optimal` is not claimed: the order was
+    /// optimised for the reference angles).
+    pub path: Option<Path>,
+    /// When each cell is stared at.
+    pub schedule: Schedule,
+    /// The real sensor's footprint of each cell from its position.
+    pub footprints: Vec<[[f64; 2]; 4]>,
+    /// Their coverage rate by exact clipping (≥ 1 − 1e-9: the acceptance test).
+    pub coverage_rate: f64,
+    /// The shrink factor that verified.
+    pub shrink: f64,
+    /// Time spent solving paths, over every round tried.
+    pub path_time: Duration,
+}
+
+/// What a moving plan needs besides the scene.
+#[derive(Debug, Clone)]
+pub struct Motion {
+    /// Ground velocity `[v_east, v_north]`, m/s.
+    pub velocity: [f64; 2],
+    /// The gimbal's timing model.
+    pub timing: Timing,
+    /// The path to fly.
+    pub path: PathKind,
+    /// What the path minimises.
+    pub path_cost: PathCost,
+}
+
+/// Plan `scene` (AHG) for a platform moving as `motion` says, within `opts`
+/// and `budget`; see the module docs.
+pub fn plan_moving(
+    scene: &Scene,
+    motion: &Motion,
+    opts: &PlanOptions,
+    tour: &TourOptions,
+    budget: &Budget,
+) -> Result<MovingPlan, PlanError> {
+    let start = *scene.platform();
+    let camera = *scene.camera();
+    let clipper = crate::geometry::RoiClipper::new(scene.roi());
+    let metric: &dyn PathMetric = if motion.path_cost == PathCost::Time { &motion.timing } else { &Chebyshev };
+    let mut last_reason = Reason::Says("no shrink factor verified".into());
+    let mut path_time = Duration::ZERO;
+    let mut k = 0;
+    loop {
+        let shrink = 1.0 - 0.01 * f64::from(k);
+        if shrink < MIN_SHRINK - 1e-12 {
+            break;
+        }
+        k += 1;
+        budget.check()?;
+        let virt = crate::geometry::Camera { pixel_size: camera.pixel_size * shrink, ..camera };
+        let mut scan = 0.0;
+        let mut result = None;
+        // The reference position: mid-scan, from the previous round's scan time.
+        for _ in 0..3 {
+            let reference = start.moved(motion.velocity, scan / 2.0);
+            let virt_scene = scene.seen_from(virt, reference)?;
+            let cov = match coverage::plan_within(Method::Ahg, &virt_scene, opts, budget) {
+                Ok(c) => c,
+                Err(PlanError::Invalid(e)) => {
+                    last_reason = e.into_iter().next().map_or(Reason::Says(String::new()), |f| f.reason);
+                    break;
+                }
+                Err(e) => return Err(e),
+            };
+            let solving = Instant::now();
+            let path = path::solve(motion.path, &cov.cells, metric, tour, budget)?;
+            path_time += solving.elapsed();
+            let order: Vec<usize> = path.as_ref().map_or_else(|| (0..cov.cells.len()).collect(), |p| p.order.clone());
+            let closed = path.as_ref().is_some_and(|p| p.closed);
+            // Ground targets: where each cell's line of sight meets the ground
+            // from the reference position.
+            let targets: Vec<[f64; 2]> = cov
+                .cells
+                .iter()
+                .map(|c| {
+                    reference
+                        .ground_point(c.orientation)
+                        .ok_or_else(|| Invalid::says(Field::ROI, "a cell's line of sight misses the ground"))
+                })
+                .collect::<Result<_, _>>()?;
+            let Some((cells, schedule, positions)) = aim(&start, motion, &cov.cells, &targets, &order, closed) else {
+                last_reason = Reason::Says("the schedule and the aiming do not settle".into());
+                break;
+            };
+            scan = schedule.scan_time;
+            result = Some((cells, schedule, positions, path, order, closed, cov.zones));
+        }
+        let Some((cells, schedule, positions, path, order, closed, zones)) = result else { continue };
+        // Every cell within the gimbal limits and below the horizon, as seen
+        // with the real sensor from where the platform is at its stare.
+        let mut footprints = Vec::with_capacity(cells.len());
+        let mut ok = true;
+        for (c, p) in cells.iter().zip(&positions) {
+            let pf = Platform { position: *p, ..start };
+            match pf.footprint(&camera, c.orientation).filter(|_| scene.gimbal().contains(c.orientation)) {
+                Some(fp) => footprints.push(fp),
+                None => {
+                    ok = false;
+                    last_reason = Reason::LeavesReach(c.orientation);
+                    break;
+                }
+            }
+        }
+        if !ok {
+            continue;
+        }
+        let cr = clipper.coverage_rate_within(&footprints, budget)?;
+        if cr < 1.0 - 1e-9 {
+            continue;
+        }
+        let path =
+            path.map(|p| Path { length: path::length_along(metric, &cells, &order, closed), optimal: false, lower_bound: None, ..p });
+        return Ok(MovingPlan { coverage: Coverage { cells, zones }, path, schedule, footprints, coverage_rate: cr, shrink, path_time });
+    }
+    Err(Invalid::new(Field::Platform(PlatformField::Velocity), Reason::NoMovingPlan { shrink: MIN_SHRINK, last: Box::new(last_reason) })
+        .into())
+}
+
+/// Re-aim every cell at its target from the platform's position at its
+/// stare, rescheduling until the times settle (to 1e-12 s).
+fn aim(
+    start: &Platform,
+    motion: &Motion,
+    cells: &[Cell],
+    targets: &[[f64; 2]],
+    order: &[usize],
+    closed: bool,
+) -> Option<(Vec<Cell>, Schedule, Vec<[f64; 2]>)> {
+    let mut orientations: Vec<Orientation> = cells.iter().map(|c| c.orientation).collect();
+    let mut schedule = path::schedule(&orientations, order, &motion.timing, closed);
+    for _ in 0..AIM_ITERATIONS {
+        for (i, o) in orientations.iter_mut().enumerate() {
+            let pf = start.moved(motion.velocity, schedule.time[i]);
+            let (pitch, roll) = pf.local_to_sphere(pf.to_local(targets[i]));
+            *o = Orientation { pitch, roll };
+        }
+        let next = path::schedule(&orientations, order, &motion.timing, closed);
+        let moved = next.time.iter().zip(&schedule.time).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        schedule = next;
+        if moved <= 1e-12 {
+            let positions = schedule.time.iter().map(|&t| start.moved(motion.velocity, t).position).collect();
+            let cells = cells.iter().zip(&orientations).map(|(c, &orientation)| Cell { orientation, zone: c.zone }).collect();
+            return Some((cells, schedule, positions));
+        }
+    }
+    None
+}

@@ -1,0 +1,234 @@
+//! The `stepstare plan` command from outside: answers on stdout, one per
+//! request, problems for bad lines without stopping the batch.
+
+use serde_json::{Value, json};
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn request(roi: Value) -> Value {
+    json!({
+        "profile": {
+            "camera": crate::common::camera(),
+            "gimbal": {"pitch_limits_deg": [-80.0, 80.0], "roll_limits_deg": [-80.0, 80.0]},
+            "resolution_threshold_m": 2.0
+        },
+        "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+        "roi": roi,
+        "method": "ahg",
+        "path": "none",
+        "include_footprints": true
+    })
+}
+
+fn run(args: &[&str], stdin: &str) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_stepstare"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("binary runs");
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+}
+
+#[test]
+fn plans_one_request_from_stdin_and_from_a_file() {
+    let req = request(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}));
+    let (code, out, _) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["method"], "ahg");
+    let cells = v["cells"].as_array().unwrap();
+    assert!(!cells.is_empty());
+    assert_eq!(v["metrics"]["cell_count"], cells.len());
+    assert_eq!(v["metrics"]["coverage_rate"], 1.0);
+    assert!(v["metrics"]["coverage_time_us"].as_f64().unwrap() > 0.0);
+    for (i, c) in cells.iter().enumerate() {
+        assert_eq!(c["index"], i);
+        assert!(c["pitch_deg"].is_f64() && c["roll_deg"].is_f64() && c["zone"].is_u64());
+        assert_eq!(c["footprint_m"].as_array().unwrap().len(), 4);
+    }
+    let dir = std::env::temp_dir().join(format!("stepstare-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("req.json");
+    std::fs::write(&file, serde_json::to_string_pretty(&req).unwrap()).unwrap();
+    let (code, out2, _) = run(&["plan", file.to_str().unwrap()], "");
+    assert_eq!(code, 0);
+    let v2: Value = serde_json::from_str(out2.trim()).unwrap();
+    assert_eq!(v2["cells"].as_array().unwrap().len(), cells.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn draws_the_plan_as_svg() {
+    let mut req = request(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}));
+    req["path"] = json!("tour");
+    let file = std::env::temp_dir().join(format!("stepstare-cli-{}.svg", std::process::id()));
+    let (code, out, _) = run(&["plan", "--svg", file.to_str().unwrap()], &req.to_string());
+    assert_eq!(code, 0);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    let text = std::fs::read_to_string(&file).unwrap();
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let n = doc.descendants().filter(|n| n.attribute("class") == Some("footprint")).count();
+    assert_eq!(n, v["cells"].as_array().unwrap().len());
+    std::fs::remove_file(&file).unwrap();
+}
+
+#[test]
+fn a_bad_request_is_a_problem_on_stdout_and_a_failure_code() {
+    let req = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": -1.0}));
+    let (code, out, err) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 2);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["status"], 422);
+    assert_eq!(v["errors"][0]["field"], "roi.radius_m");
+    assert!(!err.is_empty(), "the failure is also reported on stderr");
+}
+
+/// The command line resolves the profile as the service does: an inline
+/// profile and a `profile_id` together are refused, and a `profile_id`
+/// alone is a 404 (there is no store here).
+#[test]
+fn profile_and_profile_id_resolve_as_over_http() {
+    let mut both = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    both["profile_id"] = json!("abc");
+    let (code, out, _) = run(&["plan"], &both.to_string());
+    assert_eq!(code, 2);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!((v["status"].as_u64(), v["errors"][0]["field"].as_str()), (Some(422), Some("profile_id")));
+    let mut by_id = both.clone();
+    by_id.as_object_mut().unwrap().remove("profile");
+    let (code, out, _) = run(&["plan"], &by_id.to_string());
+    assert_eq!(code, 2);
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["status"], 404);
+}
+
+#[test]
+fn jsonl_answers_every_line_in_order() {
+    let good = request(json!({"type": "polygon", "vertices_m": [[-500.0, -400.0], [900.0, -300.0], [700.0, 800.0], [-600.0, 500.0]]}));
+    let nonconvex = request(json!({"type": "polygon", "vertices_m": [[0.0, 0.0], [2000.0, 0.0], [0.0, 2000.0], [2000.0, 2000.0]]}));
+    let mut wrong_type = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    wrong_type["platform"]["altitude_m"] = json!("high");
+    let mut inline_camera = request(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 100.0}));
+    inline_camera["profile"]["camera"]["focal_length_mm"] = json!(0.0);
+    let lines = [
+        good.to_string(),
+        "{not json".to_string(),
+        nonconvex.to_string(),
+        wrong_type.to_string(),
+        String::new(),
+        inline_camera.to_string(),
+        good.to_string(),
+    ];
+    let (code, out, err) = run(&["plan", "--jsonl"], &(lines.join("\n") + "\n"));
+    assert_eq!(code, 0);
+    let answers: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).expect("every stdout line is JSON")).collect();
+    assert_eq!(answers.len(), lines.len());
+    assert!(answers[0]["cells"].is_array());
+    assert_eq!(answers[1]["status"], 400);
+    assert_eq!(answers[2]["status"], 422);
+    assert_eq!(answers[2]["errors"][0]["field"], "roi.vertices_m[1]");
+    assert_eq!(answers[3]["status"], 422);
+    assert_eq!(answers[3]["errors"][0]["field"], "platform.altitude_m");
+    assert_eq!(answers[4]["status"], 400);
+    assert_eq!(answers[5]["errors"][0]["field"], "profile.camera.focal_length_mm");
+    assert_eq!(without_time(&answers[6]), without_time(&answers[0]), "the same request gets the same plan");
+    assert!(err.contains("failed"));
+}
+
+/// Timings differ between runs; nothing else may.
+fn without_time(v: &Value) -> Value {
+    let mut v = v.clone();
+    let m = v["metrics"].as_object_mut().unwrap();
+    for k in ["coverage_time_us", "path_time_us", "total_time_us"] {
+        m.remove(k);
+    }
+    v
+}
+
+#[test]
+fn reproduce_writes_the_report_and_a_dataset_that_replans_to_its_groups() {
+    let dir = std::env::temp_dir().join(format!("stepstare-reproduce-{}", std::process::id()));
+    let (code, _, err) = run(&["reproduce", "--per-group", "1", "--seed", "3", "--out", dir.to_str().unwrap()], "");
+    assert_eq!(code, 0, "{err}");
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    for heading in
+        ["## Table 2", "## Table 3", "## Table 4", "## Table 5", "## Table 6", "## Table 7", "## Figure 13", "## Headline claims"]
+    {
+        assert!(report.contains(&format!("{heading}\n")) || report.contains(&format!("{heading} (")), "{heading}");
+    }
+    // Each of the ten groups has a row in Table 3, and every claim has a verdict.
+    let table3 = &report[report.find("## Table 3").unwrap()..report.find("## Table 4").unwrap()];
+    for g in 1..=10 {
+        assert!(table3.contains(&format!("\n| {g} |")), "group {g} missing");
+    }
+    let claims = &report[report.find("## Headline claims").unwrap()..];
+    let lines: Vec<&str> = claims.lines().filter(|l| l.starts_with("- ")).collect();
+    assert!(lines.len() >= 9 && lines.iter().all(|l| l.contains("**holds**") || l.contains("**does not hold**")), "{claims}");
+
+    let data: Value = serde_json::from_str(&std::fs::read_to_string(dir.join("dataset.json")).unwrap()).unwrap();
+    let data = data.as_array().unwrap();
+    assert_eq!(data.len(), 20);
+    let mut lines = String::new();
+    for (i, s) in data.iter().enumerate() {
+        assert_eq!(s["id"], i);
+        assert_eq!(s["ahg_cells"].as_u64().unwrap(), s["group"].as_u64().unwrap() + 5);
+        let req = json!({
+            "profile": {
+                "camera": crate::common::camera(),
+                "resolution_threshold_m": 2.0
+            },
+            "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+            "roi": s["roi"],
+        });
+        lines.push_str(&req.to_string());
+        lines.push('\n');
+    }
+    let (code, out, err) = run(&["plan", "--jsonl"], &lines);
+    assert_eq!(code, 0, "{err}");
+    for (answer, s) in out.lines().zip(data) {
+        let a: Value = serde_json::from_str(answer).unwrap();
+        assert_eq!(a["metrics"]["cell_count"], s["ahg_cells"], "sample {}", s["id"]);
+    }
+    assert_eq!(out.lines().count(), 20);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn pso_has_no_boustrophedon_and_takes_a_seed() {
+    let mut req = request(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}));
+    req["method"] = json!("pso");
+    req["path"] = json!("boustrophedon");
+    let (code, out, _) = run(&["plan"], &req.to_string());
+    assert_ne!(code, 0);
+    let p: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(p["status"], 422);
+    assert_eq!(p["errors"][0]["field"], "path");
+    req["path"] = json!("tour");
+    req["seed"] = json!(4);
+    let (code, a, err) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 0, "{err}");
+    let (_, b, _) = run(&["plan"], &req.to_string());
+    let (a, b): (Value, Value) = (serde_json::from_str(&a).unwrap(), serde_json::from_str(&b).unwrap());
+    assert_eq!(a["cells"], b["cells"], "same seed, same cells");
+    assert!(a["metrics"]["coverage_rate"].as_f64().unwrap() >= 0.98);
+    assert_eq!(a["path"]["closed"], true);
+}
+
+#[test]
+fn plans_a_region_from_the_command_line() {
+    let req = request(json!({"type": "polygon", "vertices_m": [[-1500, -1200], [1800, -1200], [1800, 1500], [-1500, 1500]],
+                             "holes_m": [[[-500, -400], [600, -400], [600, 500], [-500, 500]]]}));
+    let (code, out, err) = run(&["plan"], &req.to_string());
+    assert_eq!(code, 0, "{err}");
+    let answer: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(answer["metrics"]["coverage_rate"], 1.0);
+    let bad = request(json!({"type": "multipolygon", "polygons": []}));
+    let (code, out, _) = run(&["plan"], &bad.to_string());
+    assert_eq!(code, 2);
+    let problem: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(problem["errors"][0]["field"], "roi.polygons");
+}

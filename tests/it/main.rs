@@ -1,0 +1,30 @@
+//! The integration tests, one binary: each module drives the library, the
+//! binary or the server from outside, with the fixtures of [`common`].
+//! Tests that need what a machine may lack (PostgreSQL, a browser, MAVSDK,
+//! podman, root) are `#[ignore = "needs …"]`; `.ci/run` installs those and
+//! runs them with `--include-ignored`.
+
+mod common;
+
+mod baselines;
+mod browser;
+mod cancel;
+mod cli;
+mod container;
+mod coverage_props;
+mod coverage_rate;
+mod fewest;
+mod fuzz;
+mod geodetic;
+mod hardening;
+mod http;
+mod mission;
+mod motion;
+mod ops;
+mod paths;
+mod postgres;
+mod quick;
+mod regions;
+mod schedule;
+mod validation;
+mod wire;
