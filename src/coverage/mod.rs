@@ -36,6 +36,7 @@ mod zones;
 pub use fewest::{FewestOptions, SHRINK, cell_count_lower_bound};
 pub use pso::{PSO_THRESHOLD, PsoOptions};
 pub use scene::Scene;
+pub use sidewinder::tile_estimate as nadir_tiles;
 pub use slice::CIRCLE_MARGIN;
 
 use crate::budget::{Budget, Cancelled};
@@ -203,50 +204,6 @@ pub fn plan_within(method: Method, scene: &Scene, opts: &PlanOptions, budget: &B
     }?;
     check_cells(scene, &cov)?;
     Ok(cov)
-}
-
-/// Estimate the cells of planning `scene` with `method` before doing it,
-/// refusing what cannot be planned: the estimate runs AHG's zone stack and
-/// calipers (microseconds, bounded by the cell cap), so an ROI whose stack
-/// stalls at the horizon, whose cells would leave the gimbal limits or
-/// reach the horizon, or whose AHG plan is over the cap is a
-/// [`PlanError`] here, in the time AHG takes. `sidewinder` tiles the ground
-/// with nadir footprints, so its estimate is also the ROI's area over one
-/// tile's.
-///
-/// The estimate is AHG's count for every method; the other methods differ
-/// from it by tens of percent on ordinary ROIs, and refuse during planning
-/// (bounded by the same cap and the budget) when they need more.
-///
-/// # Examples
-///
-/// ```
-/// use stepstare::coverage::{estimate, Method, PlanError, PlanOptions};
-/// use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
-///
-/// let scene = |radius| {
-///     let roi = RoiShape::Circle { center: [0.0, 0.0], radius };
-///     stepstare::planner::scene(Camera::table1(), Platform::table1(), GimbalLimits::default(), None, &roi).unwrap()
-/// };
-/// let n = estimate(Method::Ahg, &scene(900.0), &PlanOptions::default()).unwrap();
-/// assert!((4..=20).contains(&n), "{n}");
-/// // A disk that reaches far past the horizon is refused at once.
-/// assert!(matches!(estimate(Method::Ahg, &scene(1e8), &PlanOptions::default()), Err(PlanError::Invalid(_))));
-/// ```
-pub fn estimate(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<usize, PlanError> {
-    // Bounded by the cap, not by a deadline: the estimate is what decides
-    // whether the work is worth a deadline at all.
-    let ahg = calipers(scene, opts, ahg::Strides::Adaptive, &Budget::unlimited())?;
-    check_cells(scene, &ahg)?;
-    let mut n = ahg.cells.len();
-    if method == Method::Sidewinder {
-        let tiles = sidewinder::tile_estimate(scene)?;
-        if tiles > opts.max_cells as f64 {
-            return Err(PlanError::TooManyCells { limit: opts.max_cells });
-        }
-        n = n.max(tiles as usize);
-    }
-    Ok(n)
 }
 
 /// The dual-caliper planners: the paper's on circles and convex polygons,

@@ -172,8 +172,9 @@ fn nadir_footprint(scene: &Scene) -> Result<[[f64; 2]; 4], PlanError> {
 }
 
 /// The ROI's area over one nadir tile's: about the number of stares the
-/// sweep makes (fewer where off-nadir footprints outgrow their tiles).
-pub(crate) fn tile_estimate(scene: &Scene) -> Result<f64, PlanError> {
+/// replanning sidewinder makes (fewer where off-nadir footprints outgrow
+/// their tiles).
+pub fn tile_estimate(scene: &Scene) -> Result<f64, PlanError> {
     let nadir = nadir_footprint(scene)?;
     let tile = crate::geometry::ring(nadir).unsigned_area();
     Ok(scene.roi().area() / tile)

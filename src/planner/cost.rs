@@ -3,7 +3,7 @@
 //! (cheap) or in the expensive lane.
 
 use super::{Limits, PlanError, Prepared, Request, checked};
-use crate::coverage::Method;
+use crate::coverage::{self, Method, PlanOptions, Scene};
 use crate::geometry::{Roi, RoiShape};
 
 /// How much work a prepared plan is, for choosing its lane.
@@ -55,6 +55,49 @@ impl Prepared {
             Cost::Expensive
         }
     }
+}
+
+/// Estimate the cells of planning `scene` with `method` before doing it,
+/// refusing what cannot be planned: the estimate runs AHG's zone stack and
+/// calipers (microseconds, bounded by the cell cap), so an ROI whose stack
+/// stalls at the horizon, whose cells would leave the gimbal limits or
+/// reach the horizon, or whose AHG plan is over the cap is a
+/// [`PlanError`] here, in the time AHG takes. `sidewinder` tiles the ground
+/// with nadir footprints, so its estimate is also the ROI's area over one
+/// tile's.
+///
+/// The estimate is AHG's count for every method; the other methods differ
+/// from it by tens of percent on ordinary ROIs, and refuse during planning
+/// (bounded by the same cap and the budget) when they need more.
+///
+/// # Examples
+///
+/// ```
+/// use stepstare::coverage::{Method, PlanError, PlanOptions};
+/// use stepstare::planner::cost::estimate;
+/// use stepstare::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+///
+/// let scene = |radius| {
+///     let roi = RoiShape::Circle { center: [0.0, 0.0], radius };
+///     stepstare::planner::scene(Camera::table1(), Platform::table1(), GimbalLimits::default(), None, &roi).unwrap()
+/// };
+/// let n = estimate(Method::Ahg, &scene(900.0), &PlanOptions::default()).unwrap();
+/// assert!((4..=20).contains(&n), "{n}");
+/// // A disk that reaches far past the horizon is refused at once.
+/// assert!(matches!(estimate(Method::Ahg, &scene(1e8), &PlanOptions::default()), Err(PlanError::Invalid(_))));
+/// ```
+pub fn estimate(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<usize, PlanError> {
+    // Bounded by the cap, not by a deadline: the estimate is what decides
+    // whether the work is worth a deadline at all.
+    let mut n = coverage::plan(Method::Ahg, scene, opts)?.cells.len();
+    if method == Method::Sidewinder {
+        let tiles = coverage::nadir_tiles(scene)?;
+        if tiles > opts.max_cells as f64 {
+            return Err(PlanError::TooManyCells { limit: opts.max_cells });
+        }
+        n = n.max(tiles as usize);
+    }
+    Ok(n)
 }
 
 /// Vertices of the ROI as the request gives it (a circle has none).

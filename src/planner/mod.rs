@@ -93,7 +93,7 @@ impl Prepared {
             self.estimate = cov.cells.len();
             self.ahg = Some(cov);
         } else {
-            self.estimate = coverage::estimate(self.method, &self.scene, &opts)?;
+            self.estimate = cost::estimate(self.method, &self.scene, &opts)?;
         }
         Ok(())
     }
