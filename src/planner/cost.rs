@@ -43,6 +43,21 @@ fn grid(method: Method) -> bool {
 }
 
 impl Prepared {
+    /// Estimate the work by AHG's plan, refusing plans of more than
+    /// `max_cells`: for a static AHG request the estimate is the plan
+    /// itself, kept for [`Prepared::run`] rather than made twice.
+    pub(super) fn estimate(&mut self, max_cells: usize) -> Result<(), PlanError> {
+        let opts = PlanOptions { max_cells, ..self.limits.coverage };
+        if self.method == Method::Ahg && self.velocity.is_none() {
+            let cov = coverage::plan(Method::Ahg, &self.scene, &opts)?;
+            self.estimate = cov.cells.len();
+            self.ahg = Some(cov);
+        } else {
+            self.estimate = estimate(self.method, &self.scene, &opts)?;
+        }
+        Ok(())
+    }
+
     /// How expensive planning this will be.
     pub fn cost(&self) -> Cost {
         let vertices = match self.scene.roi() {

@@ -24,7 +24,7 @@ pub use request::{Equipment, Limits, Request};
 pub use validate::scene;
 
 use crate::budget::Budget;
-use crate::coverage::{self, Coverage, Method, PlanOptions, Scene};
+use crate::coverage::{self, Coverage, Method, Scene};
 use crate::path::{self, Chebyshev, Path, PathCost, PathKind, PathMetric, Timing};
 use std::time::Instant;
 
@@ -81,21 +81,6 @@ impl Prepared {
     pub fn estimated(mut self, limits: &Limits) -> Result<Prepared, PlanError> {
         self.estimate(limits.coverage.max_cells)?;
         Ok(self)
-    }
-
-    /// Estimate the work by AHG's plan, refusing plans of more than
-    /// `max_cells`: for a static AHG request the estimate is the plan
-    /// itself, kept for [`Prepared::run`] rather than made twice.
-    fn estimate(&mut self, max_cells: usize) -> Result<(), PlanError> {
-        let opts = PlanOptions { max_cells, ..self.limits.coverage };
-        if self.method == Method::Ahg && self.velocity.is_none() {
-            let cov = coverage::plan(Method::Ahg, &self.scene, &opts)?;
-            self.estimate = cov.cells.len();
-            self.ahg = Some(cov);
-        } else {
-            self.estimate = cost::estimate(self.method, &self.scene, &opts)?;
-        }
-        Ok(())
     }
 
     /// Plan, solve the path and measure the coverage, giving up with
