@@ -2,7 +2,7 @@
 #   docker build -f docker/Dockerfile -t stepstare .
 #   podman build --format docker -f docker/Dockerfile -t stepstare .
 # Without an image registry, docker/local-images.sh makes the two base
-# images first; tests/container.rs builds and runs this file with podman.
+# images first; tests/it/container.rs builds and runs this file with podman.
 
 # --- build stage: dependencies first, so source edits reuse their layer ---
 FROM rust:1.95-slim-bookworm AS build

@@ -1,6 +1,6 @@
 # docker compose -f docker/compose.yaml up --build
 # (docker compose is not run here: no Docker engine, no podman-compose. The
-# image itself is built and run with podman by tests/container.rs.)
+# image itself is built and run with podman by tests/it/container.rs.)
 services:
   stepstare:
     build:

@@ -64,6 +64,10 @@ enum Command {
         /// Samples per group and ROI type (the paper: 40).
         #[arg(long, default_value_t = 40, value_parser = clap::value_parser!(u32).range(1..=10_000))]
         per_group: u32,
+        /// Regions per family in the region table (each is planned with
+        /// AHG and `fewest_cells`: a few hundred milliseconds a family).
+        #[arg(long, default_value_t = 100, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+        regions: u32,
         /// Output directory (created when missing).
         #[arg(long, default_value = "reproduction")]
         out: std::path::PathBuf,
@@ -88,13 +92,15 @@ fn main() -> ExitCode {
             print!("{}", stepstare::api::http::openapi_json());
             ExitCode::SUCCESS
         }
-        Command::Reproduce { seed, per_group, out } => match cli::reproduce::reproduce(seed, per_group as usize, &out) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("stepstare reproduce: {e}");
-                ExitCode::FAILURE
+        Command::Reproduce { seed, per_group, regions, out } => {
+            match cli::reproduce::reproduce(seed, per_group as usize, regions as usize, &out) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("stepstare reproduce: {e}");
+                    ExitCode::FAILURE
+                }
             }
-        },
+        }
         Command::Plan { file, jsonl, svg, max_cells } => {
             let mut limits = Limits::default();
             limits.coverage.max_cells = max_cells;

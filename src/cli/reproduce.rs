@@ -2,11 +2,9 @@
 
 use stepstare::planner::Limits;
 
-/// Regions per family in the region table: planning them takes milliseconds.
-const REGIONS_PER_FAMILY: usize = 100;
-
 /// Draw the dataset, run every method, write `report.md` and `dataset.json` into `out`.
-pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(), String> {
+/// `regions` is the number of regions per family in the region table.
+pub fn reproduce(seed: u64, per_group: usize, regions: usize, out: &std::path::Path) -> Result<(), String> {
     use stepstare::experiment::{RunInfo, report, run_sample};
     let start = std::time::Instant::now();
     eprintln!("drawing the dataset (seed {seed}, {per_group} per group and type)...");
@@ -44,16 +42,16 @@ pub fn reproduce(seed: u64, per_group: usize, out: &std::path::Path) -> Result<(
         bar.inc(1);
     }
     bar.finish_and_clear();
-    let command = format!("stepstare reproduce --seed {seed} --per-group {per_group} --out {}", out.display());
+    let command = format!("stepstare reproduce --seed {seed} --per-group {per_group} --regions {regions} --out {}", out.display());
     let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
     let info = RunInfo { command, seed, per_group, cpus, seconds: start.elapsed().as_secs_f64() };
     let path = out.join("report.md");
     eprintln!("planning the moving-platform table...");
     let mut text = report(&results, &info) + "\n" + &stepstare::experiment::motion::speed_table(&data, &limits);
     eprintln!("planning the region table...");
-    let regions = stepstare::experiment::regions::run(seed, REGIONS_PER_FAMILY, &Limits::default());
+    let measured = stepstare::experiment::regions::run(seed, regions, &Limits::default());
     text += "\n";
-    text += &stepstare::experiment::regions::table(&regions, &format!("{} (seed {seed}, {REGIONS_PER_FAMILY} per family)", info.command));
+    text += &stepstare::experiment::regions::table(&measured, &format!("{} (seed {seed}, {regions} per family)", info.command));
     std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     eprintln!("wrote {} and {} ({} samples, {:.1} s)", path.display(), out.join("dataset.json").display(), data.len(), info.seconds);
     Ok(())

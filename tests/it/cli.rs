@@ -152,7 +152,7 @@ fn without_time(v: &Value) -> Value {
 #[test]
 fn reproduce_writes_the_report_and_a_dataset_that_replans_to_its_groups() {
     let dir = std::env::temp_dir().join(format!("stepstare-reproduce-{}", std::process::id()));
-    let (code, _, err) = run(&["reproduce", "--per-group", "1", "--seed", "3", "--out", dir.to_str().unwrap()], "");
+    let (code, _, err) = run(&["reproduce", "--per-group", "1", "--regions", "5", "--seed", "3", "--out", dir.to_str().unwrap()], "");
     assert_eq!(code, 0, "{err}");
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     for heading in
@@ -165,6 +165,9 @@ fn reproduce_writes_the_report_and_a_dataset_that_replans_to_its_groups() {
     for g in 1..=10 {
         assert!(table3.contains(&format!("\n| {g} |")), "group {g} missing");
     }
+    // The region table plans the number of regions asked for.
+    let regions = &report[report.find("## Regions").expect("a region table")..];
+    assert!(regions.contains("--regions 5") && regions.contains("5 per family"), "{regions}");
     let claims = &report[report.find("## Headline claims").unwrap()..];
     let lines: Vec<&str> = claims.lines().filter(|l| l.starts_with("- ")).collect();
     assert!(lines.len() >= 9 && lines.iter().all(|l| l.contains("**holds**") || l.contains("**does not hold**")), "{claims}");
