@@ -56,7 +56,7 @@ pub fn start_server(bin: &PathBuf) -> Result<Server, String> {
         .args(["serve", "--listen", "127.0.0.1:0", "--database", &db])
         .env("STEPSTARE_LOG_FORMAT", "json")
         // Per-request log lines would cost the server more than some requests.
-        .env("RUST_LOG", "warn,stepstare=info,stepstare::api::telemetry=warn")
+        .env("RUST_LOG", "warn,stepstare=info,stepstare::api::http::telemetry=warn")
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
