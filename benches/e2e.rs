@@ -6,14 +6,13 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use stepstare::api;
 use stepstare::budget::Budget;
-use stepstare::planner::{self, Limits};
+use stepstare::planner::Limits;
 
 /// What the service does with a body: parse, convert, plan, render.
 fn answer(body: &str, limits: &Limits) -> String {
     let req = api::parse_plan_request(black_box(body)).unwrap();
-    let c = api::convert(&req, req.profile.as_ref().unwrap(), None).unwrap();
-    let planned = planner::plan(&c.request, limits, &Budget::unlimited()).unwrap();
-    api::render(&planned, &c.output).unwrap().body
+    let (planned, output) = api::plan(&req, req.profile.as_ref().unwrap(), None, limits, &Budget::unlimited()).unwrap();
+    api::render(&planned, &output).unwrap().body
 }
 
 fn request(roi: &str, path: &str) -> String {

@@ -71,7 +71,7 @@ fn entry(f: &Field) -> (&'static str, Unit) {
         Field::Platform(P::Heading) => ("platform.heading_deg", DEGREES),
         Field::Platform(P::Position) => ("platform.position_m", METRES),
         Field::Platform(P::Velocity) => plain("platform.velocity_m_s"),
-        Field::Roi(RoiField::Radius) => ("roi.radius_m", METRES),
+        // The ROI's names depend on how the request gave it (`Names::roi`).
         Field::Roi(_) => ("roi", METRES),
     }
 }

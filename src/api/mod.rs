@@ -18,7 +18,7 @@ pub mod http;
 pub mod parse;
 pub mod render;
 
-pub use convert::{Converted, Output, ProfileSource, convert, profile_source};
+pub use convert::{Converted, Output, ProfileSource, convert, plan, profile_source};
 pub use dto::{PlanRequest, PlanResponse, Profile};
 pub use error::{ApiError, FieldError, Problem};
 pub use fields::Names;

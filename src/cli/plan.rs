@@ -4,9 +4,9 @@
 use std::io::{BufRead, Read, Write};
 use std::process::ExitCode;
 use stepstare::api::render::{render, svg};
-use stepstare::api::{ApiError, ProfileSource, convert, parse_plan_request, profile_source};
+use stepstare::api::{self, ApiError, ProfileSource, parse_plan_request, profile_source};
 use stepstare::budget::Budget;
-use stepstare::planner::{self, Limits};
+use stepstare::planner::Limits;
 
 /// One answer (the rendered body, and the picture when `svg` asks for
 /// one), or the problem of a failed request.
@@ -20,10 +20,9 @@ fn answer(text: &str, limits: &Limits, svg: bool) -> Result<(String, Option<Stri
             )));
         }
     };
-    let c = convert(&req, profile, None)?;
-    let planned = planner::plan(&c.request, limits, &Budget::unlimited()).map_err(|e| c.names.plan_error(e))?;
+    let (planned, output) = api::plan(&req, profile, None, limits, &Budget::unlimited())?;
     let picture = svg.then(|| svg::render(&planned)).transpose()?;
-    Ok((render(&planned, &c.output)?.body, picture))
+    Ok((render(&planned, &output)?.body, picture))
 }
 
 /// Run `stepstare plan`.

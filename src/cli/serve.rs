@@ -5,11 +5,6 @@ use stepstare::api::http::{AppState, ServiceConfig};
 use stepstare::coverage::PlanOptions;
 use stepstare::path::TourOptions;
 
-/// The defaults of the flags: the service's own.
-fn defaults() -> ServiceConfig {
-    ServiceConfig::default()
-}
-
 /// Log line format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum LogFormat {
@@ -32,16 +27,16 @@ pub struct ServeArgs {
     #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
     pub max_cells: usize,
     /// Largest request body, bytes (413 beyond).
-    #[arg(long, env = "STEPSTARE_BODY_LIMIT", default_value_t = defaults().body_limit)]
+    #[arg(long, env = "STEPSTARE_BODY_LIMIT", default_value_t = ServiceConfig::default().body_limit)]
     pub body_limit: usize,
     /// Largest batch (422 beyond).
-    #[arg(long, env = "STEPSTARE_MAX_BATCH", default_value_t = defaults().max_batch)]
+    #[arg(long, env = "STEPSTARE_MAX_BATCH", default_value_t = ServiceConfig::default().max_batch)]
     pub max_batch: usize,
     /// Answer every request within this many milliseconds (504 otherwise).
-    #[arg(long, env = "STEPSTARE_REQUEST_TIMEOUT_MS", default_value_t = defaults().request_timeout.as_millis() as u64)]
+    #[arg(long, env = "STEPSTARE_REQUEST_TIMEOUT_MS", default_value_t = ServiceConfig::default().request_timeout.as_millis() as u64)]
     pub request_timeout_ms: u64,
     /// Requests in flight before new ones are shed with 503.
-    #[arg(long, env = "STEPSTARE_MAX_IN_FLIGHT", default_value_t = defaults().max_in_flight)]
+    #[arg(long, env = "STEPSTARE_MAX_IN_FLIGHT", default_value_t = ServiceConfig::default().max_in_flight)]
     pub max_in_flight: usize,
     /// Planner threads for cheap plans at once (default: the number of
     /// cores); more requests queue.
@@ -49,7 +44,7 @@ pub struct ServeArgs {
     pub planner_threads: Option<usize>,
     /// Planner threads for expensive work (pso, sidewinder, flood_fill,
     /// plans over 200 cells, batches), apart from the cheap ones.
-    #[arg(long, env = "STEPSTARE_EXPENSIVE_THREADS", default_value_t = defaults().expensive_threads as u16, value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, env = "STEPSTARE_EXPENSIVE_THREADS", default_value_t = ServiceConfig::default().expensive_threads as u16, value_parser = clap::value_parser!(u16).range(1..))]
     pub expensive_threads: u16,
     /// Perturbation rounds of the heuristic tour of plans beyond the exact
     /// range (16 cells): fewer answer faster with slightly longer tours
@@ -115,7 +110,7 @@ async fn shutdown_signal() {
 pub fn run(args: ServeArgs) -> ExitCode {
     init_logs(args.log_format);
     let timeout = std::time::Duration::from_millis(args.request_timeout_ms.max(1));
-    let defaults = defaults();
+    let defaults = ServiceConfig::default();
     let mut cfg = ServiceConfig {
         body_limit: args.body_limit,
         max_batch: args.max_batch,

@@ -36,7 +36,7 @@ mod zones;
 pub use fewest::{FewestOptions, SHRINK, cell_count_lower_bound};
 pub use pso::{PSO_THRESHOLD, PsoOptions};
 pub use scene::Scene;
-pub use sidewinder::tile_estimate as nadir_tiles;
+pub use sidewinder::nadir_tiles;
 pub use slice::CIRCLE_MARGIN;
 
 use crate::budget::{Budget, Cancelled};

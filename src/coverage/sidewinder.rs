@@ -174,7 +174,7 @@ fn nadir_footprint(scene: &Scene) -> Result<[[f64; 2]; 4], PlanError> {
 /// The ROI's area over one nadir tile's: about the number of stares the
 /// replanning sidewinder makes (fewer where off-nadir footprints outgrow
 /// their tiles).
-pub fn tile_estimate(scene: &Scene) -> Result<f64, PlanError> {
+pub fn nadir_tiles(scene: &Scene) -> Result<f64, PlanError> {
     let nadir = nadir_footprint(scene)?;
     let tile = crate::geometry::ring(nadir).unsigned_area();
     Ok(scene.roi().area() / tile)

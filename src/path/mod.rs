@@ -47,6 +47,23 @@ pub enum PathCost {
     Time,
 }
 
+impl PathCost {
+    /// The metric that measures this cost: the timing model's steps for
+    /// `Time` (validation makes sure there is one), else Chebyshev angle.
+    pub fn metric(self, timing: Option<&Timing>) -> &dyn PathMetric {
+        match (self, timing) {
+            (PathCost::Time, Some(t)) => t,
+            _ => &Chebyshev,
+        }
+    }
+}
+
+/// The order `path` visits `n` cells in: its own, or cell order without a
+/// path.
+pub fn visiting_order(path: Option<&Path>, n: usize) -> Vec<usize> {
+    path.map_or_else(|| (0..n).collect(), |p| p.order.clone())
+}
+
 /// Whether `order` visits each of the cells `0..n` exactly once.
 ///
 /// # Examples

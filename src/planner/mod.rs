@@ -48,7 +48,7 @@ pub struct Prepared {
 /// cannot be planned: bad values, an ROI beyond the horizon, the gimbal
 /// limits or the resolution disk, a plan over the cell cap.
 pub fn prepare(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
-    checked(req, limits)?.estimated(limits)
+    checked(req, limits)?.estimated()
 }
 
 /// Everything [`prepare`] checks but the estimate.
@@ -76,10 +76,10 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
 }
 
 impl Prepared {
-    /// The checked request with [`prepare`]'s estimate under `limits`'s
+    /// The checked request with [`prepare`]'s estimate under its limits'
     /// cell cap (for a request [`prepare_quick`] checked and left to a lane).
-    pub fn estimated(mut self, limits: &Limits) -> Result<Prepared, PlanError> {
-        self.estimate(limits.coverage.max_cells)?;
+    pub fn estimated(mut self) -> Result<Prepared, PlanError> {
+        self.estimate(self.limits.coverage.max_cells)?;
         Ok(self)
     }
 
@@ -125,14 +125,11 @@ impl Prepared {
         let cell_count_lower_bound = (self.method == Method::FewestCells).then(|| coverage::cell_count_lower_bound(&self.scene)).flatten();
         let coverage_time = self.start.elapsed();
         let start = Instant::now();
-        let metric: &dyn PathMetric = match (self.path_cost, &self.timing) {
-            (PathCost::Time, Some(t)) => t,
-            _ => &Chebyshev,
-        };
+        let metric = self.path_cost.metric(self.timing.as_ref());
         let path = path::solve(self.path, &cov.cells, metric, &self.limits.tour, budget)?;
         let schedule = self.timing.map(|t| {
             let orientations: Vec<_> = cov.cells.iter().map(|c| c.orientation).collect();
-            let order: Vec<usize> = path.as_ref().map_or_else(|| (0..orientations.len()).collect(), |p| p.order.clone());
+            let order = path::visiting_order(path.as_ref(), orientations.len());
             path::schedule(&orientations, &order, &t, path.as_ref().is_some_and(|p| p.closed))
         });
         let path_length = path.as_ref().map(|p| lengths(p, &cov, self.path_cost, self.timing.as_ref()));

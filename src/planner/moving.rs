@@ -10,7 +10,7 @@ use crate::budget::Budget;
 use crate::coverage::{self, Cell, Coverage, Method, PlanError, PlanOptions, Scene};
 use crate::field::{Field, Invalid, PlatformField, Reason};
 use crate::geometry::{Orientation, Platform};
-use crate::path::{self, Chebyshev, Path, PathCost, PathKind, PathMetric, Schedule, Timing, TourOptions};
+use crate::path::{self, Path, PathCost, PathKind, Schedule, Timing, TourOptions};
 use std::time::{Duration, Instant};
 
 /// Smallest shrink factor tried before giving up.
@@ -63,7 +63,7 @@ pub fn plan_moving(
     let start = *scene.platform();
     let camera = *scene.camera();
     let clipper = crate::geometry::RoiClipper::new(scene.roi());
-    let metric: &dyn PathMetric = if motion.path_cost == PathCost::Time { &motion.timing } else { &Chebyshev };
+    let metric = motion.path_cost.metric(Some(&motion.timing));
     let mut last_reason = Reason::Says("no shrink factor verified".into());
     let mut path_time = Duration::ZERO;
     let mut k = 0;
@@ -92,7 +92,7 @@ pub fn plan_moving(
             let solving = Instant::now();
             let path = path::solve(motion.path, &cov.cells, metric, tour, budget)?;
             path_time += solving.elapsed();
-            let order: Vec<usize> = path.as_ref().map_or_else(|| (0..cov.cells.len()).collect(), |p| p.order.clone());
+            let order = path::visiting_order(path.as_ref(), cov.cells.len());
             let closed = path.as_ref().is_some_and(|p| p.closed);
             // Ground targets: where each cell's line of sight meets the ground
             // from the reference position.

@@ -83,6 +83,6 @@ impl Planned {
 
     /// The visiting order: the path's, or cell order without a path.
     pub fn order(&self) -> Vec<usize> {
-        self.path.as_ref().map_or_else(|| (0..self.coverage.cells.len()).collect(), |p| p.order.clone())
+        crate::path::visiting_order(self.path.as_ref(), self.coverage.cells.len())
     }
 }

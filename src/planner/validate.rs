@@ -101,14 +101,13 @@ fn needs_rates(field: Field, before: &str, after: &str) -> Invalid {
 pub fn name(name: Option<&str>, required: bool) -> Option<Invalid> {
     let blank = name.is_none_or(|n| n.trim().is_empty());
     let long = name.is_some_and(|n| n.chars().count() > MAX_NAME_CHARS);
-    match (required, blank && (required || name.is_some()), long) {
-        (true, true, _) => Some(Invalid::says(Field::ProfileName, "a stored profile needs a non-empty name")),
-        (true, false, true) => Some(Invalid::says(Field::ProfileName, format!("at most {MAX_NAME_CHARS} characters"))),
-        (false, true, _) | (false, _, true) => {
-            Some(Invalid::says(Field::ProfileName, format!("when given, 1 to {MAX_NAME_CHARS} characters")))
-        }
-        _ => None,
-    }
+    let why = match (required, blank, long) {
+        (true, true, _) => "a stored profile needs a non-empty name".to_string(),
+        (true, false, true) => format!("at most {MAX_NAME_CHARS} characters"),
+        (false, _, _) if name.is_some() && (blank || long) => format!("when given, 1 to {MAX_NAME_CHARS} characters"),
+        _ => return None,
+    };
+    Some(Invalid::says(Field::ProfileName, why))
 }
 
 /// Every check of a profile to be stored: its name, then its equipment.

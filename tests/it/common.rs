@@ -121,25 +121,8 @@ pub fn sigterm(pid: u32) {
 /// Plan a request body (profile inline) as the CLI does: the plan and how
 /// to answer it, or the problem.
 pub fn plan_body(body: &Value) -> Result<(stepstare::planner::Planned, stepstare::api::Output), stepstare::api::ApiError> {
-    plan_body_with(body, &stepstare::planner::Limits::default())
-}
-
-/// [`plan_body`] under `limits`.
-pub fn plan_body_with(
-    body: &Value,
-    limits: &stepstare::planner::Limits,
-) -> Result<(stepstare::planner::Planned, stepstare::api::Output), stepstare::api::ApiError> {
-    use stepstare::api::{PlanRequest, ProfileSource, convert, parse_value, profile_source};
+    use stepstare::api::{PlanRequest, ProfileSource, parse_value, profile_source};
     let req: PlanRequest = parse_value(body.clone())?;
     let ProfileSource::Inline(profile) = profile_source(&req)? else { panic!("the tests plan inline profiles") };
-    let c = convert(&req, profile, None)?;
-    let planned =
-        stepstare::planner::plan(&c.request, limits, &stepstare::budget::Budget::unlimited()).map_err(|e| c.names.plan_error(e))?;
-    Ok((planned, c.output))
-}
-
-/// The JSON answer of a request body, parsed.
-pub fn answer_of(body: &Value) -> Value {
-    let (planned, output) = plan_body(body).unwrap_or_else(|e| panic!("{e}"));
-    serde_json::from_str(&stepstare::api::render(&planned, &output).unwrap().body).unwrap()
+    stepstare::api::plan(&req, profile, None, &Default::default(), &stepstare::budget::Budget::unlimited())
 }

@@ -13,9 +13,9 @@ use proptest::prelude::*;
 use serde_json::{Value, json};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Duration;
-use stepstare::api::{ApiError, ProfileSource, convert, parse_plan_request, profile_source, render};
+use stepstare::api::{ApiError, ProfileSource, parse_plan_request, profile_source, render};
 use stepstare::budget::Budget;
-use stepstare::planner::{Limits, plan};
+use stepstare::planner::Limits;
 
 /// Numbers that matter at the edges: ordinary sizes most of the time, and
 /// zero, negatives, tiny and astronomically large values.
@@ -236,9 +236,8 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             ProfileSource::Inline(p) => p.clone(),
             ProfileSource::Stored(_) => return Err(ApiError::NotFound("no store".into())),
         };
-        let c = convert(&req, &profile, None)?;
-        let planned = plan(&c.request, &limits(), &Budget::within(Duration::from_secs(3))).map_err(|e| c.names.plan_error(e))?;
-        Ok((c.output, planned))
+        let (planned, output) = stepstare::api::plan(&req, &profile, None, &limits(), &Budget::within(Duration::from_secs(3)))?;
+        Ok((output, planned))
     });
     match outcome {
         Ok((output, planned)) => {

@@ -61,9 +61,8 @@ fn request(roi: &str, path: &str) -> PlanRequest {
 
 /// The JSON answer of a request with its profile inline.
 fn answer(req: &PlanRequest) -> PlanResponse {
-    let c = api::convert(req, req.profile.as_ref().unwrap(), None).unwrap();
-    let planned = stepstare::planner::plan(&c.request, &Default::default(), &Budget::unlimited()).unwrap();
-    api::render::json::response(&planned, &c.output).unwrap()
+    let (planned, output) = api::plan(req, req.profile.as_ref().unwrap(), None, &Default::default(), &Budget::unlimited()).unwrap();
+    api::render::json::response(&planned, &output).unwrap()
 }
 
 #[test]

@@ -46,7 +46,7 @@ fn quick(req: &Request) -> Option<Result<Planned, String>> {
 fn finished_in_lane(req: &Request) -> Option<(Planned, bool)> {
     match prepare_quick(req, &Limits::default()).unwrap() {
         Quick::Estimated(p) => Some((p.run(&Budget::unlimited()).unwrap(), true)),
-        Quick::Validated(p) => Some((p.estimated(&Limits::default()).unwrap().run(&Budget::unlimited()).unwrap(), false)),
+        Quick::Validated(p) => Some((p.estimated().unwrap().run(&Budget::unlimited()).unwrap(), false)),
         _ => None,
     }
 }

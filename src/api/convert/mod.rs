@@ -194,3 +194,18 @@ pub fn stored_profile(p: &Profile) -> Result<(String, String), ApiError> {
     let body = serde_json::to_string(&Profile { name: None, ..p.clone() }).map_err(|e| ApiError::Internal(e.to_string()))?;
     Ok((p.name.clone().unwrap_or_default(), body))
 }
+
+/// Plan `req` with `profile` on this thread: convert, plan under `limits`
+/// and `budget`, name the refusals. The command line's way (and the
+/// tests'); the service runs the same stages in its lanes.
+pub fn plan(
+    req: &PlanRequest,
+    profile: &Profile,
+    accepted: Option<OutputFormat>,
+    limits: &planner::Limits,
+    budget: &crate::budget::Budget,
+) -> Result<(planner::Planned, Output), ApiError> {
+    let c = convert(req, profile, accepted)?;
+    let planned = planner::plan(&c.request, limits, budget).map_err(|e| c.names.plan_error(e))?;
+    Ok((planned, c.output))
+}

@@ -3,13 +3,14 @@
 use super::extract::{AcceptGeoJson, JsonBody};
 use super::profiles::load;
 use super::state::{AppState, Lane};
+use crate::api::Names;
 use crate::api::convert::{Converted, ProfileSource, convert, profile_source};
-use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse, Profile};
+use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse};
 use crate::api::error::{ApiError, Problem};
 use crate::api::render::{Rendered, render, svg};
 use crate::api::{Shape, parse_value};
 use crate::budget::Budget;
-use crate::planner::{Cost, Planned, Prepared, Quick, prepare, prepare_quick};
+use crate::planner::{Cost, Planned, Prepared, Quick, Request, prepare, prepare_quick};
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -23,18 +24,12 @@ pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(create_plan)).routes(routes!(create_batch)).routes(routes!(create_plan_svg))
 }
 
-/// The profile a request names, inline or stored.
-async fn resolve(state: &AppState, req: &PlanRequest) -> Result<Profile, ApiError> {
-    match profile_source(req)? {
-        ProfileSource::Inline(p) => Ok(p.clone()),
-        ProfileSource::Stored(id) => Ok(load(state, id, "profile_id").await?.profile()),
-    }
-}
-
-/// `req` with its profile in the planner's terms.
+/// `req` with its profile, inline or stored, in the planner's terms.
 async fn converted(state: &AppState, req: &PlanRequest, accepted: Option<OutputFormat>) -> Result<Converted, ApiError> {
-    let profile = resolve(state, req).await?;
-    convert(req, &profile, accepted)
+    match profile_source(req)? {
+        ProfileSource::Inline(p) => convert(req, p, accepted),
+        ProfileSource::Stored(id) => convert(req, &load(state, id, "profile_id").await?.profile(), accepted),
+    }
 }
 
 impl AppState {
@@ -46,9 +41,9 @@ impl AppState {
     /// worker thread; otherwise validation and the estimate run in the
     /// interactive lane, a cheap plan finishes there, an expensive one moves
     /// to the expensive lane.
-    async fn planned(&self, c: &Converted) -> Result<Planned, ApiError> {
-        let (limits, names) = (self.cfg.limits, c.names);
-        let quick = prepare_quick(&c.request, &limits).map_err(|e| names.plan_error(e))?;
+    async fn planned(&self, req: Request, names: Names) -> Result<Planned, ApiError> {
+        let limits = self.cfg.limits;
+        let quick = prepare_quick(&req, &limits).map_err(|e| names.plan_error(e))?;
         if let Quick::Ready(prepared) = quick {
             // It cannot be abandoned halfway (no await inside), but it ends
             // within about a millisecond at worst (the exact tour of 16
@@ -58,12 +53,11 @@ impl AppState {
             self.record(&planned);
             return Ok(planned);
         }
-        let req = c.request.clone();
         let step = self
             .plan(Lane::Interactive, move |budget| {
                 let prepared = match quick {
                     Quick::Estimated(p) => *p,
-                    Quick::Validated(p) => p.estimated(&limits)?,
+                    Quick::Validated(p) => p.estimated()?,
                     _ => prepare(&req, &limits)?,
                 };
                 match prepared.cost() {
@@ -111,9 +105,9 @@ async fn create_plan(
     accept: AcceptGeoJson,
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
-    let c = converted(&state, &req, accept.0.then_some(OutputFormat::Geojson)).await?;
-    let planned = state.planned(&c).await?;
-    Ok(answer(render(&planned, &c.output)?))
+    let Converted { request, output, names } = converted(&state, &req, accept.0.then_some(OutputFormat::Geojson)).await?;
+    let planned = state.planned(request, names).await?;
+    Ok(answer(render(&planned, &output)?))
 }
 
 /// The plan of one ROI as an SVG picture: ROI, footprints, centres in
@@ -128,8 +122,8 @@ async fn create_plan(
     )
 )]
 async fn create_plan_svg(State(state): State<AppState>, JsonBody(req): JsonBody<PlanRequest>) -> Result<Response, ApiError> {
-    let c = converted(&state, &req, None).await?;
-    let planned = state.planned(&c).await?;
+    let Converted { request, names, .. } = converted(&state, &req, None).await?;
+    let planned = state.planned(request, names).await?;
     Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg::render(&planned)?).into_response())
 }
 

@@ -10,7 +10,7 @@
 //! foreign member `metrics` of the collection (RFC 7946, 6.1).
 
 use super::json::metrics;
-use super::{ApiError, Planned, finite};
+use super::{ApiError, Planned, degrees, finite};
 use crate::api::convert::{Output, needs_wgs84};
 use crate::api::dto::OutputFormat;
 use crate::geometry::{LocalPlane, Roi, circumscribed, footprint_centre};
@@ -80,6 +80,7 @@ pub fn feature_collection(planned: &Planned, out: &Output) -> Result<Value, ApiE
         Roi::Region(r) => roi_props["shape"] = json!(if r.parts().len() == 1 { "polygon" } else { "multipolygon" }),
     }
     let mut features = vec![json!({"type": "Feature", "properties": roi_props, "geometry": roi_geometry})];
+    let metrics = metrics(planned)?;
     let cells = &planned.coverage.cells;
     let mut visit = vec![None; cells.len()];
     if let Some(path) = &planned.path {
@@ -92,7 +93,7 @@ pub fn feature_collection(planned: &Planned, out: &Output) -> Result<Value, ApiE
     let mut centres = Vec::with_capacity(cells.len());
     for (index, (c, fp)) in cells.iter().zip(&planned.footprints).enumerate() {
         centres.push(footprint_centre(fp));
-        let (pitch, roll) = (finite("pitch", c.orientation.pitch.to_degrees())?, finite("roll", c.orientation.roll.to_degrees())?);
+        let (pitch, roll) = degrees(c)?;
         let mut props = json!({"kind": "footprint", "index": index, "pitch_deg": pitch, "roll_deg": roll, "zone": c.zone});
         if let Some(v) = visit[index] {
             props["visit"] = json!(v);
@@ -102,14 +103,13 @@ pub fn feature_collection(planned: &Planned, out: &Output) -> Result<Value, ApiE
         }
         features.push(json!({"type": "Feature", "properties": props, "geometry": {"type": "Polygon", "coordinates": [ring(plane, fp)]}}));
     }
-    if let (Some(path), Some(length)) = (&planned.path, &planned.path_length) {
+    if let (Some(path), Some(length_deg)) = (&planned.path, metrics.path_length_deg) {
         let mut line: Vec<Value> = path.order.iter().filter_map(|&i| centres.get(i)).map(|&p| position(plane, p)).collect();
         if path.closed && line.len() > 1 {
             line.push(line[0].clone());
         }
         // A LineString needs two positions; a one-cell path is just its cell.
         if line.len() >= 2 {
-            let length_deg = finite("path length", length.angle.to_degrees())?;
             features.push(json!({
                 "type": "Feature",
                 "properties": {"kind": "path", "path_kind": path.kind, "closed": path.closed, "length_deg": length_deg, "optimal": path.optimal},
@@ -122,5 +122,5 @@ pub fn feature_collection(planned: &Planned, out: &Output) -> Result<Value, ApiE
         "properties": {"kind": "nadir", "heading_deg": platform.heading.to_degrees(), "altitude_m": platform.altitude},
         "geometry": {"type": "Point", "coordinates": position(plane, platform.position)}
     }));
-    Ok(json!({"type": "FeatureCollection", "features": features, "metrics": metrics(planned)?}))
+    Ok(json!({"type": "FeatureCollection", "features": features, "metrics": metrics}))
 }

@@ -1,7 +1,7 @@
 //! A plan as the JSON answer (`PlanResponse`), and the pieces the other
 //! formats share: degrees, microseconds and the metrics object.
 
-use super::finite;
+use super::{degrees, finite};
 use crate::api::convert::Output;
 use crate::api::dto::{CellDto, MetricsDto, PathDto, PlanResponse};
 use crate::api::error::ApiError;
@@ -34,15 +34,15 @@ pub fn metrics(p: &Planned) -> Result<MetricsDto, ApiError> {
     })
 }
 
-/// The path of `p` in degrees and seconds.
-fn path(p: &Planned) -> Result<Option<PathDto>, ApiError> {
-    let (Some(path), Some(length)) = (&p.path, &p.path_length) else { return Ok(None) };
+/// The path of `p` in degrees and seconds; `length_deg` is the metrics'.
+fn path(p: &Planned, length_deg: Option<f64>) -> Result<Option<PathDto>, ApiError> {
+    let (Some(path), Some(length), Some(length_deg)) = (&p.path, &p.path_length, length_deg) else { return Ok(None) };
     let by_time = p.path_cost == PathCost::Time;
     Ok(Some(PathDto {
         kind: path.kind,
         order: path.order.clone(),
         closed: path.closed,
-        length_deg: finite("path length", length.angle.to_degrees())?,
+        length_deg,
         optimal: path.optimal,
         lower_bound_deg: path.lower_bound.filter(|_| !by_time).map(|b| finite("lower bound", b.to_degrees())).transpose()?,
         cost: p.path_cost.into(),
@@ -56,15 +56,17 @@ pub fn response(p: &Planned, out: &Output) -> Result<PlanResponse, ApiError> {
     let mut cells = Vec::with_capacity(p.coverage.cells.len());
     for (index, (c, fp)) in p.coverage.cells.iter().zip(&p.footprints).enumerate() {
         let time_s = p.schedule.as_ref().map(|s| finite("time", s.time[index])).transpose()?;
+        let (pitch_deg, roll_deg) = degrees(c)?;
         cells.push(CellDto {
             index,
-            pitch_deg: finite("pitch", c.orientation.pitch.to_degrees())?,
-            roll_deg: finite("roll", c.orientation.roll.to_degrees())?,
+            pitch_deg,
+            roll_deg,
             zone: c.zone,
             footprint_m: out.include_footprints.then_some(*fp),
             time_s,
             platform_m: time_s.map(|_| p.platform_at(index).position),
         });
     }
-    Ok(PlanResponse { method: p.method, cells, path: path(p)?, metrics: metrics(p)? })
+    let metrics = metrics(p)?;
+    Ok(PlanResponse { method: p.method, cells, path: path(p, metrics.path_length_deg)?, metrics })
 }

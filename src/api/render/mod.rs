@@ -43,6 +43,11 @@ pub fn render(p: &Planned, out: &Output) -> Result<Rendered, ApiError> {
     Ok(Rendered { content_type, body })
 }
 
+/// A cell's pitch and roll in degrees, finite (every renderer's angles).
+pub(crate) fn degrees(c: &crate::coverage::Cell) -> Result<(f64, f64), ApiError> {
+    Ok((finite("pitch", c.orientation.pitch.to_degrees())?, finite("roll", c.orientation.roll.to_degrees())?))
+}
+
 /// `v`, or a 500 naming `what` when the planner produced a non-finite
 /// number (an answer never carries one).
 pub(crate) fn finite(what: &str, v: f64) -> Result<f64, ApiError> {

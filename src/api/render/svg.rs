@@ -3,7 +3,7 @@
 //! heading arrow, a scale bar and the metrics. World metres, north up.
 
 use super::json::metrics;
-use super::{ApiError, Planned};
+use super::{ApiError, Planned, degrees};
 use crate::geometry::{Roi, footprint_centre as centre};
 use std::fmt::Write;
 
@@ -96,12 +96,11 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
     // Footprints.
     let _ = writeln!(s, r#"<g id="footprints">"#);
     for (i, (f, c)) in footprints.iter().zip(&planned.coverage.cells).enumerate() {
+        let (pitch, roll) = degrees(c)?;
         let _ = writeln!(
             s,
-            r##"<polygon class="footprint" data-index="{i}" points="{}" fill="#36c" fill-opacity="0.12" stroke="#36c" stroke-width="1"><title>cell {i}: pitch {:.4}°, roll {:.4}°, zone {}</title></polygon>"##,
+            r##"<polygon class="footprint" data-index="{i}" points="{}" fill="#36c" fill-opacity="0.12" stroke="#36c" stroke-width="1"><title>cell {i}: pitch {pitch:.4}°, roll {roll:.4}°, zone {}</title></polygon>"##,
             pts(f),
-            c.orientation.pitch.to_degrees(),
-            c.orientation.roll.to_degrees(),
             c.zone
         );
     }
