@@ -203,92 +203,307 @@ impl ConvexCover {
 
     /// The pieces `quads` leave uncovered (none when they cover).
     fn left<E>(&self, quads: &[[[f64; 2]; 4]], mut check: impl FnMut() -> Result<(), E>) -> Result<Vec<Work<'_>>, E> {
-        let sliver = self.sliver;
         // The ROI's own pieces are borrowed until a footprint cuts them, and
         // the point buffers of covered pieces are reused, within a call and
         // between the calls on one thread: a plan's coverage rate is a few
         // microseconds, where allocations would be a third, and the
         // fewest_cells repair subtracts one footprint from a few pieces
         // thousands of times a plan.
-        let mut pieces: Vec<Work<'_>> = self.pieces.iter().map(Work::of).collect();
-        let mut next: Vec<Work<'_>> = Vec::with_capacity(pieces.len());
-        let Buffers { mut inside, mut outside, mut pool } = BUFFERS.take();
-        let fresh = |pool: &mut Vec<Vec<[f64; 2]>>| pool.pop().unwrap_or_else(|| Vec::with_capacity(64));
-        for (k, quad) in quads.iter().enumerate() {
+        let mut bufs = BUFFERS.take();
+        let left = match Grid::for_quads(self, quads) {
+            Some((grid, quads)) => grid.left(self, &quads, &mut bufs, &mut check),
+            None => {
+                let mut pieces: Vec<Work<'_>> = self.pieces.iter().map(Work::of).collect();
+                let mut next = Vec::with_capacity(pieces.len());
+                let mut result = Ok(());
+                for (k, q) in quads.iter().enumerate() {
+                    if k % 64 == 63
+                        && let Err(e) = check()
+                    {
+                        result = Err(e);
+                        break;
+                    }
+                    subtract(&Quad::new(q), &mut pieces, &mut next, &mut bufs, self.sliver);
+                    if pieces.is_empty() {
+                        break;
+                    }
+                }
+                result.map(|()| pieces)
+            }
+        };
+        bufs.pool.truncate(POOLED);
+        BUFFERS.set(bufs);
+        left
+    }
+}
+
+/// A footprint ready to subtract: counter-clockwise, with its box.
+#[derive(Debug, Clone, Copy)]
+struct Quad {
+    pts: [[f64; 2]; 4],
+    lo: [f64; 2],
+    hi: [f64; 2],
+}
+
+impl Quad {
+    fn new(quad: &[[f64; 2]; 4]) -> Self {
+        let mut pts = *quad;
+        if area(&pts) < 0.0 {
+            pts.reverse();
+        }
+        let (lo, hi) = bbox(&pts);
+        Quad { pts, lo, hi }
+    }
+
+    /// The extent in x of the footprint within the slab `y0 ≤ y ≤ y1`
+    /// (none when it misses the slab): the footprint is convex, so its
+    /// part in the slab spans from the least to the greatest x of its
+    /// edges' parts in it.
+    fn x_range(&self, y0: f64, y1: f64) -> Option<(f64, f64)> {
+        if y0 > y1 {
+            return None;
+        }
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for e in 0..4 {
+            let (a, b) = (self.pts[e], self.pts[(e + 1) % 4]);
+            let (ya, yb) = (a[1].min(b[1]), a[1].max(b[1]));
+            if yb < y0 || ya > y1 {
+                continue;
+            }
+            let at = |y: f64| if b[1] == a[1] { a[0] } else { a[0] + (b[0] - a[0]) * ((y - a[1]) / (b[1] - a[1])).clamp(0.0, 1.0) };
+            for x in [at(ya.max(y0)), at(yb.min(y1))] {
+                lo = lo.min(x);
+                hi = hi.max(x);
+            }
+        }
+        (lo <= hi).then_some((lo, hi))
+    }
+}
+
+/// Footprints at which the pieces are first cut along a grid: below it,
+/// every footprint meets most pieces anyway (a paper-sized plan has 6–15).
+const GRID_MIN_QUADS: usize = 48;
+
+/// The ROI's pieces cut along a grid of square tiles, each tile holding
+/// its own: a footprint is then subtracted only from the pieces of the
+/// tiles it meets, so the work grows with the footprints rather than with
+/// footprints times the pieces of the whole ROI, and a long thin footprint
+/// cuts its neighbours' pieces where it crosses them, not along the ROI's
+/// whole length.
+struct Grid {
+    lo: [f64; 2],
+    side: f64,
+    cols: usize,
+    rows: usize,
+}
+
+impl Grid {
+    /// A grid for subtracting `quads` from `cover` (none for few
+    /// footprints). The tile's side is the median footprint's square root
+    /// of area, so a footprint meets a few tiles and a tile a few
+    /// footprints, whatever their shape; at most four tiles per footprint.
+    fn for_quads(cover: &ConvexCover, quads: &[[[f64; 2]; 4]]) -> Option<(Grid, Vec<Quad>)> {
+        if quads.len() < GRID_MIN_QUADS || cover.pieces.is_empty() {
+            return None;
+        }
+        let quads: Vec<Quad> = quads.iter().map(Quad::new).collect();
+        let (lo, hi) = cover.pieces.iter().fold(([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]), |(lo, hi), p| {
+            ([lo[0].min(p.lo[0]), lo[1].min(p.lo[1])], [hi[0].max(p.hi[0]), hi[1].max(p.hi[1])])
+        });
+        let extent = [hi[0] - lo[0], hi[1] - lo[1]];
+        let mut areas: Vec<f64> = quads.iter().map(|q| area(&q.pts)).collect();
+        let mid = areas.len() / 2;
+        let (_, median, _) = areas.select_nth_unstable_by(mid, f64::total_cmp);
+        let most = (4 * quads.len()) as f64;
+        let side = median.sqrt().max((extent[0] * extent[1] / most).sqrt());
+        if !(side.is_finite() && side > 0.0) {
+            return None;
+        }
+        let count = |e: f64| ((e / side).ceil() as usize).clamp(1, 4 * quads.len());
+        let (cols, rows) = (count(extent[0]), count(extent[1]));
+        (cols * rows > 1).then_some((Grid { lo, side, cols, rows }, quads))
+    }
+
+    /// The tiles' columns `lo..=hi` that the span `x0..=x1` meets.
+    fn cols(&self, x0: f64, x1: f64) -> Option<(usize, usize)> {
+        self.span(x0, x1, 0, self.cols)
+    }
+
+    /// The tiles `lo..=hi` along `axis` (of `n`) that the span `a..=b`
+    /// meets, counting those it misses by rounding: a tile gets a piece or
+    /// a footprint that turns out to miss it rather than lose one that
+    /// meets it by a hair.
+    fn span(&self, a: f64, b: f64, axis: usize, n: usize) -> Option<(usize, usize)> {
+        let hair = 1e-9 * self.side;
+        let t = |v: f64| ((v - self.lo[axis]) / self.side).floor();
+        let (ta, tb) = (t(a - hair), t(b + hair));
+        if tb < 0.0 || ta >= n as f64 {
+            return None;
+        }
+        Some((ta.max(0.0) as usize, (tb as usize).min(n - 1)))
+    }
+
+    /// The box of tile `(col, row)`. The last column and row reach the
+    /// pieces' box whatever the rounding of `lo + cols · side`.
+    fn tile(&self, col: usize, row: usize) -> ([f64; 2], [f64; 2]) {
+        let at = |k: usize, axis: usize, n: usize| {
+            if k == 0 {
+                f64::NEG_INFINITY
+            } else if k == n {
+                f64::INFINITY
+            } else {
+                self.lo[axis] + k as f64 * self.side
+            }
+        };
+        ([at(col, 0, self.cols), at(row, 1, self.rows)], [at(col + 1, 0, self.cols), at(row + 1, 1, self.rows)])
+    }
+
+    /// Subtract `quads` tile by tile and gather what is left.
+    fn left<'a, E>(
+        &self,
+        cover: &'a ConvexCover,
+        quads: &[Quad],
+        bufs: &mut Buffers,
+        check: &mut impl FnMut() -> Result<(), E>,
+    ) -> Result<Vec<Work<'a>>, E> {
+        let mut tiles: Vec<Vec<Work<'a>>> = (0..self.cols * self.rows).map(|_| Vec::new()).collect();
+        for (k, piece) in cover.pieces.iter().enumerate() {
             if k % 64 == 63 {
                 check()?;
             }
-            let mut q = *quad;
-            if area(&q) < 0.0 {
-                q.reverse();
+            let (Some((c0, c1)), Some((r0, r1))) =
+                (self.cols(piece.lo[0], piece.hi[0]), self.span(piece.lo[1], piece.hi[1], 1, self.rows))
+            else {
+                continue;
+            };
+            if (c0, r0) == (c1, r1) {
+                tiles[r0 * self.cols + c0].push(Work::of(piece));
+                continue;
             }
-            let (lo, hi) = bbox(&q);
-            next.clear();
-            'pieces: for piece in pieces.drain(..) {
-                if piece.hi[0] < lo[0] || piece.lo[0] > hi[0] || piece.hi[1] < lo[1] || piece.lo[1] > hi[1] {
-                    next.push(piece);
-                    continue;
+            for row in r0..=r1 {
+                for col in c0..=c1 {
+                    let (lo, hi) = self.tile(col, row);
+                    if let Some(w) = clip_to_box(piece, lo, hi, cover.sliver) {
+                        tiles[row * self.cols + col].push(w);
+                    }
                 }
-                let mut rest = piece;
-                let mut cut = false;
-                for e in 0..4 {
-                    // Most edges miss a piece: no split, no copy.
-                    let (a, b) = (q[e], q[(e + 1) % 4]);
-                    let d = [b[0] - a[0], b[1] - a[1]];
-                    let side = |p: [f64; 2]| d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]);
-                    // The piece's box first: a line that misses it decides
-                    // the whole piece in four evaluations.
-                    let corners = [rest.lo, [rest.hi[0], rest.lo[1]], rest.hi, [rest.lo[0], rest.hi[1]]].map(side);
-                    let (mut any_in, mut any_out) = (corners.iter().any(|&c| c > 0.0), corners.iter().any(|&c| c < 0.0));
-                    if any_in && any_out {
-                        (any_in, any_out) = (false, false);
-                        for &p in rest.pts.iter() {
-                            let v = side(p);
-                            any_in |= v > 0.0;
-                            any_out |= v < 0.0;
-                        }
-                    }
-                    if !any_out {
-                        continue;
-                    }
-                    if !any_in {
-                        if cut {
-                            rest.fit();
-                        }
-                        next.push(rest);
-                        continue 'pieces;
-                    }
-                    split(&rest.pts, a, b, &mut inside, &mut outside);
-                    let out_area = if outside.len() >= 3 { area(&outside) } else { 0.0 };
-                    let in_area = rest.area - out_area;
-                    if out_area > sliver {
-                        let pts = std::mem::replace(&mut outside, fresh(&mut pool));
-                        next.push(Work::new(Cow::Owned(pts), rest.sign, out_area));
-                    }
-                    if inside.len() < 3 || in_area <= sliver {
-                        rest.recycle(&mut pool);
-                        continue 'pieces;
-                    }
-                    let spare = if matches!(rest.pts, Cow::Owned(_)) { Vec::new() } else { fresh(&mut pool) };
-                    let old = std::mem::replace(&mut rest.pts, Cow::Owned(std::mem::replace(&mut inside, spare)));
-                    if let Cow::Owned(v) = old {
-                        inside = v;
-                    }
-                    rest.area = in_area;
-                    cut = true;
-                }
-                // What is inside every edge is covered.
-                rest.recycle(&mut pool);
-            }
-            std::mem::swap(&mut pieces, &mut next);
-            if pieces.is_empty() {
-                break;
             }
         }
-        pool.truncate(POOLED);
-        BUFFERS.set(Buffers { inside, outside, pool });
-        Ok(pieces)
+        let mut next = Vec::new();
+        for (k, q) in quads.iter().enumerate() {
+            if k % 64 == 63 {
+                check()?;
+            }
+            let Some((r0, r1)) = self.span(q.lo[1], q.hi[1], 1, self.rows) else { continue };
+            for row in r0..=r1 {
+                let (lo, hi) = self.tile(0, row);
+                let hair = 1e-9 * self.side;
+                let Some((x0, x1)) = q.x_range((lo[1] - hair).max(q.lo[1]), (hi[1] + hair).min(q.hi[1])) else { continue };
+                let Some((c0, c1)) = self.cols(x0, x1) else { continue };
+                for tile in &mut tiles[row * self.cols + c0..=row * self.cols + c1] {
+                    if !tile.is_empty() {
+                        subtract(q, tile, &mut next, bufs, cover.sliver);
+                    }
+                }
+            }
+        }
+        Ok(tiles.into_iter().flatten().collect())
     }
+}
+
+/// The part of `piece` inside the box `lo..hi` (infinite sides allowed),
+/// unless it is a sliver.
+fn clip_to_box<'a>(piece: &'a Piece, lo: [f64; 2], hi: [f64; 2], sliver: f64) -> Option<Work<'a>> {
+    if piece.hi[0] < lo[0] || piece.lo[0] > hi[0] || piece.hi[1] < lo[1] || piece.lo[1] > hi[1] {
+        return None;
+    }
+    // Which sides cut the piece at all: the sides are axis-parallel, so
+    // the test on the piece's box is exact.
+    let cuts = [piece.lo[1] < lo[1], piece.hi[0] > hi[0], piece.hi[1] > hi[1], piece.lo[0] < lo[0]];
+    if !cuts.contains(&true) {
+        return Some(Work::of(piece));
+    }
+    let (mut pts, mut inside, mut outside) = (piece.pts.clone(), Vec::new(), Vec::new());
+    let sides = [([0.0, lo[1]], [1.0, lo[1]]), ([hi[0], 0.0], [hi[0], 1.0]), ([1.0, hi[1]], [0.0, hi[1]]), ([lo[0], 1.0], [lo[0], 0.0])];
+    for (e, (a, b)) in sides.into_iter().enumerate() {
+        if !cuts[e] {
+            continue;
+        }
+        split(&pts, a, b, &mut inside, &mut outside);
+        std::mem::swap(&mut pts, &mut inside);
+        if pts.len() < 3 {
+            return None;
+        }
+    }
+    let a = area(&pts);
+    (a > sliver).then(|| Work::new(Cow::Owned(pts), piece.sign, a))
+}
+
+/// Subtract the footprint `q` from `pieces` (`next` is scratch): each
+/// piece it meets is split along its edges, the parts outside kept and
+/// the part inside every edge dropped as covered.
+fn subtract<'a>(q: &Quad, pieces: &mut Vec<Work<'a>>, next: &mut Vec<Work<'a>>, bufs: &mut Buffers, sliver: f64) {
+    let Buffers { inside, outside, pool } = bufs;
+    let fresh = |pool: &mut Vec<Vec<[f64; 2]>>| pool.pop().unwrap_or_else(|| Vec::with_capacity(64));
+    let (q, lo, hi) = (q.pts, q.lo, q.hi);
+    next.clear();
+    'pieces: for piece in pieces.drain(..) {
+        if piece.hi[0] < lo[0] || piece.lo[0] > hi[0] || piece.hi[1] < lo[1] || piece.lo[1] > hi[1] {
+            next.push(piece);
+            continue;
+        }
+        let mut rest = piece;
+        let mut cut = false;
+        for e in 0..4 {
+            // Most edges miss a piece: no split, no copy.
+            let (a, b) = (q[e], q[(e + 1) % 4]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let side = |p: [f64; 2]| d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]);
+            // The piece's box first: a line that misses it decides
+            // the whole piece in four evaluations.
+            let corners = [rest.lo, [rest.hi[0], rest.lo[1]], rest.hi, [rest.lo[0], rest.hi[1]]].map(side);
+            let (mut any_in, mut any_out) = (corners.iter().any(|&c| c > 0.0), corners.iter().any(|&c| c < 0.0));
+            if any_in && any_out {
+                (any_in, any_out) = (false, false);
+                for &p in rest.pts.iter() {
+                    let v = side(p);
+                    any_in |= v > 0.0;
+                    any_out |= v < 0.0;
+                }
+            }
+            if !any_out {
+                continue;
+            }
+            if !any_in {
+                if cut {
+                    rest.fit();
+                }
+                next.push(rest);
+                continue 'pieces;
+            }
+            split(&rest.pts, a, b, inside, outside);
+            let out_area = if outside.len() >= 3 { area(outside) } else { 0.0 };
+            let in_area = rest.area - out_area;
+            if out_area > sliver {
+                let pts = std::mem::replace(outside, fresh(pool));
+                next.push(Work::new(Cow::Owned(pts), rest.sign, out_area));
+            }
+            if inside.len() < 3 || in_area <= sliver {
+                rest.recycle(pool);
+                continue 'pieces;
+            }
+            let spare = if matches!(rest.pts, Cow::Owned(_)) { Vec::new() } else { fresh(pool) };
+            let old = std::mem::replace(&mut rest.pts, Cow::Owned(std::mem::replace(inside, spare)));
+            if let Cow::Owned(v) = old {
+                *inside = v;
+            }
+            rest.area = in_area;
+            cut = true;
+        }
+        // What is inside every edge is covered.
+        rest.recycle(pool);
+    }
+    std::mem::swap(pieces, next);
 }
 
 /// Point buffers left from [`ConvexCover::left`]'s last call on a thread.
@@ -399,6 +614,57 @@ mod tests {
         let none = cover.remainder(&[all], ok).unwrap();
         assert_eq!((none.area(), none.pieces().len()), (0.0, 0));
         assert_eq!(none.uncovered(&quads, ok).unwrap(), 0.0);
+    }
+
+    /// `n` footprints from a fixed generator over the disk: long thin ones
+    /// (aspect up to 200) at every angle, and squat ones, smaller the more
+    /// there are so that they leave gaps.
+    fn many(n: usize, seed: u64) -> Vec<[[f64; 2]; 4]> {
+        let mut next = crate::path::oracle::uniform(seed);
+        let f = (120.0 / n as f64).sqrt().min(1.0);
+        (0..n)
+            .map(|k| {
+                let (x, y, a) = (-12.0 + 24.0 * next(), -12.0 + 24.0 * next(), std::f64::consts::PI * next());
+                let (l, w) = if k % 2 == 0 { (2.0 + 6.0 * next(), 0.03 + 0.2 * next()) } else { (0.5 + 2.0 * next(), 0.5 + 2.0 * next()) };
+                let (l, w) = (l * f, w * f);
+                let (c, s) = (a.cos(), a.sin());
+                let skew = 0.2 * w * next();
+                [[-l, -w], [l, -w - skew], [l, w], [-l, w + skew]].map(|p| [x + c * p[0] - s * p[1], y + s * p[0] + c * p[1]])
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_grid_leaves_what_one_footprint_at_a_time_leaves() {
+        // Subtracting in chunks below the grid's threshold takes the path
+        // without a grid; all at once takes the grid's.
+        let cover = holed_disk();
+        let ok = || Ok::<(), ()>(());
+        for (n, seed) in [(48, 1), (120, 2), (400, 3), (1500, 4)] {
+            let quads = many(n, seed);
+            let grid = cover.uncovered(&quads, ok).unwrap();
+            let mut rest = cover.clone();
+            for chunk in quads.chunks(GRID_MIN_QUADS - 1) {
+                rest = rest.remainder(chunk, ok).unwrap();
+            }
+            let flat = rest.area();
+            assert!(grid > 0.0 && grid < cover.area(), "n {n}: {grid} of {}", cover.area());
+            assert!((grid - flat).abs() <= 1e-9 * cover.area(), "n {n}: grid {grid}, flat {flat}");
+            let left = cover.remainder(&quads, ok).unwrap();
+            assert!((left.area() - grid).abs() <= 1e-12 * cover.area());
+        }
+        // Covered by many footprints (a fine grid of squares over the disk
+        // and hole): exactly nothing left.
+        let squares: Vec<_> = (0..30 * 30)
+            .map(|k| {
+                let (x, y) = (-12.0 + (k % 30) as f64 * 0.8, -12.0 + (k / 30) as f64 * 0.8);
+                [[x, y], [x + 0.81, y], [x + 0.81, y + 0.81], [x, y + 0.81]]
+            })
+            .collect();
+        assert_eq!(cover.uncovered(&squares, ok).unwrap(), 0.0);
+        assert_eq!(cover.remainder(&squares, ok).unwrap().pieces().len(), 0);
+        // A budget that runs out stops the grid too.
+        assert_eq!(cover.uncovered(&squares, || Err::<(), _>("spent")), Err("spent"));
     }
 
     #[test]

@@ -47,6 +47,13 @@ impl Prepared {
     /// `max_cells`: for a static AHG request the estimate is the plan
     /// itself, kept for [`Prepared::run`] rather than made twice.
     pub(super) fn estimate(&mut self, max_cells: usize) -> Result<(), PlanError> {
+        let start = std::time::Instant::now();
+        let result = self.estimate_once(max_cells);
+        self.prepared_in += start.elapsed();
+        result
+    }
+
+    fn estimate_once(&mut self, max_cells: usize) -> Result<(), PlanError> {
         let opts = PlanOptions { max_cells, ..self.limits.coverage };
         if self.method == Method::Ahg && self.velocity.is_none() {
             let cov = coverage::plan(Method::Ahg, &self.scene, &opts)?;

@@ -26,7 +26,7 @@ pub use validate::scene;
 use crate::budget::Budget;
 use crate::coverage::{self, Coverage, Method, Scene};
 use crate::path::{self, Chebyshev, Path, PathCost, PathKind, PathMetric, Timing};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 /// A validated request with its scene and estimate, ready to plan.
 #[derive(Debug, Clone)]
@@ -41,7 +41,9 @@ pub struct Prepared {
     estimate: usize,
     /// The plan of a static `ahg` request, made by the estimate.
     ahg: Option<Coverage>,
-    start: Instant,
+    /// The time spent validating and estimating: the stages' clock stops
+    /// while a prepared request waits for a lane.
+    prepared_in: Duration,
 }
 
 /// Check `req` and estimate its work under `limits`, refusing whatever
@@ -49,6 +51,12 @@ pub struct Prepared {
 /// limits or the resolution disk, a plan over the cell cap.
 pub fn prepare(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
     checked(req, limits)?.estimated()
+}
+
+/// The time since `clock`, which restarts.
+fn lap(clock: &mut Instant) -> Duration {
+    let now = Instant::now();
+    now.duration_since(std::mem::replace(clock, now))
 }
 
 /// Everything [`prepare`] checks but the estimate.
@@ -61,6 +69,7 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
         limits.coverage.pso.seed = seed;
         limits.coverage.fewest.seed = seed;
     }
+    let prepared_in = start.elapsed();
     Ok(Prepared {
         method: req.method,
         path: req.path,
@@ -71,7 +80,7 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
         limits,
         estimate: 0,
         ahg: None,
-        start,
+        prepared_in,
     })
 }
 
@@ -86,6 +95,8 @@ impl Prepared {
     /// Plan, solve the path and measure the coverage, giving up with
     /// [`PlanError::Cancelled`] when `budget` runs out.
     pub fn run(self, budget: &Budget) -> Result<Planned, PlanError> {
+        let started = Instant::now();
+        let mut clock = started;
         let mut opts = self.limits.coverage;
         // PSO answers with its best plan when its own budget ends: keep that
         // well inside the request's deadline, leaving time for the tour and
@@ -97,7 +108,7 @@ impl Prepared {
         if let (Some(velocity), Some(timing)) = (self.velocity, self.timing) {
             let motion = moving::Motion { velocity, timing, path: self.path, path_cost: self.path_cost };
             let m = moving::plan_moving(&self.scene, &motion, &opts, &self.limits.tour, budget)?;
-            let total = self.start.elapsed();
+            let total = self.prepared_in + started.elapsed();
             let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing)));
             return Ok(Planned {
                 method: self.method,
@@ -112,9 +123,15 @@ impl Prepared {
                 timing: Some(timing),
                 schedule: Some(m.schedule),
                 velocity: Some(velocity),
-                // Planning, ordering and aiming are one loop: its path
-                // solving is the path's time, the rest the coverage's.
-                times: StageTimes { coverage: total.saturating_sub(m.path_time), path: m.path_time },
+                // Planning, ordering, aiming and checking are one loop: its
+                // path solving is the path's time, its coverage rates the
+                // rate's, the rest the coverage's.
+                times: StageTimes {
+                    coverage: total.saturating_sub(m.path_time + m.rate_time),
+                    path: m.path_time,
+                    coverage_rate: m.rate_time,
+                    total,
+                },
             });
         }
         let cov = match self.ahg {
@@ -123,8 +140,7 @@ impl Prepared {
         };
         // Part of planning, for the method that reports it.
         let cell_count_lower_bound = (self.method == Method::FewestCells).then(|| coverage::cell_count_lower_bound(&self.scene)).flatten();
-        let coverage_time = self.start.elapsed();
-        let start = Instant::now();
+        let coverage_time = self.prepared_in + lap(&mut clock);
         let metric = self.path_cost.metric(self.timing.as_ref());
         let path = path::solve(self.path, &cov.cells, metric, &self.limits.tour, budget)?;
         let schedule = self.timing.map(|t| {
@@ -133,12 +149,13 @@ impl Prepared {
             path::schedule(&orientations, &order, &t, path.as_ref().is_some_and(|p| p.closed))
         });
         let path_length = path.as_ref().map(|p| lengths(p, &cov, self.path_cost, self.timing.as_ref()));
-        let path_time = start.elapsed();
+        let path_time = lap(&mut clock);
         let footprints = crate::metrics::footprints(&self.scene, &cov);
         if footprints.len() != cov.cells.len() {
             return Err(PlanError::Bug("a planned cell has no bounded footprint; please report this input"));
         }
         let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?;
+        let rate_time = lap(&mut clock);
         Ok(Planned {
             method: self.method,
             scene: self.scene,
@@ -152,7 +169,12 @@ impl Prepared {
             timing: self.timing,
             schedule,
             velocity: None,
-            times: StageTimes { coverage: coverage_time, path: path_time },
+            times: StageTimes {
+                coverage: coverage_time,
+                path: path_time,
+                coverage_rate: rate_time,
+                total: self.prepared_in + started.elapsed(),
+            },
         })
     }
 }

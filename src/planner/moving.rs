@@ -36,6 +36,8 @@ pub struct MovingPlan {
     pub shrink: f64,
     /// Time spent solving paths, over every round tried.
     pub path_time: Duration,
+    /// Time spent measuring coverage rates, over every round tried.
+    pub rate_time: Duration,
 }
 
 /// What a moving plan needs besides the scene.
@@ -66,6 +68,7 @@ pub fn plan_moving(
     let metric = motion.path_cost.metric(Some(&motion.timing));
     let mut last_reason = Reason::Says("no shrink factor verified".into());
     let mut path_time = Duration::ZERO;
+    let mut rate_time = Duration::ZERO;
     let mut k = 0;
     loop {
         let shrink = 1.0 - 0.01 * f64::from(k);
@@ -131,13 +134,15 @@ pub fn plan_moving(
         if !ok {
             continue;
         }
+        let rating = Instant::now();
         let cr = clipper.coverage_rate_within(&footprints, budget)?;
+        rate_time += rating.elapsed();
         if cr < 1.0 - 1e-9 {
             continue;
         }
         let path =
             path.map(|p| Path { length: path::length_along(metric, &cells, &order, closed), optimal: false, lower_bound: None, ..p });
-        return Ok(MovingPlan { coverage: Coverage { cells, zones }, path, schedule, footprints, coverage_rate: cr, shrink, path_time });
+        return Ok(MovingPlan { coverage: Coverage { cells, zones }, path, schedule, footprints, coverage_rate: cr, shrink, path_time, rate_time });
     }
     Err(Invalid::new(Field::Platform(PlatformField::Velocity), Reason::NoMovingPlan { shrink: MIN_SHRINK, last: Box::new(last_reason) })
         .into())

@@ -14,13 +14,19 @@ pub struct PathLength {
     pub time: Option<f64>,
 }
 
-/// How long each stage took.
+/// How long each stage took: wall time on the planning thread, not
+/// counting a wait for a planner lane between validation and planning.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StageTimes {
-    /// Validation and coverage planning.
+    /// Validation, the estimate and coverage planning.
     pub coverage: Duration,
-    /// Path planning and scheduling.
+    /// Path planning and scheduling (zero without a path).
     pub path: Duration,
+    /// The footprints and their exact coverage rate.
+    pub coverage_rate: Duration,
+    /// From the request's validation to the finished plan: the stages'
+    /// sum and the little between them.
+    pub total: Duration,
 }
 
 /// A plan and what it was planned in: the facts every renderer formats.

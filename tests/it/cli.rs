@@ -143,7 +143,7 @@ fn jsonl_answers_every_line_in_order() {
 fn without_time(v: &Value) -> Value {
     let mut v = v.clone();
     let m = v["metrics"].as_object_mut().unwrap();
-    for k in ["coverage_time_us", "path_time_us", "total_time_us"] {
+    for k in ["coverage_time_us", "path_time_us", "coverage_rate_time_us", "total_time_us"] {
         m.remove(k);
     }
     v

@@ -166,3 +166,50 @@ fn agrees_with_boolean_operations_on_regions() {
     assert!(partial > 100, "{partial} partial plans");
     eprintln!("{} regions × 4 footprint sets: {partial} incomplete, worst difference {worst:e}", rois.len());
 }
+
+/// Plans of hundreds to thousands of cells (the sensor narrowed to a few
+/// pixels across, long thin footprints; a long lens, small ones), where
+/// the footprints are first sorted into a grid of tiles: complete plans
+/// are exactly 1 and thinned ones agree with the boolean operations.
+#[test]
+fn big_plans_agree_with_boolean_operations() {
+    use stepstare::geometry::{Camera, GimbalLimits, Platform};
+    let circle = RoiShape::Circle { center: [1200.0, -300.0], radius: 900.0 };
+    let ring = |c: [f64; 2], r: f64, n: usize| -> Vec<[f64; 2]> {
+        (0..n).map(|k| std::f64::consts::TAU * k as f64 / n as f64).map(|a| [c[0] + r * a.cos(), c[1] + r * a.sin()]).collect()
+    };
+    let holed = RoiShape::Polygon { vertices: ring([900.0, 200.0], 1000.0, 40), holes: vec![ring([700.0, 300.0], 300.0, 12)] };
+    let narrow = |pixels_x| Camera { pixels_x, ..Camera::table1() };
+    let long_lens = Camera { focal_length: 0.4, ..Camera::table1() };
+    let mut checked = 0;
+    for (camera, roi) in [(narrow(8), &circle), (narrow(4), &circle), (narrow(16), &holed), (long_lens, &holed)] {
+        let scene = stepstare::planner::scene(camera, Platform::table1(), GimbalLimits::default(), None, roi).unwrap();
+        let fps = footprints(&scene, &plan(Method::Ahg, &scene, &PlanOptions::default()).unwrap());
+        assert!(fps.len() >= 300, "{} cells", fps.len());
+        let clipper = RoiClipper::new(scene.roi());
+        assert_eq!(clipper.coverage_rate(&fps), 1.0, "{} cells: a complete plan is exactly 1", fps.len());
+        for keep in [3, 7] {
+            let thinned: Vec<_> = fps.iter().enumerate().filter(|(i, _)| i % keep != 1).map(|(_, f)| *f).collect();
+            let fast = clipper.coverage_rate(&thinned);
+            let boolean = clipper.coverage_rate_boolean(&thinned);
+            assert!(fast < 1.0 - 1e-4, "thinning leaves gaps");
+            // The boolean operations' own error grows with the gaps'
+            // boundary (see the top), and exact arithmetic is out of reach
+            // at this size (pieces of growing rationals): the grid must
+            // agree with them to their error, and to rounding with the
+            // same subtraction made without a grid (footprints in chunks
+            // below the grid's threshold), which the tests above check
+            // exactly. Both drop pieces below 1e-13 of the area as rounding,
+            // the grid a few more (its tiles' cuts), so they agree to 1e-10.
+            assert!((fast - boolean).abs() <= 1e-6, "{} cells, every {keep}th out: pieces {fast}, boolean {boolean}", fps.len());
+            let mut rest = clipper.convex_cover().clone();
+            for chunk in clipper.local_quads(&thinned).chunks(40) {
+                rest = rest.remainder(chunk, || Ok::<(), ()>(())).unwrap();
+            }
+            let flat = 1.0 - rest.area() / clipper.convex_cover().area();
+            assert!((fast - flat).abs() <= 1e-10, "{} cells, every {keep}th out: grid {fast}, without {flat}", fps.len());
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 8);
+}

@@ -80,8 +80,9 @@ fn answers_carry_recomputable_paths() {
         }
         assert!((len - path.length_deg).abs() < 1e-9, "{kind}: {len} vs {}", path.length_deg);
         assert_eq!(ans.metrics.path_length_deg, Some(path.length_deg));
-        let (c, p, t) = (ans.metrics.coverage_time_us, ans.metrics.path_time_us.unwrap(), ans.metrics.total_time_us);
-        assert!((c + p - t).abs() < 1e-9);
+        let m = &ans.metrics;
+        let stages = m.coverage_time_us + m.path_time_us.unwrap() + m.coverage_rate_time_us;
+        assert!(m.coverage_rate_time_us > 0.0 && stages <= m.total_time_us + 1e-9 && m.total_time_us - stages < 20.0, "{m:?}");
         assert_eq!(path.closed, kind == "tour");
     }
     let none = answer(&request(roi, "none"));

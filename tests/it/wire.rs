@@ -41,7 +41,8 @@ fn with(v: &Value, key: &str, value: Value) -> Value {
 }
 
 /// Times are whole nanoseconds written as microseconds: at most three
-/// decimals, and the total is the sum of the stages.
+/// decimals, and the total is the stages' sum and the few nanoseconds
+/// between them.
 #[tokio::test]
 async fn times_carry_no_float_noise() {
     let app = spawn_app().await;
@@ -49,13 +50,14 @@ async fn times_carry_no_float_noise() {
         let text = app.post("/v1/plans", &plan_inline(circle())).await.text().await.unwrap();
         let v: Value = serde_json::from_str(&text).unwrap();
         let m = &v["metrics"];
-        for key in ["coverage_time_us", "path_time_us", "total_time_us"] {
+        for key in ["coverage_time_us", "path_time_us", "coverage_rate_time_us", "total_time_us"] {
             let raw = text.split(&format!("\"{key}\":")).nth(1).unwrap().split([',', '}']).next().unwrap();
             let decimals = raw.split('.').nth(1).map_or(0, str::len);
             assert!(decimals <= 3, "{key} = {raw}");
         }
         let ns = |k: &str| (m[k].as_f64().unwrap() * 1e3).round() as u64;
-        assert_eq!(ns("total_time_us"), ns("coverage_time_us") + ns("path_time_us"), "{m}");
+        let stages = ns("coverage_time_us") + ns("path_time_us") + ns("coverage_rate_time_us");
+        assert!(stages <= ns("total_time_us") && ns("total_time_us") - stages < 20_000, "{m}");
     }
 }
 
@@ -69,8 +71,12 @@ async fn a_moving_plan_times_its_path() {
     req["platform"]["velocity_m_s"] = json!([20.0, 55.0]);
     let v: Value = app.post("/v1/plans", &req).await.json().await.unwrap();
     let m = &v["metrics"];
-    assert!(m["path_time_us"].as_f64().unwrap() > 0.0, "{m}");
-    assert!(m["coverage_time_us"].as_f64().unwrap() > 0.0, "{m}");
+    for key in ["path_time_us", "coverage_time_us", "coverage_rate_time_us"] {
+        assert!(m[key].as_f64().unwrap() > 0.0, "{m}");
+    }
+    let stages: f64 = ["coverage_time_us", "path_time_us", "coverage_rate_time_us"].iter().map(|k| m[k].as_f64().unwrap()).sum();
+    let total = m["total_time_us"].as_f64().unwrap();
+    assert!(stages <= total + 1e-9 && total - stages < 20.0, "{m}");
 }
 
 /// An unknown field is named where it sits, inside `roi` as inside

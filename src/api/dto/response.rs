@@ -78,12 +78,18 @@ pub struct MetricsDto {
     /// Path length in degrees, when a path was asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path_length_deg: Option<f64>,
-    /// Coverage planning time (validation included), microseconds.
+    /// Coverage planning time (validation and the estimate included),
+    /// microseconds.
     pub coverage_time_us: f64,
-    /// Path planning time, microseconds, when a path was asked for.
+    /// Path planning and scheduling time, microseconds, when a path was
+    /// asked for.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub path_time_us: Option<f64>,
-    /// Coverage plus path planning time, microseconds.
+    /// Time of the footprints and their exact coverage rate, microseconds.
+    pub coverage_rate_time_us: f64,
+    /// Wall time from the request's validation to the finished plan,
+    /// microseconds: the stages above and the few microseconds between
+    /// them (not a wait for a planner thread, nor encoding the answer).
     pub total_time_us: f64,
     /// End of the last stare, seconds (with a timing model).
     #[serde(default, skip_serializing_if = "Option::is_none")]

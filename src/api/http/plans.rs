@@ -34,7 +34,7 @@ async fn converted(state: &AppState, req: &PlanRequest, accepted: Option<OutputF
 
 impl AppState {
     fn record(&self, p: &Planned) {
-        self.metrics.plan(p.method.name(), p.coverage.cells.len(), (p.times.coverage + p.times.path).as_secs_f64());
+        self.metrics.plan(p.method.name(), p.coverage.cells.len(), p.times.total.as_secs_f64());
     }
 
     /// Plan one request where its cost calls for: a quick plan on this

@@ -19,7 +19,6 @@ pub fn micros(d: Duration) -> f64 {
 pub fn metrics(p: &Planned) -> Result<MetricsDto, ApiError> {
     let has_path = p.path.is_some();
     let path_length_deg = p.path_length.map(|l| finite("path length", l.angle.to_degrees())).transpose()?;
-    let total = p.times.coverage + if has_path { p.times.path } else { Duration::ZERO };
     Ok(MetricsDto {
         cell_count: p.coverage.cells.len(),
         coverage_rate: finite("coverage rate", p.coverage_rate)?,
@@ -28,7 +27,8 @@ pub fn metrics(p: &Planned) -> Result<MetricsDto, ApiError> {
         path_length_deg,
         coverage_time_us: micros(p.times.coverage),
         path_time_us: has_path.then(|| micros(p.times.path)),
-        total_time_us: micros(total),
+        coverage_rate_time_us: micros(p.times.coverage_rate),
+        total_time_us: micros(p.times.total),
         scan_time_s: p.schedule.as_ref().map(|s| finite("scan time", s.scan_time)).transpose()?,
         revisit_s: p.schedule.as_ref().and_then(|s| s.revisit).map(|v| finite("revisit", v)).transpose()?,
     })
