@@ -19,6 +19,8 @@ pub enum Field {
     PathCost,
     /// The kind of path.
     Path,
+    /// The coverage method.
+    Method,
     /// The camera as a whole, or one of its values.
     Camera(Option<CameraField>),
     /// One of the gimbal's values.

@@ -53,6 +53,10 @@ enum Command {
         /// Refuse plans with more cells than this.
         #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
         max_cells: usize,
+        /// Refuse `sidewinder` plans estimated at more cells than this (its
+        /// time grows with the square of its cells: 150 take about a second).
+        #[arg(long, env = "STEPSTARE_SIDEWINDER_MAX_CELLS", default_value_t = PlanOptions::default().sidewinder_max_cells)]
+        sidewinder_max_cells: usize,
     },
     /// Regenerate the paper's experiments: draw the Sec. 5.1 dataset, run
     /// every method with both paths, write DIR/report.md (Tables 2-7,
@@ -101,9 +105,10 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Plan { file, jsonl, svg, max_cells } => {
+        Command::Plan { file, jsonl, svg, max_cells, sidewinder_max_cells } => {
             let mut limits = Limits::default();
             limits.coverage.max_cells = max_cells;
+            limits.coverage.sidewinder_max_cells = sidewinder_max_cells;
             match cli::plan::run(file, jsonl, svg, &limits) {
                 Ok(code) => code,
                 Err(e) => {

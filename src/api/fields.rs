@@ -5,7 +5,7 @@
 //! its body; a GeoJSON ROI's rings are its `coordinates`.
 
 use super::error::{ApiError, FieldError};
-use crate::coverage::PlanError;
+use crate::coverage::{Cap, Oversize, PlanError};
 use crate::field::{CameraField, Field, GimbalField, Invalid, PlatformField, Reason, Ring, RoiField};
 
 /// How the body being answered spells what its fields are named by.
@@ -55,6 +55,7 @@ fn entry(f: &Field) -> (&'static str, Unit) {
         Field::Seed => plain("seed"),
         Field::PathCost => plain("path_cost"),
         Field::Path => plain("path"),
+        Field::Method => plain("method"),
         Field::Camera(None) => plain("camera"),
         Field::Camera(Some(C::FocalLength)) => ("camera.focal_length_mm", Unit { per_si: 1e3, symbol: "mm" }),
         Field::Camera(Some(C::PixelSize)) => ("camera.pixel_size_um", Unit { per_si: 1e6, symbol: "µm" }),
@@ -196,6 +197,22 @@ impl Names {
                 field: self.wire(&Field::ROI),
                 message: format!("covering this ROI needs more than {limit} cells (the configured cap)"),
             }]),
+            PlanError::Oversized(Oversize { needed, limit, cap: Cap::MaxCells }) => ApiError::TooManyCells(vec![FieldError {
+                field: self.wire(&Field::ROI),
+                message: format!(
+                    "covering this ROI needs {needed} cells, over the cap of {limit}: raise it with --max-cells \
+                     (STEPSTARE_MAX_CELLS), or split the ROI"
+                ),
+            }]),
+            PlanError::Oversized(Oversize { needed, limit, cap: Cap::Method(method) }) => ApiError::TooManyCells(vec![FieldError {
+                field: self.wire(&Field::Method),
+                message: format!(
+                    "{} replans after every stare and is served up to {limit} cells (--sidewinder-max-cells, \
+                     STEPSTARE_SIDEWINDER_MAX_CELLS, with --request-timeout-ms to match); covering this ROI needs {needed}: \
+                     plan it with ahg or fewest_cells, or split the ROI",
+                    method.name()
+                ),
+            }]),
             PlanError::Cancelled(c) => c.into(),
             PlanError::Bug(what) => ApiError::Internal(what.into()),
         }
@@ -239,6 +256,7 @@ mod tests {
             Field::Roi(RoiField::Ring(ring(None, None))),
             Field::Roi(RoiField::Ring(ring(None, Some(1)))),
             Field::Roi(RoiField::Vertex(ring(Some(2), Some(0)), 3)),
+            Field::Method,
         ];
         let names: Vec<String> = fields.iter().map(|f| Names::default().wire(f)).collect();
         let mut unique = names.clone();

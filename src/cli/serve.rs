@@ -26,6 +26,10 @@ pub struct ServeArgs {
     /// Refuse plans with more cells than this (422).
     #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
     pub max_cells: usize,
+    /// Refuse `sidewinder` plans estimated at more cells than this (its
+    /// time grows with the square of its cells: 150 take about a second).
+    #[arg(long, env = "STEPSTARE_SIDEWINDER_MAX_CELLS", default_value_t = PlanOptions::default().sidewinder_max_cells)]
+    pub sidewinder_max_cells: usize,
     /// Largest request body, bytes (413 beyond).
     #[arg(long, env = "STEPSTARE_BODY_LIMIT", default_value_t = ServiceConfig::default().body_limit)]
     pub body_limit: usize,
@@ -123,6 +127,7 @@ pub fn run(args: ServeArgs) -> ExitCode {
     }
     .with_request_timeout(timeout);
     cfg.limits.coverage.max_cells = args.max_cells;
+    cfg.limits.coverage.sidewinder_max_cells = args.sidewinder_max_cells;
     cfg.limits.tour.kicks = args.tour_kicks;
     let store = match stepstare::store::open(&args.database) {
         Ok(s) => s,

@@ -121,6 +121,10 @@ pub struct Coverage {
 pub struct PlanOptions {
     /// Refuse plans with more cells than this.
     pub max_cells: usize,
+    /// Refuse `sidewinder` plans estimated at more cells than this: it
+    /// replans after every stare, so its time grows with about the square
+    /// of its cells (see `planner::cost`).
+    pub sidewinder_max_cells: usize,
     /// Tunables of [`Method::Pso`].
     pub pso: PsoOptions,
     /// Tunables of [`Method::FewestCells`].
@@ -129,7 +133,7 @@ pub struct PlanOptions {
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        PlanOptions { max_cells: 5000, pso: PsoOptions::default(), fewest: FewestOptions::default() }
+        PlanOptions { max_cells: 5000, sidewinder_max_cells: 150, pso: PsoOptions::default(), fewest: FewestOptions::default() }
     }
 }
 
@@ -146,12 +150,56 @@ pub enum PlanError {
         /// The cap in force.
         limit: usize,
     },
+    /// Refused by the estimate: planning would need more cells than a
+    /// limit allows.
+    #[error("the plan needs {} cells, over the limit of {}", .0.needed, .0.limit)]
+    Oversized(Oversize),
     /// The budget ran out (deadline or cancellation) before the plan was done.
     #[error("{0}")]
     Cancelled(#[from] Cancelled),
     /// A bug: a plan that breaks what the planners promise (the text says what).
     #[error("{0}")]
     Bug(&'static str),
+}
+
+/// What the estimate refused: how many cells a plan needs, and which
+/// limit it is over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Oversize {
+    /// The cells the plan needs, as far as the estimate counted.
+    pub needed: Needed,
+    /// The limit in force.
+    pub limit: usize,
+    /// Which limit that is.
+    pub cap: Cap,
+}
+
+/// A cell count from the estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Needed {
+    /// About this many (AHG's count; other methods differ by tens of percent).
+    About(usize),
+    /// More than this many (the estimate stopped counting).
+    MoreThan(usize),
+}
+
+impl std::fmt::Display for Needed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Needed::About(n) => write!(f, "about {n}"),
+            Needed::MoreThan(n) => write!(f, "more than {n}"),
+        }
+    }
+}
+
+/// The limit a plan is over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cap {
+    /// The cell cap ([`PlanOptions::max_cells`]).
+    MaxCells,
+    /// What a method can plan within a request's deadline (the method
+    /// named grows faster than its cells).
+    Method(Method),
 }
 
 impl From<Vec<Invalid>> for PlanError {

@@ -367,12 +367,12 @@ impl Grid {
         check: &mut impl FnMut() -> Result<(), E>,
     ) -> Result<Vec<Work<'a>>, E> {
         let mut tiles: Vec<Vec<Work<'a>>> = (0..self.cols * self.rows).map(|_| Vec::new()).collect();
+        let (mut strip, mut rest, mut inside, mut outside) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (k, piece) in cover.pieces.iter().enumerate() {
             if k % 64 == 63 {
                 check()?;
             }
-            let (Some((c0, c1)), Some((r0, r1))) =
-                (self.cols(piece.lo[0], piece.hi[0]), self.span(piece.lo[1], piece.hi[1], 1, self.rows))
+            let (Some((c0, c1)), Some((r0, r1))) = (self.cols(piece.lo[0], piece.hi[0]), self.span(piece.lo[1], piece.hi[1], 1, self.rows))
             else {
                 continue;
             };
@@ -380,20 +380,49 @@ impl Grid {
                 tiles[r0 * self.cols + c0].push(Work::of(piece));
                 continue;
             }
+            // Row by row from the bottom, each row's strip column by column
+            // from the left: a cut along a tile's top or right side keeps
+            // what is below or left of it for the tile, the rest goes on,
+            // so every point of the piece lands in exactly one tile.
+            rest.clone_from(&piece.pts);
             for row in r0..=r1 {
-                for col in c0..=c1 {
-                    let (lo, hi) = self.tile(col, row);
-                    if let Some(w) = clip_to_box(piece, lo, hi, cover.sliver) {
-                        tiles[row * self.cols + col].push(w);
+                if row < r1 {
+                    let y = self.lo[1] + (row + 1) as f64 * self.side;
+                    split(&rest, [0.0, y], [1.0, y], &mut inside, &mut strip);
+                    std::mem::swap(&mut rest, &mut inside);
+                } else {
+                    std::mem::swap(&mut strip, &mut rest);
+                }
+                if strip.len() < 3 {
+                    continue;
+                }
+                let (lo, hi) = bbox(&strip);
+                let Some((s0, s1)) = self.cols(lo[0], hi[0]) else { continue };
+                for col in s0..=s1 {
+                    let part = if col < s1 {
+                        let x = self.lo[0] + (col + 1) as f64 * self.side;
+                        split(&strip, [x, 0.0], [x, 1.0], &mut inside, &mut outside);
+                        std::mem::swap(&mut strip, &mut outside);
+                        &inside
+                    } else {
+                        &strip
+                    };
+                    let a = if part.len() >= 3 { area(part) } else { 0.0 };
+                    if a > cover.sliver {
+                        tiles[row * self.cols + col].push(Work::new(Cow::Owned(part.clone()), piece.sign, a));
                     }
+                    if strip.len() < 3 {
+                        break;
+                    }
+                }
+                if rest.len() < 3 {
+                    break;
                 }
             }
         }
         let mut next = Vec::new();
-        for (k, q) in quads.iter().enumerate() {
-            if k % 64 == 63 {
-                check()?;
-            }
+        let mut visits = 0usize;
+        for q in quads {
             let Some((r0, r1)) = self.span(q.lo[1], q.hi[1], 1, self.rows) else { continue };
             for row in r0..=r1 {
                 let (lo, hi) = self.tile(0, row);
@@ -402,6 +431,12 @@ impl Grid {
                 let Some((c0, c1)) = self.cols(x0, x1) else { continue };
                 for tile in &mut tiles[row * self.cols + c0..=row * self.cols + c1] {
                     if !tile.is_empty() {
+                        // Asked per tile: footprints that cross many
+                        // pieces cost more than a footprint each.
+                        visits += 1;
+                        if visits.is_multiple_of(16) {
+                            check()?;
+                        }
                         subtract(q, tile, &mut next, bufs, cover.sliver);
                     }
                 }
@@ -411,40 +446,12 @@ impl Grid {
     }
 }
 
-/// The part of `piece` inside the box `lo..hi` (infinite sides allowed),
-/// unless it is a sliver.
-fn clip_to_box<'a>(piece: &'a Piece, lo: [f64; 2], hi: [f64; 2], sliver: f64) -> Option<Work<'a>> {
-    if piece.hi[0] < lo[0] || piece.lo[0] > hi[0] || piece.hi[1] < lo[1] || piece.lo[1] > hi[1] {
-        return None;
-    }
-    // Which sides cut the piece at all: the sides are axis-parallel, so
-    // the test on the piece's box is exact.
-    let cuts = [piece.lo[1] < lo[1], piece.hi[0] > hi[0], piece.hi[1] > hi[1], piece.lo[0] < lo[0]];
-    if !cuts.contains(&true) {
-        return Some(Work::of(piece));
-    }
-    let (mut pts, mut inside, mut outside) = (piece.pts.clone(), Vec::new(), Vec::new());
-    let sides = [([0.0, lo[1]], [1.0, lo[1]]), ([hi[0], 0.0], [hi[0], 1.0]), ([1.0, hi[1]], [0.0, hi[1]]), ([lo[0], 1.0], [lo[0], 0.0])];
-    for (e, (a, b)) in sides.into_iter().enumerate() {
-        if !cuts[e] {
-            continue;
-        }
-        split(&pts, a, b, &mut inside, &mut outside);
-        std::mem::swap(&mut pts, &mut inside);
-        if pts.len() < 3 {
-            return None;
-        }
-    }
-    let a = area(&pts);
-    (a > sliver).then(|| Work::new(Cow::Owned(pts), piece.sign, a))
-}
-
 /// Subtract the footprint `q` from `pieces` (`next` is scratch): each
 /// piece it meets is split along its edges, the parts outside kept and
 /// the part inside every edge dropped as covered.
 fn subtract<'a>(q: &Quad, pieces: &mut Vec<Work<'a>>, next: &mut Vec<Work<'a>>, bufs: &mut Buffers, sliver: f64) {
     let Buffers { inside, outside, pool } = bufs;
-    let fresh = |pool: &mut Vec<Vec<[f64; 2]>>| pool.pop().unwrap_or_else(|| Vec::with_capacity(64));
+    let fresh = |pool: &mut Vec<Vec<[f64; 2]>>| pool.pop().unwrap_or_else(|| Vec::with_capacity(16));
     let (q, lo, hi) = (q.pts, q.lo, q.hi);
     next.clear();
     'pieces: for piece in pieces.drain(..) {

@@ -5,7 +5,9 @@ use crate::coverage::Cell;
 use crate::geometry::Orientation;
 
 /// A symmetric, non-negative cost of moving the gimbal between two
-/// orientations. Solvers only see the resulting [`CostMatrix`].
+/// orientations, non-decreasing in each axis' change (both axes move at
+/// once, each taking longer the further it turns): the tour's neighbour
+/// search prunes by that. Solvers only see the resulting [`CostMatrix`].
 pub trait PathMetric {
     /// Cost of moving from `a` to `b`.
     fn cost(&self, a: Orientation, b: Orientation) -> f64;
@@ -22,16 +24,37 @@ impl PathMetric for Chebyshev {
     }
 }
 
-/// Dense symmetric cost matrix, row-major.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CostMatrix {
+/// Symmetric costs between cells: a dense row-major matrix up to
+/// [`DENSE_MAX`] cells, computed from the orientations and the metric on
+/// demand beyond (5000 cells would be 200 MB dense, and the heuristic
+/// looks at a few dozen entries per cell).
+#[derive(Clone)]
+pub struct CostMatrix<'m> {
     n: usize,
-    c: Vec<f64>,
+    /// Row-major values; empty when computed on demand.
+    dense: Vec<f64>,
+    /// The cells' orientations and the metric, when made from cells.
+    points: Option<(Vec<Orientation>, &'m dyn PathMetric)>,
 }
 
-impl CostMatrix {
+/// Most cells whose costs are kept as a dense matrix (8 MB).
+pub const DENSE_MAX: usize = 1024;
+
+impl std::fmt::Debug for CostMatrix<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CostMatrix").field("n", &self.n).field("dense", &!self.dense.is_empty()).finish()
+    }
+}
+
+impl PartialEq for CostMatrix<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.n == other.n && (0..self.n).all(|i| (0..self.n).all(|j| self.get(i, j) == other.get(i, j)))
+    }
+}
+
+impl<'m> CostMatrix<'m> {
     /// Costs between every pair of `cells` under `metric`.
-    pub fn new(cells: &[Cell], metric: &dyn PathMetric) -> Self {
+    pub fn new(cells: &[Cell], metric: &'m dyn PathMetric) -> Self {
         match Self::within(cells, metric, &Budget::unlimited()) {
             Ok(m) => m,
             Err(Cancelled) => unreachable!("an unlimited budget never runs out"),
@@ -39,9 +62,14 @@ impl CostMatrix {
     }
 
     /// [`CostMatrix::new`], giving up when `budget` runs out (asked every
-    /// few rows: on thousands of cells the matrix alone takes milliseconds).
-    pub fn within(cells: &[Cell], metric: &dyn PathMetric, budget: &Budget) -> Result<Self, Cancelled> {
+    /// few rows: a dense matrix of a thousand cells takes milliseconds).
+    pub fn within(cells: &[Cell], metric: &'m dyn PathMetric, budget: &Budget) -> Result<Self, Cancelled> {
         let n = cells.len();
+        let points = Some((cells.iter().map(|c| c.orientation).collect(), metric));
+        if n > DENSE_MAX {
+            budget.check()?;
+            return Ok(CostMatrix { n, dense: Vec::new(), points });
+        }
         let mut c = vec![0.0; n * n];
         for i in 0..n {
             budget.check_every(i, n)?;
@@ -51,7 +79,7 @@ impl CostMatrix {
                 c[j * n + i] = v;
             }
         }
-        Ok(CostMatrix { n, c })
+        Ok(CostMatrix { n, dense: c, points })
     }
 
     /// A matrix from explicit values (row-major, `n × n`, symmetric).
@@ -60,7 +88,7 @@ impl CostMatrix {
     /// If `values.len() != n * n`.
     pub fn from_values(n: usize, values: Vec<f64>) -> Self {
         assert_eq!(values.len(), n * n, "cost matrix must be n × n");
-        CostMatrix { n, c: values }
+        CostMatrix { n, dense: values, points: None }
     }
 
     /// Number of cells.
@@ -76,12 +104,15 @@ impl CostMatrix {
     /// Cost between cells `i` and `j`.
     #[inline]
     pub fn get(&self, i: usize, j: usize) -> f64 {
-        self.c[i * self.n + j]
+        match &self.points {
+            Some((at, metric)) if self.dense.is_empty() => metric.cost(at[i], at[j]),
+            _ => self.dense[i * self.n + j],
+        }
     }
 
-    /// Row `i`.
-    #[inline]
-    pub fn row(&self, i: usize) -> &[f64] {
-        &self.c[i * self.n..(i + 1) * self.n]
+    /// The cells' orientations and the metric, for a matrix made from
+    /// cells (not for [`from_values`](Self::from_values)).
+    pub fn points(&self) -> Option<(&[Orientation], &'m dyn PathMetric)> {
+        self.points.as_ref().map(|(at, m)| (at.as_slice(), *m))
     }
 }

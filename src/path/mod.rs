@@ -17,7 +17,7 @@ mod timing;
 mod tour;
 
 pub use boustrophedon::boustrophedon;
-pub use metric::{Chebyshev, CostMatrix, PathMetric};
+pub use metric::{Chebyshev, CostMatrix, DENSE_MAX, PathMetric};
 pub use timing::{Schedule, Timing, schedule};
 pub use tour::{TourOptions, held_karp, tour, tour_from};
 

@@ -3,7 +3,7 @@
 //! (cheap) or in the expensive lane.
 
 use super::{Limits, PlanError, Prepared, Request, checked};
-use crate::coverage::{self, Method, PlanOptions, Scene};
+use crate::coverage::{self, Cap, Method, Needed, Oversize, PlanOptions, Scene};
 use crate::geometry::{Roi, RoiShape};
 
 /// How much work a prepared plan is, for choosing its lane.
@@ -34,6 +34,10 @@ pub const QUICK_CELLS: usize = 16;
 /// made it again: past `QUICK_CELLS`, an estimate up to this cap is kept.
 pub const QUICK_ESTIMATE_CELLS: usize = 64;
 
+/// How far past the cell cap the estimate counts, to say how many cells a
+/// refused plan needs: AHG's count takes microseconds per cell.
+pub const RECOUNT_FACTOR: usize = 8;
+
 /// Most vertices of a quick plan's region (a circle counts as none): its
 /// validation and clipping stay within microseconds.
 pub const QUICK_VERTICES: usize = 64;
@@ -48,9 +52,25 @@ impl Prepared {
     /// itself, kept for [`Prepared::run`] rather than made twice.
     pub(super) fn estimate(&mut self, max_cells: usize) -> Result<(), PlanError> {
         let start = std::time::Instant::now();
-        let result = self.estimate_once(max_cells);
+        let result = match self.estimate_once(max_cells) {
+            // Over the configured cap (not a quick attempt's): say by how much.
+            Err(PlanError::TooManyCells { limit }) if limit == self.limits.coverage.max_cells => Err(self.recount(limit)),
+            r => r,
+        };
         self.prepared_in += start.elapsed();
         result
+    }
+
+    /// The refusal of a plan over the cell cap `limit`: AHG's count up to
+    /// [`RECOUNT_FACTOR`] times the cap.
+    fn recount(&self, limit: usize) -> PlanError {
+        let far = limit.saturating_mul(RECOUNT_FACTOR);
+        let needed = match coverage::plan(Method::Ahg, &self.scene, &PlanOptions { max_cells: far, ..self.limits.coverage }) {
+            Ok(cov) => Needed::About(cov.cells.len().max(limit + 1)),
+            Err(PlanError::TooManyCells { .. }) => Needed::MoreThan(far),
+            Err(e) => return e,
+        };
+        PlanError::Oversized(Oversize { needed, limit, cap: Cap::MaxCells })
     }
 
     fn estimate_once(&mut self, max_cells: usize) -> Result<(), PlanError> {
@@ -118,6 +138,14 @@ pub fn estimate(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<usi
             return Err(PlanError::TooManyCells { limit: opts.max_cells });
         }
         n = n.max(tiles as usize);
+        // It replans the remaining area after every stare, clipping every
+        // tile of it with general boolean operations: on a 2-core machine
+        // 83 cells took 0.36 s, 165 cells 1.0 s and 638 cells 21 s, so the
+        // default limit (150) keeps it within the default deadline (4.5 s).
+        if n > opts.sidewinder_max_cells {
+            let cap = Cap::Method(Method::Sidewinder);
+            return Err(PlanError::Oversized(Oversize { needed: Needed::About(n), limit: opts.sidewinder_max_cells, cap }));
+        }
     }
     Ok(n)
 }

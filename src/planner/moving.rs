@@ -142,7 +142,16 @@ pub fn plan_moving(
         }
         let path =
             path.map(|p| Path { length: path::length_along(metric, &cells, &order, closed), optimal: false, lower_bound: None, ..p });
-        return Ok(MovingPlan { coverage: Coverage { cells, zones }, path, schedule, footprints, coverage_rate: cr, shrink, path_time, rate_time });
+        return Ok(MovingPlan {
+            coverage: Coverage { cells, zones },
+            path,
+            schedule,
+            footprints,
+            coverage_rate: cr,
+            shrink,
+            path_time,
+            rate_time,
+        });
     }
     Err(Invalid::new(Field::Platform(PlatformField::Velocity), Reason::NoMovingPlan { shrink: MIN_SHRINK, last: Box::new(last_reason) })
         .into())

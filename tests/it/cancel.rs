@@ -57,12 +57,14 @@ fn tour_and_coverage_rate_stop_when_cancelled() {
     let (out, lag) = after_cancel(|b| solve(PathKind::Tour, &cells, &Chebyshev, &opts, b));
     assert_eq!(out.err(), Some(Cancelled));
     assert!(lag < Duration::from_millis(500), "tour took {lag:?} to stop");
-    // A rate over 20 000 tiny footprints scattered over a disk.
+    // A rate over 4000 long strips across a disk at every angle: each
+    // tile's pieces become an arrangement of hundreds of lines.
     let roi = Roi::Circle { center: [0.0, 0.0], radius: 1000.0 };
-    let fps: Vec<[[f64; 2]; 4]> = (0..20_000)
+    let fps: Vec<[[f64; 2]; 4]> = (0..4000)
         .map(|k| {
-            let (x, y) = ((k % 141) as f64 * 14.0 - 990.0, (k / 141) as f64 * 14.0 - 990.0);
-            [[x, y], [x + 5.0, y], [x + 5.0, y + 5.0], [x, y + 5.0]]
+            let a = 2.399_963 * k as f64;
+            let (c, s, off) = (a.cos(), a.sin(), ((k * 37) % 1000) as f64 - 500.0);
+            [[-1000.0, off], [1000.0, off], [1000.0, off + 0.5], [-1000.0, off + 0.5]].map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]])
         })
         .collect();
     let (out, lag) = after_cancel(|b| stepstare::metrics::coverage_rate_within(&roi, &fps, b));

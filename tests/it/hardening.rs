@@ -29,6 +29,9 @@ async fn impossible_rois_are_refused_up_front_naming_the_field() {
         (json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 1e9}), "pso", "invalid-input", "roi"),
         // A 40 km disk: ~11 000 nadir tiles, over the 5000-cell cap.
         (json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 40000.0}), "sidewinder", "too-many-cells", "roi"),
+        // A 10 km disk: ~700 tiles, under the cap, but seconds to minutes
+        // of sidewinder replanning.
+        (json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 10000.0}), "sidewinder", "too-many-cells", "method"),
     ];
     for (roi, method, kind, field) in cases {
         let start = Instant::now();
@@ -49,13 +52,20 @@ async fn impossible_rois_are_refused_up_front_naming_the_field() {
     assert_eq!(v["errors"][0]["field"], "profile.camera.focal_length_mm");
 }
 
+/// `cfg` with the sidewinder's estimate limit lifted: its replanning on a
+/// 25 km disk is the minutes of admitted work these tests cancel.
+fn unlimited_sidewinder(mut cfg: ServiceConfig) -> ServiceConfig {
+    cfg.limits.coverage.sidewinder_max_cells = usize::MAX;
+    cfg
+}
+
 /// A plan that runs out of time answers 504 and its job stops: the
 /// expensive lane (one slot) is free again right after, so a second
 /// expensive request is served instead of queueing behind the abandoned one.
 #[tokio::test]
 async fn timed_out_work_is_cancelled_and_frees_its_lane() {
     let cfg = ServiceConfig { plan_deadline: Duration::from_millis(300), expensive_threads: 1, ..ServiceConfig::default() };
-    let app = spawn_with(cfg).await;
+    let app = spawn_with(unlimited_sidewinder(cfg)).await;
     // The sidewinder on a 25 km disk (~4400 nadir tiles, under the cap)
     // rebuilds its tile grid after every stare: minutes of work.
     let big = json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 25000.0});
@@ -215,7 +225,7 @@ fn sigterm_exits_within_the_drain_deadline_with_work_in_flight() {
     use std::io::{BufRead, BufReader};
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_stepstare"))
         .args(["serve", "--listen", "127.0.0.1:0", "--database", "memory://", "--drain-timeout-ms", "300"])
-        .args(["--request-timeout-ms", "60000"])
+        .args(["--request-timeout-ms", "60000", "--sidewinder-max-cells", "100000"])
         .env("NO_COLOR", "1")
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -273,7 +283,7 @@ fn healthcheck_defaults_to_port_80() {
 /// slot is free again at once, with the request deadline still far off.
 #[tokio::test]
 async fn a_disconnected_client_cancels_its_job() {
-    let app = spawn_with(ServiceConfig { expensive_threads: 1, ..ServiceConfig::default() }).await;
+    let app = spawn_with(unlimited_sidewinder(ServiceConfig { expensive_threads: 1, ..ServiceConfig::default() })).await;
     let big = paper_platform(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 25000.0}), "sidewinder");
     let impatient = reqwest::Client::builder().timeout(Duration::from_millis(300)).build().unwrap();
     assert!(impatient.post(app.url("/v1/plans")).json(&big).send().await.is_err(), "the client gave up");

@@ -157,6 +157,12 @@ async fn every_error_class_is_a_problem() {
     let huge = plan_inline(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 5000.0}));
     let v = problem(app.post("/v1/plans", &huge).await, 422).await;
     assert_eq!(v["type"], "/problems/too-many-cells");
+    // It says how many cells the ROI needs and which setting would allow it.
+    let message = v["errors"][0]["message"].as_str().unwrap();
+    let number_after =
+        |s: &str| -> usize { message.split(s).nth(1).and_then(|m| m.split([' ', ':']).next()).and_then(|n| n.parse().ok()).unwrap() };
+    let (needed, cap) = (number_after("needs about "), number_after("over the cap of "));
+    assert!(needed > cap && message.contains("--max-cells"), "{v}");
     // 404 unknown route, 405 with Allow.
     problem(app.client.get(app.url("/v2/nothing")).send().await.unwrap(), 404).await;
     let r = app.client.get(app.url("/v1/plans")).send().await.unwrap();

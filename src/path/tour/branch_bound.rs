@@ -11,7 +11,9 @@ thread_local! {
 }
 
 struct Bnb<'a> {
-    c: &'a CostMatrix,
+    c: &'a CostMatrix<'a>,
+    /// `c`'s values, row-major.
+    rows: &'a [f64],
     full: u32,
     best: f64,
     tol: f64,
@@ -50,7 +52,7 @@ impl Bnb<'_> {
         left -= 1;
         members.swap(0, left);
         while left > 0 {
-            let row = self.c.row(u);
+            let row = &self.rows[u * n..(u + 1) * n];
             let mut best_k = 0;
             for i in 0..left {
                 let w = row[members[i]];
@@ -159,7 +161,7 @@ fn search(c: &CostMatrix, pi: &[f64], order: &[usize], len: f64, limit: usize, b
             }
         }
     }
-    let ct = CostMatrix::from_values(n, v);
+    let ct = CostMatrix::from_values(n, v.clone());
     let shifted = len + 2.0 * pi.iter().sum::<f64>();
     let neighbours = (0..n)
         .map(|v| {
@@ -178,6 +180,7 @@ fn search(c: &CostMatrix, pi: &[f64], order: &[usize], len: f64, limit: usize, b
     }
     let mut b = Bnb {
         c: &ct,
+        rows: &v,
         full: ((1u64 << n) - 1) as u32,
         best: shifted,
         tol: tolerance(len),

@@ -46,13 +46,12 @@ pub(super) fn solve(c: &CostMatrix, budget: &Budget) -> Result<(Vec<usize>, f64)
             if !cur.is_finite() {
                 continue;
             }
-            let row = c.row(j + 1);
             for k in 0..m {
                 if mask & (1 << k) != 0 {
                     continue;
                 }
                 let next = mask | (1 << k);
-                let v = cur + row[k + 1];
+                let v = cur + c.get(j + 1, k + 1);
                 if v < dp[next * m + k] {
                     dp[next * m + k] = v;
                     parent[next * m + k] = j as u8;

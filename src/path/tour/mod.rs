@@ -26,7 +26,8 @@ pub struct TourOptions {
     pub exact_max: usize,
     /// Branch-and-bound nodes before switching to Held–Karp.
     pub node_limit: usize,
-    /// Perturbation rounds of the heuristic beyond `exact_max`.
+    /// Perturbation rounds of the heuristic beyond `exact_max`, per hundred
+    /// cells or part of them (100 kicks for 60 cells, 2100 for 2068).
     pub kicks: usize,
     /// Subgradient iterations of the lower bound.
     pub bound_iterations: usize,
@@ -80,7 +81,8 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>,
     // One wall-clock budget for the heuristic's kicks and the bound's
     // iterations: on thousands of cells each bound iteration is O(n²).
     let deadline = Instant::now() + opts.time_budget;
-    let (order, len) = local_search::tour(costs, opts, n > opts.exact_max.min(20), seed, deadline, budget)?;
+    let nbrs = local_search::neighbours(costs, budget)?;
+    let (order, len) = local_search::tour(costs, &nbrs, opts, n > opts.exact_max.min(20), seed, deadline, budget)?;
     if n <= opts.exact_max.min(20) {
         let order = match branch_bound::solve(costs, &order, len, opts.node_limit, budget)? {
             Some(o) => o,
@@ -88,7 +90,7 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>,
         };
         return Ok(done(order));
     }
-    let lb = one_tree::bound(costs, len, opts.bound_iterations, Some(deadline), budget)?;
+    let lb = one_tree::bound(costs, &nbrs, len, opts.bound_iterations, Some(deadline), budget)?;
     let optimal = proves(lb, len);
     let lower_bound = Some(if optimal { len } else { lb });
     Ok(Path { kind: PathKind::Tour, order, closed: true, length: len, optimal, lower_bound })
@@ -111,9 +113,13 @@ mod tests {
     use super::*;
     use crate::path::is_permutation;
     use crate::path::oracle::brute_force_tour as brute_force;
-    use one_tree::bound as one_tree_bound;
+    use one_tree::penalties;
 
-    pub(super) fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix {
+    fn one_tree_bound(c: &CostMatrix, upper: f64, iterations: usize, deadline: Option<Instant>, budget: &Budget) -> Result<f64, Cancelled> {
+        penalties(c, upper, iterations, deadline, budget).map(|r| r.0)
+    }
+
+    pub(super) fn random_matrix(seed: u64, n: usize, grid: bool) -> CostMatrix<'static> {
         let mut next = crate::path::oracle::uniform(seed);
         let pts: Vec<(f64, f64)> =
             (0..n).map(|i| if grid { ((i / 4) as f64 * 0.1, (i % 4) as f64 * 0.08 + next() * 0.01) } else { (next(), next()) }).collect();
@@ -175,6 +181,77 @@ mod tests {
             let lb = one_tree_bound(&c, held_karp(&c).1 * 1.05, 60, None, &Budget::unlimited()).unwrap();
             assert!(lb <= held_karp(&c).1 + 1e-12);
         }
+    }
+
+    /// Cells on a jittered grid in pitch and roll, `rows × cols`.
+    fn grid_cells(rows: usize, cols: usize, seed: u64) -> Vec<crate::coverage::Cell> {
+        let mut next = crate::path::oracle::uniform(seed);
+        (0..rows * cols)
+            .map(|i| {
+                let (r, k) = ((i / cols) as f64, (i % cols) as f64);
+                let orientation = crate::geometry::Orientation { pitch: 0.02 * r + 0.002 * next(), roll: 0.015 * k + 0.002 * next() };
+                crate::coverage::Cell { orientation, zone: i / cols }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn neighbour_lists_from_the_grid_equal_those_of_all_pairs() {
+        use crate::path::{Chebyshev, Timing};
+        let timing = Timing { rate: [1.0, 0.5], accel: Some([2.0, 4.0]), settle: 0.01, exposure: 0.0 };
+        for (metric, seed) in [(&Chebyshev as &dyn crate::path::PathMetric, 1), (&timing, 2)] {
+            let cells = grid_cells(13, 23, seed);
+            let c = CostMatrix::new(&cells, metric);
+            let grid = local_search::neighbours(&c, &Budget::unlimited()).unwrap();
+            // The same costs without orientations: every pair compared.
+            let n = c.len();
+            let values = (0..n * n).map(|k| c.get(k / n, k % n)).collect();
+            let all = local_search::neighbours(&CostMatrix::from_values(n, values), &Budget::unlimited()).unwrap();
+            assert_eq!(grid, all);
+        }
+    }
+
+    #[test]
+    fn a_big_tour_has_a_valid_bound() {
+        // 1200 cells: costs computed on demand, neighbours from the grid,
+        // penalties tuned on the candidate edges. The bound must be the
+        // 1-tree of all pairs under its penalties: checked against Kruskal
+        // over every pair.
+        let cells = grid_cells(30, 40, 3);
+        let c = CostMatrix::new(&cells, &crate::path::Chebyshev);
+        assert!(c.points().is_some() && c.len() > crate::path::DENSE_MAX);
+        let p = tour(&c, &TourOptions::default(), &Budget::unlimited()).unwrap();
+        assert!(is_permutation(&p.order, c.len()) && !p.optimal);
+        assert!((p.length - path_length(&c, &p.order, true)).abs() < 1e-9);
+        let lb = p.lower_bound.unwrap();
+        assert!(lb <= p.length && lb > 0.9 * p.length, "bound {lb}, tour {}", p.length);
+        let nbrs = local_search::neighbours(&c, &Budget::unlimited()).unwrap();
+        let (value, pi) = one_tree::bound_with_penalties(&c, &nbrs, p.length, 40, None, &Budget::unlimited()).unwrap();
+        let n = c.len();
+        let mut edges: Vec<(f64, usize, usize)> =
+            (1..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).map(|(i, j)| (c.get(i, j) + pi[i] + pi[j], i, j)).collect();
+        edges.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut root: Vec<usize> = (0..n).collect();
+        fn find(root: &mut [usize], v: usize) -> usize {
+            let mut r = v;
+            while root[r] != r {
+                r = root[r];
+            }
+            root[v] = r;
+            r
+        }
+        let mut tree = 0.0;
+        for (w, i, j) in edges {
+            let (a, b) = (find(&mut root, i), find(&mut root, j));
+            if a != b {
+                root[a] = b;
+                tree += w;
+            }
+        }
+        let mut at_zero: Vec<f64> = (1..n).map(|j| c.get(0, j) + pi[0] + pi[j]).collect();
+        at_zero.sort_by(f64::total_cmp);
+        let kruskal = tree + at_zero[0] + at_zero[1] - 2.0 * pi.iter().sum::<f64>();
+        assert!((value - kruskal).abs() <= 1e-9 * kruskal.abs(), "bound {value}, Kruskal {kruskal}");
     }
 
     #[test]
