@@ -281,8 +281,10 @@ impl Quad {
 }
 
 /// Footprints at which the pieces are first cut along a grid: below it,
-/// every footprint meets most pieces anyway (a paper-sized plan has 6–15).
-const GRID_MIN_QUADS: usize = 48;
+/// subtracting each from all the pieces costs about the same or less (a
+/// paper-sized plan has 6–15; at 100 footprints, squat ones took 64 µs
+/// without the grid and 90 µs with it, long thin ones 157 µs and 107 µs).
+const GRID_MIN_QUADS: usize = 128;
 
 /// The ROI's pieces cut along a grid of square tiles, each tile holding
 /// its own: a footprint is then subtracted only from the pieces of the
@@ -449,6 +451,7 @@ impl Grid {
 /// Subtract the footprint `q` from `pieces` (`next` is scratch): each
 /// piece it meets is split along its edges, the parts outside kept and
 /// the part inside every edge dropped as covered.
+#[inline]
 fn subtract<'a>(q: &Quad, pieces: &mut Vec<Work<'a>>, next: &mut Vec<Work<'a>>, bufs: &mut Buffers, sliver: f64) {
     let Buffers { inside, outside, pool } = bufs;
     let fresh = |pool: &mut Vec<Vec<[f64; 2]>>| pool.pop().unwrap_or_else(|| Vec::with_capacity(16));
@@ -647,7 +650,7 @@ mod tests {
         // without a grid; all at once takes the grid's.
         let cover = holed_disk();
         let ok = || Ok::<(), ()>(());
-        for (n, seed) in [(48, 1), (120, 2), (400, 3), (1500, 4)] {
+        for (n, seed) in [(GRID_MIN_QUADS, 1), (300, 2), (800, 3), (1500, 4)] {
             let quads = many(n, seed);
             let grid = cover.uncovered(&quads, ok).unwrap();
             let mut rest = cover.clone();

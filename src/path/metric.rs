@@ -37,6 +37,12 @@ pub struct CostMatrix<'m> {
     points: Option<(Vec<Orientation>, &'m dyn PathMetric)>,
 }
 
+/// Cells above which a matrix made from cells keeps their orientations.
+const POINTS_MIN: usize = 64;
+
+// A matrix computed on demand needs the orientations.
+const _: () = assert!(POINTS_MIN < DENSE_MAX);
+
 /// Most cells whose costs are kept as a dense matrix (8 MB).
 pub const DENSE_MAX: usize = 1024;
 
@@ -65,7 +71,8 @@ impl<'m> CostMatrix<'m> {
     /// few rows: a dense matrix of a thousand cells takes milliseconds).
     pub fn within(cells: &[Cell], metric: &'m dyn PathMetric, budget: &Budget) -> Result<Self, Cancelled> {
         let n = cells.len();
-        let points = Some((cells.iter().map(|c| c.orientation).collect(), metric));
+        // The orientations serve the neighbour search of big tours.
+        let points = (n > POINTS_MIN).then(|| (cells.iter().map(|c| c.orientation).collect(), metric));
         if n > DENSE_MAX {
             budget.check()?;
             return Ok(CostMatrix { n, dense: Vec::new(), points });
@@ -104,14 +111,24 @@ impl<'m> CostMatrix<'m> {
     /// Cost between cells `i` and `j`.
     #[inline]
     pub fn get(&self, i: usize, j: usize) -> f64 {
+        // One bounds check decides: a matrix computed on demand has no values.
+        match self.dense.get(i * self.n + j) {
+            Some(&v) => v,
+            None => self.computed(i, j),
+        }
+    }
+
+    /// The cost of a matrix computed on demand (NaN, which no solver
+    /// takes, for indices outside a matrix of values).
+    fn computed(&self, i: usize, j: usize) -> f64 {
         match &self.points {
             Some((at, metric)) if self.dense.is_empty() => metric.cost(at[i], at[j]),
-            _ => self.dense[i * self.n + j],
+            _ => f64::NAN,
         }
     }
 
     /// The cells' orientations and the metric, for a matrix made from
-    /// cells (not for [`from_values`](Self::from_values)).
+    /// more than 64 cells (not for [`from_values`](Self::from_values)).
     pub fn points(&self) -> Option<(&[Orientation], &'m dyn PathMetric)> {
         self.points.as_ref().map(|(at, m)| (at.as_slice(), *m))
     }

@@ -11,9 +11,9 @@ thread_local! {
 }
 
 struct Bnb<'a> {
-    c: &'a CostMatrix<'a>,
-    /// `c`'s values, row-major.
+    /// The shifted costs, row-major, `n × n`.
     rows: &'a [f64],
+    n: usize,
     full: u32,
     best: f64,
     tol: f64,
@@ -29,13 +29,18 @@ struct Bnb<'a> {
 }
 
 impl Bnb<'_> {
+    #[inline]
+    fn cost(&self, a: usize, b: usize) -> f64 {
+        self.rows[a * self.n + b]
+    }
+
     /// Minimum spanning tree weight of the cells in `set` (Prim), memoised.
     fn mst(&mut self, set: u32) -> f64 {
         let key = set as usize;
         if self.known[key / 64] & (1 << (key % 64)) != 0 {
             return self.mst[key];
         }
-        let n = self.c.len();
+        let n = self.n;
         let mut members = [0usize; 32];
         let mut k = 0;
         for i in 0..n {
@@ -81,8 +86,8 @@ impl Bnb<'_> {
         while bits != 0 {
             let u = bits.trailing_zeros() as usize;
             bits &= bits - 1;
-            out_v = out_v.min(self.c.get(v, u));
-            back = back.min(self.c.get(u, 0));
+            out_v = out_v.min(self.cost(v, u));
+            back = back.min(self.cost(u, 0));
         }
         out_v + self.mst(set) + back
     }
@@ -90,7 +95,7 @@ impl Bnb<'_> {
     /// Returns false when the node budget ran out.
     fn dfs(&mut self, v: usize, visited: u32, cost: f64) -> bool {
         if visited == self.full {
-            let total = cost + self.c.get(v, 0);
+            let total = cost + self.cost(v, 0);
             if total < self.best - self.tol {
                 self.best = total;
                 self.best_order.clone_from(&self.path);
@@ -115,7 +120,7 @@ impl Bnb<'_> {
                 continue;
             }
             self.path.push(u);
-            let ok = self.dfs(u, visited | (1 << u), cost + self.c.get(v, u));
+            let ok = self.dfs(u, visited | (1 << u), cost + self.cost(v, u));
             self.path.pop();
             if !ok {
                 return false;
@@ -161,12 +166,12 @@ fn search(c: &CostMatrix, pi: &[f64], order: &[usize], len: f64, limit: usize, b
             }
         }
     }
-    let ct = CostMatrix::from_values(n, v.clone());
+    let cost = |a: usize, b: usize| v[a * n + b];
     let shifted = len + 2.0 * pi.iter().sum::<f64>();
     let neighbours = (0..n)
         .map(|v| {
             let mut nb: Vec<usize> = (1..n).filter(|&u| u != v).collect();
-            nb.sort_by(|&a, &b| ct.get(v, a).total_cmp(&ct.get(v, b)).then(a.cmp(&b)));
+            nb.sort_by(|&a, &b| cost(v, a).total_cmp(&cost(v, b)).then(a.cmp(&b)));
             nb
         })
         .collect();
@@ -179,8 +184,8 @@ fn search(c: &CostMatrix, pi: &[f64], order: &[usize], len: f64, limit: usize, b
         mst.resize(1 << n, 0.0);
     }
     let mut b = Bnb {
-        c: &ct,
         rows: &v,
+        n,
         full: ((1u64 << n) - 1) as u32,
         best: shifted,
         tol: tolerance(len),

@@ -123,7 +123,7 @@ pub(super) fn neighbours(c: &CostMatrix, budget: &Budget) -> Result<Vec<Vec<usiz
 }
 
 /// Cells above which [`neighbours`] searches a grid.
-const GRID_MIN: usize = 64;
+pub(super) const GRID_MIN: usize = 64;
 
 fn grid_neighbours(at: &[Orientation], metric: &dyn PathMetric, k: usize, budget: &Budget) -> Result<Vec<Vec<usize>>, Cancelled> {
     let n = at.len();
@@ -232,6 +232,20 @@ fn nearest_neighbour(c: &CostMatrix, nbrs: &[Vec<usize>], budget: &Budget) -> Re
         return Ok(order);
     }
     let mut used = vec![false; n];
+    if n <= GRID_MIN {
+        // Few cells: a scan of them all is cheaper than keeping lists.
+        let mut cur = 0;
+        used[0] = true;
+        order.push(0);
+        for _ in 1..n {
+            let cheapest = (0..n).filter(|&j| !used[j]).min_by(|&a, &b| c.get(cur, a).total_cmp(&c.get(cur, b)).then(a.cmp(&b)));
+            let Some(next) = cheapest else { break };
+            used[next] = true;
+            order.push(next);
+            cur = next;
+        }
+        return Ok(order);
+    }
     // The unvisited cells, and each one's place among them.
     let mut unvisited: Vec<usize> = (1..n).collect();
     let mut place = vec![0; n];
