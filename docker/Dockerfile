@@ -24,6 +24,7 @@ RUN mkdir -p src benches load/src \
  && echo 'fn main() {}' > benches/coverage.rs \
  && echo 'fn main() {}' > benches/paths.rs \
  && echo 'fn main() {}' > benches/e2e.rs \
+ && echo 'fn main() {}' > benches/big.rs \
  && cargo build --release --locked \
  && rm -rf src benches load/src
 COPY src ./src
