@@ -11,6 +11,7 @@
 mod branch_bound;
 mod held_karp;
 mod local_search;
+mod neighbours;
 mod one_tree;
 
 pub use held_karp::held_karp;
@@ -81,7 +82,7 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>,
     // One wall-clock budget for the heuristic's kicks and the bound's
     // iterations: on thousands of cells each bound iteration is O(n²).
     let deadline = Instant::now() + opts.time_budget;
-    let nbrs = local_search::neighbours(costs, budget)?;
+    let nbrs = neighbours::neighbours(costs, budget)?;
     let (order, len) = local_search::tour(costs, &nbrs, opts, n > opts.exact_max.min(20), seed, deadline, budget)?;
     if n <= opts.exact_max.min(20) {
         let order = match branch_bound::solve(costs, &order, len, opts.node_limit, budget)? {
@@ -90,7 +91,7 @@ pub fn tour_from(costs: &CostMatrix, opts: &TourOptions, seed: Option<&[usize]>,
         };
         return Ok(done(order));
     }
-    let lb = one_tree::bound(costs, &nbrs, len, opts.bound_iterations, Some(deadline), budget)?;
+    let (lb, _) = one_tree::bound(costs, &nbrs, len, opts.bound_iterations, Some(deadline), budget)?;
     let optimal = proves(lb, len);
     let lower_bound = Some(if optimal { len } else { lb });
     Ok(Path { kind: PathKind::Tour, order, closed: true, length: len, optimal, lower_bound })
@@ -202,11 +203,11 @@ mod tests {
         for (metric, seed) in [(&Chebyshev as &dyn crate::path::PathMetric, 1), (&timing, 2)] {
             let cells = grid_cells(13, 23, seed);
             let c = CostMatrix::new(&cells, metric);
-            let grid = local_search::neighbours(&c, &Budget::unlimited()).unwrap();
+            let grid = neighbours::neighbours(&c, &Budget::unlimited()).unwrap();
             // The same costs without orientations: every pair compared.
             let n = c.len();
             let values = (0..n * n).map(|k| c.get(k / n, k % n)).collect();
-            let all = local_search::neighbours(&CostMatrix::from_values(n, values), &Budget::unlimited()).unwrap();
+            let all = neighbours::neighbours(&CostMatrix::from_values(n, values), &Budget::unlimited()).unwrap();
             assert_eq!(grid, all);
         }
     }
@@ -225,8 +226,8 @@ mod tests {
         assert!((p.length - path_length(&c, &p.order, true)).abs() < 1e-9);
         let lb = p.lower_bound.unwrap();
         assert!(lb <= p.length && lb > 0.9 * p.length, "bound {lb}, tour {}", p.length);
-        let nbrs = local_search::neighbours(&c, &Budget::unlimited()).unwrap();
-        let (value, pi) = one_tree::bound_with_penalties(&c, &nbrs, p.length, 40, None, &Budget::unlimited()).unwrap();
+        let nbrs = neighbours::neighbours(&c, &Budget::unlimited()).unwrap();
+        let (value, pi) = one_tree::bound(&c, &nbrs, p.length, 40, None, &Budget::unlimited()).unwrap();
         let n = c.len();
         let mut edges: Vec<(f64, usize, usize)> =
             (1..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).map(|(i, j)| (c.get(i, j) + pi[i] + pi[j], i, j)).collect();

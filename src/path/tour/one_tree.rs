@@ -20,20 +20,9 @@ const SPARSE_MIN: usize = 200;
 /// candidate edges (each cell's neighbours and the minimum spanning tree
 /// of all pairs, so the graph is connected), which are only estimates; the
 /// bound is then the 1-tree of all pairs under the best penalties found,
-/// computed once: a lower bound whatever the penalties.
+/// computed once: a lower bound whatever the penalties. Returns the bound
+/// and the penalties of its 1-tree.
 pub(super) fn bound(
-    c: &CostMatrix,
-    nbrs: &[Vec<usize>],
-    upper: f64,
-    iterations: usize,
-    deadline: Option<Instant>,
-    budget: &Budget,
-) -> Result<f64, Cancelled> {
-    bound_with_penalties(c, nbrs, upper, iterations, deadline, budget).map(|r| r.0)
-}
-
-/// [`bound`] and the penalties of its 1-tree.
-pub(super) fn bound_with_penalties(
     c: &CostMatrix,
     nbrs: &[Vec<usize>],
     upper: f64,
