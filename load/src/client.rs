@@ -6,8 +6,11 @@ use hyper::Request;
 use hyper_util::rt::TokioIo;
 use std::sync::Arc;
 
+/// The sending half of one keep-alive connection.
+pub type Sender = hyper::client::conn::http1::SendRequest<Full<Bytes>>;
+
 /// One keep-alive connection.
-pub async fn connect(addr: &str) -> Result<hyper::client::conn::http1::SendRequest<Full<Bytes>>, String> {
+pub async fn connect(addr: &str) -> Result<Sender, String> {
     let stream = tokio::net::TcpStream::connect(addr).await.map_err(|e| e.to_string())?;
     stream.set_nodelay(true).map_err(|e| e.to_string())?;
     let (sender, conn) = hyper::client::conn::http1::handshake(TokioIo::new(stream)).await.map_err(|e| e.to_string())?;

@@ -11,11 +11,16 @@
 //! wrk drives the same rows afterwards.
 //! Latencies go into HDR histograms. A last scenario keeps six connections busy with expensive
 //! work (PSO, sidewinder, flood-fill batches) while one connection plans
-//! AHG + tour and one polls `/healthz`. Exits non-zero when an assertion fails.
+//! AHG + tour and one polls `/healthz`. Then the plan requests go as one
+//! streamed NDJSON batch through one connection (100 000 lines), compared
+//! with the single POSTs at the largest connection count, with the
+//! server's RSS sampled and single plans sent beside it. Exits non-zero
+//! when an assertion fails.
 
 mod client;
 mod scenario;
 mod server;
+mod stream;
 mod wrk;
 
 use bytes::Bytes;
@@ -61,6 +66,13 @@ struct Args {
     /// built first when missing).
     #[arg(long)]
     server: Option<PathBuf>,
+    /// Lines of the streamed batch (default 100 000, quick 5 000).
+    #[arg(long)]
+    stream_lines: Option<usize>,
+    /// Least plans/s of the streamed batch, as a fraction of single POSTs
+    /// at the largest connection count (default 0.8, quick 0.5).
+    #[arg(long)]
+    stream_ratio: Option<f64>,
     /// Also drive the rows with this wrk binary (`-t2`, the largest
     /// connection count), after the closed loops here.
     #[arg(long)]
@@ -107,6 +119,42 @@ fn region_bodies(profile_id: &str, families: &[Family], n: usize, cells: std::op
     with_ahg_cells(20261215, families, n, cells).iter().map(|(roi, _)| plan_body(profile_id, roi)).collect()
 }
 
+/// Store the Table 1 profile; its id.
+async fn register(sender: &mut client::Sender, addr: &str) -> Result<String, String> {
+    let profile = serde_json::json!({"name": "table1", "camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480},
+                                     "resolution_threshold_m": 2.0});
+    let (status, body) =
+        send(sender, build(addr, &Target::Post("/v1/profiles", Arc::new(vec![Bytes::from(profile.to_string())])), 0)).await?;
+    if status != 201 {
+        return Err(format!("registering the profile answered {status}: {}", String::from_utf8_lossy(&body)));
+    }
+    Ok(serde_json::from_slice::<serde_json::Value>(&body).map_err(|e| e.to_string())?["id"].as_str().unwrap_or_default().to_string())
+}
+
+/// On a fresh server (so that its memory is the batch's, not what the
+/// rows before left): the plan requests as single POSTs on `c`
+/// connections, then `n` of them as one streamed batch beside one
+/// connection of single plans.
+async fn streamed_row(
+    bin: &std::path::Path,
+    c: usize,
+    n: usize,
+    warmup: Duration,
+    duration: Duration,
+    ratio: f64,
+    p99_max: f64,
+) -> Result<bool, String> {
+    let server = start_server(&bin.to_path_buf())?;
+    let addr = server.addr.clone();
+    let id = register(&mut connect(&addr).await?, &addr).await?;
+    let bodies = Arc::new(plan_bodies(&id, 200));
+    let singles = run_scenario(&addr, &Target::Post("/v1/plans", bodies.clone()), c, warmup, duration).await?;
+    let singles_rps = singles.count as f64 / singles.seconds;
+    println!("fresh server {addr}: single POSTs at {c} connections {singles_rps:.0} req/s, {} errors", singles.errors);
+    let streamed = stream::stream_batch(&addr, server.pid(), bodies, n).await?;
+    Ok(singles.errors == 0 && stream::report(&streamed, singles_rps, ratio, 100.0, p99_max))
+}
+
 async fn run(args: Args) -> Result<bool, String> {
     let duration = Duration::from_secs_f64(args.duration_s.unwrap_or(if args.quick { 1.0 } else { 5.0 }));
     let warmup = Duration::from_secs_f64(args.warmup_s.unwrap_or(if args.quick { 0.3 } else { 1.0 }));
@@ -116,14 +164,7 @@ async fn run(args: Args) -> Result<bool, String> {
     let server = start_server(&bin)?;
     let addr = server.addr.clone();
     let mut sender = connect(&addr).await?;
-    let profile = serde_json::json!({"name": "table1", "camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480},
-                                     "resolution_threshold_m": 2.0});
-    let (status, body) =
-        send(&mut sender, build(&addr, &Target::Post("/v1/profiles", Arc::new(vec![Bytes::from(profile.to_string())])), 0)).await?;
-    if status != 201 {
-        return Err(format!("registering the profile answered {status}: {}", String::from_utf8_lossy(&body)));
-    }
-    let id = serde_json::from_slice::<serde_json::Value>(&body).map_err(|e| e.to_string())?["id"].as_str().unwrap_or_default().to_string();
+    let id = register(&mut sender, &addr).await?;
     let bodies = Arc::new(plan_bodies(&id, 200));
     // Concave shapes, shapes with holes and stars, up to 30 cells (tours
     // beyond the exact range among them); then shapes with holes of the
@@ -210,6 +251,9 @@ async fn run(args: Args) -> Result<bool, String> {
         ok &= tokio::task::block_in_place(|| wrk_rows(bin, &server.dir, &addr, &rows, top, warmup, duration))?;
     }
     drop(server);
+    let n = args.stream_lines.unwrap_or(if args.quick { 5_000 } else { 100_000 });
+    let ratio = args.stream_ratio.unwrap_or(if args.quick { 0.5 } else { 0.8 });
+    ok &= streamed_row(&bin, top, n, warmup, duration, ratio, interactive_p99).await?;
     Ok(ok)
 }
 

@@ -29,6 +29,13 @@ impl Drop for Server {
     }
 }
 
+impl Server {
+    /// The server's process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+}
+
 pub fn server_binary(arg: Option<PathBuf>) -> Result<PathBuf, String> {
     if let Some(p) = arg {
         return Ok(p);
@@ -50,7 +57,9 @@ pub fn server_binary(arg: Option<PathBuf>) -> Result<PathBuf, String> {
 }
 
 pub fn start_server(bin: &PathBuf) -> Result<Server, String> {
-    let dir = std::env::temp_dir().join(format!("stepstare-load-{}", std::process::id()));
+    static STARTED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!("stepstare-load-{}-{k}", std::process::id()));
     let db = format!("sqlite://{}/load.db", dir.display());
     let mut child = Command::new(bin)
         .args(["serve", "--listen", "127.0.0.1:0", "--database", &db])

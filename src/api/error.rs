@@ -33,8 +33,8 @@ pub enum ApiError {
     #[error("{0}")]
     StaleVersion(String),
     /// 413: the body is over the configured limit.
-    #[error("the request body is larger than the configured limit")]
-    BodyTooLarge,
+    #[error("{0}")]
+    BodyTooLarge(String),
     /// 415: not a JSON body.
     #[error("{0}")]
     UnsupportedMediaType(String),
@@ -89,7 +89,7 @@ impl ApiError {
             ApiError::MethodNotAllowed(_) => kind("method-not-allowed", "Method not allowed", 405),
             ApiError::DuplicateName(_) => kind("duplicate-name", "Duplicate name", 409),
             ApiError::StaleVersion(_) => kind("stale-version", "Precondition failed", 412),
-            ApiError::BodyTooLarge => kind("body-too-large", "Body too large", 413),
+            ApiError::BodyTooLarge(_) => kind("body-too-large", "Body too large", 413),
             ApiError::UnsupportedMediaType(_) => kind("unsupported-media-type", "Unsupported media type", 415),
             ApiError::Invalid(_) => kind("invalid-input", "Invalid input", 422),
             ApiError::TooManyCells(_) => kind("too-many-cells", "Plan too large", 422),
@@ -222,7 +222,7 @@ mod tests {
             ApiError::MethodNotAllowed(String::new()),
             ApiError::DuplicateName(String::new()),
             ApiError::StaleVersion(String::new()),
-            ApiError::BodyTooLarge,
+            ApiError::BodyTooLarge(String::new()),
             ApiError::UnsupportedMediaType(String::new()),
             ApiError::Invalid(vec![]),
             ApiError::TooManyCells(vec![]),

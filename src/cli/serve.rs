@@ -1,7 +1,7 @@
 //! `stepstare serve`: the HTTP planning service.
 
 use std::process::ExitCode;
-use stepstare::api::http::{AppState, ServiceConfig};
+use stepstare::api::http::{AppState, Connections, ServiceConfig};
 use stepstare::coverage::PlanOptions;
 use stepstare::path::TourOptions;
 
@@ -36,6 +36,25 @@ pub struct ServeArgs {
     /// Largest batch (422 beyond).
     #[arg(long, env = "STEPSTARE_MAX_BATCH", default_value_t = ServiceConfig::default().max_batch)]
     pub max_batch: usize,
+    /// Items of one batch planned or waiting to be written at once (default:
+    /// 4 × the planner threads); a streamed batch's body is read no further
+    /// while that many are.
+    #[arg(long, env = "STEPSTARE_BATCH_IN_FLIGHT", value_parser = clap::value_parser!(u32).range(1..))]
+    pub batch_in_flight: Option<u32>,
+    /// Largest number of lines of a streamed (NDJSON) batch.
+    #[arg(long, env = "STEPSTARE_MAX_BATCH_LINES", default_value_t = ServiceConfig::default().max_batch_lines)]
+    pub max_batch_lines: usize,
+    /// Open connections at most; more wait in the listen backlog.
+    #[arg(long, env = "STEPSTARE_MAX_CONNECTIONS", default_value_t = Connections::default().max as u32, value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_connections: u32,
+    /// Close a connection whose request head (line and headers) has not
+    /// arrived this many milliseconds after its first byte.
+    #[arg(long, env = "STEPSTARE_HEADER_READ_TIMEOUT_MS", default_value_t = Connections::default().header_read_timeout.as_millis() as u64)]
+    pub header_read_timeout_ms: u64,
+    /// Close a keep-alive connection that has sent nothing for this many
+    /// milliseconds since its last answer.
+    #[arg(long, env = "STEPSTARE_IDLE_TIMEOUT_MS", default_value_t = Connections::default().idle_timeout.as_millis() as u64)]
+    pub idle_timeout_ms: u64,
     /// Answer every request within this many milliseconds (504 otherwise).
     #[arg(long, env = "STEPSTARE_REQUEST_TIMEOUT_MS", default_value_t = ServiceConfig::default().request_timeout.as_millis() as u64)]
     pub request_timeout_ms: u64,
@@ -115,11 +134,20 @@ pub fn run(args: ServeArgs) -> ExitCode {
     init_logs(args.log_format);
     let timeout = std::time::Duration::from_millis(args.request_timeout_ms.max(1));
     let defaults = ServiceConfig::default();
+    let planner_threads = args.planner_threads.unwrap_or(defaults.planner_threads).max(1);
+    let ms = |n: u64| std::time::Duration::from_millis(n.max(1));
     let mut cfg = ServiceConfig {
         body_limit: args.body_limit,
         max_batch: args.max_batch,
+        batch_in_flight: args.batch_in_flight.map_or(4 * planner_threads, |n| n as usize),
+        max_batch_lines: args.max_batch_lines,
+        connections: Connections {
+            max: args.max_connections as usize,
+            header_read_timeout: ms(args.header_read_timeout_ms),
+            idle_timeout: ms(args.idle_timeout_ms),
+        },
         max_in_flight: args.max_in_flight.max(1),
-        planner_threads: args.planner_threads.unwrap_or(defaults.planner_threads).max(1),
+        planner_threads,
         expensive_threads: usize::from(args.expensive_threads),
         cors_origins: args.cors_origins.into_iter().map(|o| o.trim().to_string()).filter(|o| !o.is_empty()).collect(),
         api_token: args.api_token.filter(|t| !t.is_empty()),

@@ -28,7 +28,11 @@ impl<S: Send + Sync, T: serde::de::DeserializeOwned + Shape> FromRequest<S> for 
         }
         let bytes = Bytes::from_request(req, state).await.map_err(|rej| {
             if rej.status() == StatusCode::PAYLOAD_TOO_LARGE {
-                ApiError::BodyTooLarge
+                ApiError::BodyTooLarge(
+                    "the request body is larger than the configured limit (--body-limit, STEPSTARE_BODY_LIMIT); \
+                     many plan requests fit any size as an NDJSON batch"
+                        .into(),
+                )
             } else {
                 ApiError::Malformed(format!("the body could not be read: {rej}"))
             }

@@ -50,7 +50,7 @@ pub async fn problem_bodies(req: Request, next: axum::middleware::Next) -> Respo
         }
         StatusCode::GATEWAY_TIMEOUT | StatusCode::REQUEST_TIMEOUT => ApiError::Timeout("the request was not answered in time".into()),
         StatusCode::NOT_FOUND => ApiError::NotFound(format!("nothing at {path}")),
-        StatusCode::PAYLOAD_TOO_LARGE => ApiError::BodyTooLarge,
+        StatusCode::PAYLOAD_TOO_LARGE => ApiError::BodyTooLarge("the request body is larger than the configured limit".into()),
         StatusCode::SERVICE_UNAVAILABLE => ApiError::Overloaded,
         other if other.is_client_error() => ApiError::Malformed(other.canonical_reason().unwrap_or("bad request").to_string()),
         other => ApiError::Internal(other.canonical_reason().unwrap_or("error").to_string()),

@@ -4,6 +4,7 @@
 //! lives here too: the metrics, the OpenAPI document, the documentation
 //! and the preview page.
 
+mod batch;
 mod docs;
 mod extract;
 mod middleware;
@@ -12,13 +13,15 @@ mod ops;
 mod plans;
 mod preview;
 mod profiles;
+mod server;
 mod state;
 mod telemetry;
 
+pub use batch::{BatchItem, BatchLine, BatchRequest, BatchResponse, MAX_LINE_BYTES, Order};
 pub use extract::{AcceptGeoJson, EntityTag, IfMatch, JsonBody, quality};
 pub use ops::Status;
-pub use plans::{BatchItem, BatchRequest, BatchResponse};
 pub use profiles::StoredProfile;
+pub use server::{Connections, serve};
 pub use state::{AppState, Lane};
 
 use crate::planner::Limits;
@@ -35,8 +38,13 @@ pub struct ServiceConfig {
     pub limits: Limits,
     /// Largest request body in bytes.
     pub body_limit: usize,
-    /// Largest number of requests in one batch.
+    /// Largest number of requests in one JSON batch.
     pub max_batch: usize,
+    /// Items of one batch planned or waiting to be written at once; a
+    /// streamed batch's body is not read further while that many are.
+    pub batch_in_flight: usize,
+    /// Largest number of lines in one streamed (NDJSON) batch.
+    pub max_batch_lines: usize,
     /// Every request is answered within this (504 otherwise).
     pub request_timeout: Duration,
     /// Planning work gives up after this (504); below `request_timeout`.
@@ -52,22 +60,28 @@ pub struct ServiceConfig {
     pub cors_origins: Vec<String>,
     /// When set, profile writes need `Authorization: Bearer <token>`.
     pub api_token: Option<String>,
+    /// Open connections and their timeouts.
+    pub connections: Connections,
 }
 
 impl Default for ServiceConfig {
     /// The service's defaults, the ones `stepstare serve` documents.
     fn default() -> Self {
+        let planner_threads = std::thread::available_parallelism().map_or(2, |n| n.get());
         ServiceConfig {
             limits: Limits::default(),
             body_limit: 2 * 1024 * 1024,
             max_batch: 100,
+            batch_in_flight: 4 * planner_threads,
+            max_batch_lines: 1_000_000,
             request_timeout: Duration::ZERO,
             plan_deadline: Duration::ZERO,
             max_in_flight: 256,
-            planner_threads: std::thread::available_parallelism().map_or(2, |n| n.get()),
+            planner_threads,
             expensive_threads: 1,
             cors_origins: Vec::new(),
             api_token: None,
+            connections: Connections::default(),
         }
         .with_request_timeout(Duration::from_secs(5))
     }
@@ -120,20 +134,33 @@ impl Modify for TransportProblems {
     }
 }
 
-/// The OpenAPI document and the routes: the limited API and the
-/// operations routes apart (they sit outside the in-flight limit).
-fn routers() -> (axum::Router<AppState>, axum::Router<AppState>, utoipa::openapi::OpenApi) {
+/// The routes, apart by the limits they sit behind, and the OpenAPI
+/// document of them all.
+struct Routes {
+    /// Answered within the request timeout.
+    api: axum::Router<AppState>,
+    /// Batches: each item within the planning deadline, the whole as long
+    /// as its items take (a streamed one as long as its body).
+    batch: axum::Router<AppState>,
+    /// Operations, outside the in-flight limit.
+    ops: axum::Router<AppState>,
+    doc: utoipa::openapi::OpenApi,
+}
+
+fn routers() -> Routes {
     let (api, mut doc) = OpenApiRouter::with_openapi(openapi::base()).merge(profiles::router()).merge(plans::router()).split_for_parts();
+    let (batch, batch_doc) = batch::router().split_for_parts();
     let (ops, ops_doc) = ops::router().split_for_parts();
+    doc.merge(batch_doc);
     doc.merge(ops_doc);
     TransportProblems.modify(&mut doc);
-    (api, ops, doc)
+    Routes { api, batch, ops, doc }
 }
 
 /// The OpenAPI document as served at `/openapi.json` and checked in as
 /// `openapi/openapi.json`.
 pub fn openapi_json() -> String {
-    spec_text(&routers().2)
+    spec_text(&routers().doc)
 }
 
 fn spec_text(doc: &utoipa::openapi::OpenApi) -> String {
@@ -154,7 +181,7 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
     use tower_http::cors::{AllowOrigin, CorsLayer};
     let cfg = state.cfg.clone();
     let metrics = state.metrics.clone();
-    let (api, ops, doc) = routers();
+    let Routes { api, batch, ops, doc } = routers();
     let spec = spec_text(&doc);
     let origins: Vec<HeaderValue> = cfg.cors_origins.iter().filter_map(|o| HeaderValue::from_str(o).ok()).collect();
     let cors = CorsLayer::new()
@@ -163,6 +190,12 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
         .allow_headers([header::CONTENT_TYPE, header::AUTHORIZATION, header::IF_MATCH, header::ACCEPT])
         .expose_headers([header::ETAG, header::LOCATION]);
     let request_id = axum::http::HeaderName::from_static("x-request-id");
+    // One count of requests in flight over both stacks.
+    let in_flight = std::sync::Arc::new(tokio::sync::Semaphore::new(cfg.max_in_flight));
+    // Streamed lines go out as they are ready; a compressor would hold them.
+    use tower_http::compression::Predicate;
+    let compress = tower_http::compression::predicate::DefaultPredicate::new()
+        .and(tower_http::compression::predicate::NotForContentType::new(batch::NDJSON));
     let limited = api
         .route(
             "/openapi.json",
@@ -179,10 +212,17 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
                 .layer(axum::error_handling::HandleErrorLayer::new(middleware::overloaded))
                 .layer(tower::timeout::TimeoutLayer::new(cfg.request_timeout))
                 .load_shed()
-                .layer(tower::limit::GlobalConcurrencyLimitLayer::new(cfg.max_in_flight)),
+                .layer(tower::limit::GlobalConcurrencyLimitLayer::with_semaphore(in_flight.clone())),
         );
+    let batch = batch.layer(
+        ServiceBuilder::new()
+            .layer(axum::error_handling::HandleErrorLayer::new(middleware::overloaded))
+            .load_shed()
+            .layer(tower::limit::GlobalConcurrencyLimitLayer::with_semaphore(in_flight)),
+    );
     axum::Router::new()
         .merge(ops)
+        .merge(batch)
         .merge(ops::metrics(&state))
         .merge(limited)
         .fallback(middleware::not_found)
@@ -197,46 +237,29 @@ pub fn app_with(state: AppState, extra: axum::Router<AppState>) -> axum::Router 
                 .layer(tower_http::trace::TraceLayer::new_for_http())
                 .layer(tower_http::request_id::PropagateRequestIdLayer::new(request_id))
                 .layer(cors)
-                .layer(tower_http::compression::CompressionLayer::new()),
+                .layer(tower_http::compression::CompressionLayer::new().compress_when(compress)),
         )
 }
 
 /// Serve `app` on `listener` until `shutdown` resolves, then drain open
-/// requests for at most `drain`.
+/// requests for at most `drain`; the connections as `state` configures.
 pub async fn run(
     listener: tokio::net::TcpListener,
     state: AppState,
     shutdown: impl std::future::Future<Output = ()> + Send + 'static,
     drain: Duration,
 ) -> std::io::Result<()> {
-    run_app(listener, app(state), shutdown, drain).await
+    let connections = state.cfg.connections;
+    serve(listener, app(state), connections, shutdown, drain).await
 }
 
-/// [`run`] for an already built application. Returns at the latest `drain`
-/// after `shutdown`: requests still open then are dropped, which cancels
-/// their planning jobs (see [`AppState`]'s lanes).
+/// [`serve`] for an already built application, with the default
+/// connection limits.
 pub async fn run_app(
     listener: tokio::net::TcpListener,
     app: axum::Router,
     shutdown: impl std::future::Future<Output = ()> + Send + 'static,
     drain: Duration,
 ) -> std::io::Result<()> {
-    let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-    let server = axum::serve(listener, app).with_graceful_shutdown(async move {
-        shutdown.await;
-        let _ = tx.send(());
-    });
-    tokio::select! {
-        r = server => r,
-        _ = async move {
-            if rx.await.is_ok() {
-                tokio::time::sleep(drain).await;
-            } else {
-                std::future::pending::<()>().await;
-            }
-        } => {
-            tracing::warn!(drain_ms = drain.as_millis() as u64, "requests still open after the drain deadline; stopping");
-            Ok(())
-        }
-    }
+    serve(listener, app, Connections::default(), shutdown, drain).await
 }

@@ -1,4 +1,4 @@
-//! `/v1/plans`: one plan, a batch, a picture.
+//! `/v1/plans`: one plan, or its picture.
 
 use super::extract::{AcceptGeoJson, JsonBody};
 use super::profiles::load;
@@ -8,24 +8,21 @@ use crate::api::convert::{Converted, ProfileSource, convert, profile_source};
 use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse};
 use crate::api::error::{ApiError, Problem};
 use crate::api::render::{Rendered, render, svg};
-use crate::api::{Shape, parse_value};
 use crate::budget::Budget;
 use crate::planner::{Cost, Planned, Prepared, Quick, Request, prepare, prepare_quick};
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use serde::{Deserialize, Serialize};
-use utoipa::ToSchema;
 use utoipa_axum::router::OpenApiRouter;
 use utoipa_axum::routes;
 
 /// The plan routes.
 pub fn router() -> OpenApiRouter<AppState> {
-    OpenApiRouter::new().routes(routes!(create_plan)).routes(routes!(create_batch)).routes(routes!(create_plan_svg))
+    OpenApiRouter::new().routes(routes!(create_plan)).routes(routes!(create_plan_svg))
 }
 
 /// `req` with its profile, inline or stored, in the planner's terms.
-async fn converted(state: &AppState, req: &PlanRequest, accepted: Option<OutputFormat>) -> Result<Converted, ApiError> {
+pub(super) async fn converted(state: &AppState, req: &PlanRequest, accepted: Option<OutputFormat>) -> Result<Converted, ApiError> {
     match profile_source(req)? {
         ProfileSource::Inline(p) => convert(req, p, accepted),
         ProfileSource::Stored(id) => convert(req, &load(state, id, "profile_id").await?.profile(), accepted),
@@ -41,7 +38,7 @@ impl AppState {
     /// worker thread; otherwise validation and the estimate run in the
     /// interactive lane, a cheap plan finishes there, an expensive one moves
     /// to the expensive lane.
-    async fn planned(&self, req: Request, names: Names) -> Result<Planned, ApiError> {
+    pub(super) async fn planned(&self, req: Request, names: Names) -> Result<Planned, ApiError> {
         let limits = self.cfg.limits;
         let quick = prepare_quick(&req, &limits).map_err(|e| names.plan_error(e))?;
         if let Quick::Ready(prepared) = quick {
@@ -125,111 +122,4 @@ async fn create_plan_svg(State(state): State<AppState>, JsonBody(req): JsonBody<
     let Converted { request, names, .. } = converted(&state, &req, None).await?;
     let planned = state.planned(request, names).await?;
     Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg::render(&planned)?).into_response())
-}
-
-/// A batch of plan requests.
-#[derive(Debug, Deserialize, ToSchema)]
-#[serde(deny_unknown_fields)]
-pub struct BatchRequest {
-    /// The plan requests (each a `PlanRequest`), answered in order. Items are
-    /// checked one by one: an invalid item gets its own problem in `results`
-    /// and fails only itself.
-    #[schema(value_type = Vec<Object>, min_items = 1, max_items = 100)]
-    pub requests: Vec<serde_json::Value>,
-}
-
-impl Shape for BatchRequest {
-    const OBJECTS: &'static [&'static str] = &[""];
-}
-
-/// Answers of a batch, in request order: each a plan or a problem.
-#[derive(Debug, Serialize, ToSchema)]
-pub struct BatchResponse {
-    /// One entry per request.
-    #[schema(value_type = Vec<BatchItem>)]
-    pub results: Vec<Box<serde_json::value::RawValue>>,
-}
-
-/// One batch answer: a plan, or the problem of that request alone.
-#[derive(Serialize, ToSchema)]
-#[serde(untagged)]
-#[allow(dead_code)]
-pub enum BatchItem {
-    /// A plan.
-    Plan(PlanResponse),
-    /// The problem with this request.
-    Problem(Problem),
-}
-
-/// Plan several ROIs; one bad item fails only itself. The whole batch is
-/// one job of the expensive lane.
-#[utoipa::path(
-    post, path = "/v1/plans/batch", tag = "plans",
-    request_body = BatchRequest,
-    responses(
-        (status = 200, description = "One result per request, in order", body = BatchResponse),
-        (status = 422, description = "Not a batch, empty, or over the batch cap", body = Problem, content_type = "application/problem+json"),
-    )
-)]
-async fn create_batch(State(state): State<AppState>, JsonBody(batch): JsonBody<BatchRequest>) -> Result<Response, ApiError> {
-    let max = state.cfg.max_batch;
-    if batch.requests.is_empty() || batch.requests.len() > max {
-        return Err(ApiError::invalid("requests", format!("a batch holds 1 to {max} requests, got {}", batch.requests.len())));
-    }
-    if let Some(i) = batch.requests.iter().position(|v| !v.is_object()) {
-        return Err(ApiError::invalid(format!("requests[{i}]"), "each request must be a JSON object"));
-    }
-    // Resolve every item's profile first (store access is async), then plan
-    // all of them in one blocking job.
-    let mut items: Vec<Result<Converted, ApiError>> = Vec::with_capacity(batch.requests.len());
-    for v in batch.requests {
-        let item = match parse_value::<PlanRequest>(v) {
-            Ok(req) => converted(&state, &req, None).await,
-            Err(e) => Err(e),
-        };
-        items.push(item);
-    }
-    let limits = state.cfg.limits;
-    // The items share the planner's budget: once it has run out, the
-    // remaining items are answered as timed out instead of being planned for
-    // an answer nobody reads. 90 % of it, so that the batch still answers
-    // item by item before the whole job's deadline turns it into one 504.
-    let share = state.cfg.plan_deadline.mul_f64(0.9);
-    let results = state
-        .plan(Lane::Expensive, move |budget| {
-            let budget = budget.at_most(std::time::Instant::now() + share);
-            items
-                .into_iter()
-                .enumerate()
-                .map(|(i, item)| {
-                    let result = if budget.is_spent() {
-                        Err(ApiError::Timeout("the batch's planning deadline passed before this item".into()))
-                    } else {
-                        item.and_then(|c| {
-                            let planned = prepare(&c.request, &limits).and_then(|p| p.run(&budget)).map_err(|e| c.names.plan_error(e))?;
-                            Ok((render(&planned, &c.output)?, planned))
-                        })
-                    };
-                    result.map_err(|e| e.problem().in_batch(i))
-                })
-                .collect::<Vec<_>>()
-        })
-        .await?;
-    let mut out = Vec::with_capacity(results.len());
-    for r in results {
-        let text = match r {
-            Ok((rendered, planned)) => {
-                state.record(&planned);
-                let mut body = rendered.body;
-                // An item of the array, not a document: no newline of its own.
-                body.truncate(body.trim_end().len());
-                body
-            }
-            Err(p) => p.to_json(),
-        };
-        out.push(serde_json::value::RawValue::from_string(text).map_err(|e| ApiError::Internal(e.to_string()))?);
-    }
-    let mut body = serde_json::to_string(&BatchResponse { results: out }).map_err(|e| ApiError::Internal(e.to_string()))?;
-    body.push('\n');
-    Ok(answer(Rendered { content_type: "application/json", body }))
 }
