@@ -50,6 +50,14 @@ enum Command {
         /// Also draw the plan as an SVG picture into this file (one request only).
         #[arg(long, conflicts_with = "jsonl")]
         svg: Option<std::path::PathBuf>,
+        /// With --jsonl, lines planned at once (default: the machine's
+        /// cores); answers stay in input order.
+        #[arg(long, requires = "jsonl", value_parser = clap::value_parser!(u16).range(1..))]
+        jobs: Option<u16>,
+        /// No progress bar (it is drawn on standard error only when that is
+        /// a terminal).
+        #[arg(long)]
+        quiet: bool,
         /// Refuse plans with more cells than this.
         #[arg(long, env = "STEPSTARE_MAX_CELLS", default_value_t = PlanOptions::default().max_cells)]
         max_cells: usize,
@@ -75,6 +83,10 @@ enum Command {
         /// Output directory (created when missing).
         #[arg(long, default_value = "reproduction")]
         out: std::path::PathBuf,
+        /// No progress bar (it is drawn on standard error only when that is
+        /// a terminal).
+        #[arg(long)]
+        quiet: bool,
     },
 }
 
@@ -96,8 +108,8 @@ fn main() -> ExitCode {
             print!("{}", stepstare::api::http::openapi_json());
             ExitCode::SUCCESS
         }
-        Command::Reproduce { seed, per_group, regions, out } => {
-            match cli::reproduce::reproduce(seed, per_group as usize, regions as usize, &out) {
+        Command::Reproduce { seed, per_group, regions, out, quiet } => {
+            match cli::reproduce::reproduce(seed, per_group as usize, regions as usize, &out, quiet) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("stepstare reproduce: {e}");
@@ -105,11 +117,12 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Plan { file, jsonl, svg, max_cells, sidewinder_max_cells } => {
+        Command::Plan { file, jsonl, svg, jobs, quiet, max_cells, sidewinder_max_cells } => {
             let mut limits = Limits::default();
             limits.coverage.max_cells = max_cells;
             limits.coverage.sidewinder_max_cells = sidewinder_max_cells;
-            match cli::plan::run(file, jsonl, svg, &limits) {
+            let jobs = jobs.map_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()), usize::from);
+            match cli::plan::run(cli::plan::PlanRun { file, jsonl, svg, jobs, quiet }, &limits) {
                 Ok(code) => code,
                 Err(e) => {
                     eprintln!("stepstare plan: {e}");

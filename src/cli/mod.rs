@@ -2,5 +2,6 @@
 
 pub mod healthcheck;
 pub mod plan;
+pub mod progress;
 pub mod reproduce;
 pub mod serve;

@@ -4,7 +4,8 @@ use stepstare::planner::Limits;
 
 /// Draw the dataset, run every method, write `report.md` and `dataset.json` into `out`.
 /// `regions` is the number of regions per family in the region table.
-pub fn reproduce(seed: u64, per_group: usize, regions: usize, out: &std::path::Path) -> Result<(), String> {
+/// `quiet` hides the progress bar.
+pub fn reproduce(seed: u64, per_group: usize, regions: usize, out: &std::path::Path, quiet: bool) -> Result<(), String> {
     use stepstare::experiment::{RunInfo, report, run_sample};
     let start = std::time::Instant::now();
     eprintln!("drawing the dataset (seed {seed}, {per_group} per group and type)...");
@@ -30,11 +31,7 @@ pub fn reproduce(seed: u64, per_group: usize, regions: usize, out: &std::path::P
     // The budget is a safety net only: a run that hit it would not be
     // reproducible, and no Table 1 sample comes near it.
     limits.coverage.pso.time_budget = std::time::Duration::from_secs(60);
-    let bar = indicatif::ProgressBar::new(data.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} samples  {elapsed_precise} (eta {eta})  {msg}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = super::progress::bar(Some(data.len() as u64), "samples", quiet);
     let mut results = Vec::with_capacity(data.len());
     for s in &data {
         bar.set_message(format!("{} group {}", s.kind.name(), s.group));

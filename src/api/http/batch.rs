@@ -10,7 +10,7 @@
 
 use super::extract::JsonBody;
 use super::plans::converted;
-use super::state::AppState;
+use super::state::{AppState, Queue};
 use crate::api::dto::{PlanRequest, PlanResponse};
 use crate::api::error::{ApiError, Problem};
 use crate::api::render::render;
@@ -216,7 +216,7 @@ async fn plan_item(state: &AppState, input: Input) -> Result<String, ApiError> {
         }
     };
     let c = converted(state, &req, None).await?;
-    let planned = state.planned(c.request, c.names).await?;
+    let planned = state.planned(c.request, c.names, Queue::Free).await?;
     let mut body = render(&planned, &c.output)?.body;
     // An item of an array or a line, not a document: no newline of its own.
     body.truncate(body.trim_end().len());

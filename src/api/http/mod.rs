@@ -22,7 +22,7 @@ pub use extract::{AcceptGeoJson, EntityTag, IfMatch, JsonBody, quality};
 pub use ops::Status;
 pub use profiles::StoredProfile;
 pub use server::{Connections, serve};
-pub use state::{AppState, Lane};
+pub use state::{AppState, Lane, Queue};
 
 use crate::planner::Limits;
 use axum::extract::DefaultBodyLimit;

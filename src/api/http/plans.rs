@@ -2,14 +2,14 @@
 
 use super::extract::{AcceptGeoJson, JsonBody};
 use super::profiles::load;
-use super::state::{AppState, Lane};
+use super::state::{AppState, Lane, Queue};
 use crate::api::Names;
 use crate::api::convert::{Converted, ProfileSource, convert, profile_source};
 use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse};
 use crate::api::error::{ApiError, Problem};
 use crate::api::render::{Rendered, render, svg};
 use crate::budget::Budget;
-use crate::planner::{Cost, Planned, Prepared, Quick, Request, prepare, prepare_quick};
+use crate::planner::{Cost, PlanError, Planned, Prepared, Quick, Request, prepare, prepare_quick};
 use axum::extract::State;
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
@@ -37,21 +37,24 @@ impl AppState {
     /// Plan one request where its cost calls for: a quick plan on this
     /// worker thread; otherwise validation and the estimate run in the
     /// interactive lane, a cheap plan finishes there, an expensive one moves
-    /// to the expensive lane.
-    pub(super) async fn planned(&self, req: Request, names: Names) -> Result<Planned, ApiError> {
+    /// to the expensive lane. `queue` says whether waiting for a lane counts
+    /// against the deadline.
+    pub(super) async fn planned(&self, req: Request, names: Names, queue: Queue) -> Result<Planned, ApiError> {
         let limits = self.cfg.limits;
-        let quick = prepare_quick(&req, &limits).map_err(|e| names.plan_error(e))?;
+        // A planner stopped by its deadline says which setting that is.
+        let failed = |e: PlanError| if matches!(e, PlanError::Cancelled(_)) { self.timed_out() } else { names.plan_error(e) };
+        let quick = prepare_quick(&req, &limits).map_err(failed)?;
         if let Quick::Ready(prepared) = quick {
             // It cannot be abandoned halfway (no await inside), but it ends
             // within about a millisecond at worst (the exact tour of 16
             // cells), and it still stops at the deadline.
             let budget = Budget::until(std::time::Instant::now() + self.cfg.plan_deadline);
-            let planned = prepared.run(&budget).map_err(|e| names.plan_error(e))?;
+            let planned = prepared.run(&budget).map_err(failed)?;
             self.record(&planned);
             return Ok(planned);
         }
         let step = self
-            .plan(Lane::Interactive, move |budget| {
+            .plan(Lane::Interactive, queue, move |budget| {
                 let prepared = match quick {
                     Quick::Estimated(p) => *p,
                     Quick::Validated(p) => p.estimated()?,
@@ -63,12 +66,10 @@ impl AppState {
                 }
             })
             .await?
-            .map_err(|e| names.plan_error(e))?;
+            .map_err(failed)?;
         let planned = match step {
             Step::Done(p) => *p,
-            Step::Expensive(prepared) => {
-                self.plan(Lane::Expensive, move |budget| prepared.run(budget)).await?.map_err(|e| names.plan_error(e))?
-            }
+            Step::Expensive(prepared) => self.plan(Lane::Expensive, queue, move |budget| prepared.run(budget)).await?.map_err(failed)?,
         };
         self.record(&planned);
         Ok(planned)
@@ -103,7 +104,7 @@ async fn create_plan(
     JsonBody(req): JsonBody<PlanRequest>,
 ) -> Result<Response, ApiError> {
     let Converted { request, output, names } = converted(&state, &req, accept.0.then_some(OutputFormat::Geojson)).await?;
-    let planned = state.planned(request, names).await?;
+    let planned = state.planned(request, names, Queue::Counted).await?;
     Ok(answer(render(&planned, &output)?))
 }
 
@@ -120,6 +121,6 @@ async fn create_plan(
 )]
 async fn create_plan_svg(State(state): State<AppState>, JsonBody(req): JsonBody<PlanRequest>) -> Result<Response, ApiError> {
     let Converted { request, names, .. } = converted(&state, &req, None).await?;
-    let planned = state.planned(request, names).await?;
+    let planned = state.planned(request, names, Queue::Counted).await?;
     Ok(([(header::CONTENT_TYPE, "image/svg+xml")], svg::render(&planned)?).into_response())
 }

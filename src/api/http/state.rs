@@ -19,6 +19,18 @@ pub enum Lane {
     Expensive,
 }
 
+/// Whether the wait for a lane's slot counts against a job's deadline.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Queue {
+    /// It does: a single request is answered within its deadline, queued
+    /// or not.
+    Counted,
+    /// It does not: a batch's items queue behind each other by design, so
+    /// each one's deadline starts when it gets its slot. The wait still
+    /// ends when the item is abandoned.
+    Free,
+}
+
 /// Shared state of the handlers.
 #[derive(Clone)]
 pub struct AppState {
@@ -70,26 +82,39 @@ impl AppState {
     }
 
     /// Run planner work `f` on a blocking thread in `lane`, within the plan
-    /// deadline (504 after it).
+    /// deadline (504 after it), counting the wait for the lane's slot or
+    /// not as `queue` says.
     ///
     /// The lane's permit moves into the blocking job and is released when
     /// the job ends, not when this future is dropped, so no more than the
     /// lane's slots ever run at once. The job's [`Budget`] ends at the
     /// deadline and is cancelled when this future is dropped (a timed-out or
     /// disconnected request), so abandoned work stops at its next check.
-    pub(super) async fn plan<T: Send + 'static>(&self, lane: Lane, f: impl FnOnce(&Budget) -> T + Send + 'static) -> Result<T, ApiError> {
-        let deadline = tokio::time::Instant::now() + self.cfg.plan_deadline;
-        let (budget, _cancel_on_drop) = Budget::until(deadline.into_std()).guarded();
-        let timeout = || ApiError::Timeout(format!("planning did not finish within {} ms", self.cfg.plan_deadline.as_millis()));
-        let lane = match lane {
+    pub(super) async fn plan<T: Send + 'static>(
+        &self,
+        lane: Lane,
+        queue: Queue,
+        f: impl FnOnce(&Budget) -> T + Send + 'static,
+    ) -> Result<T, ApiError> {
+        let slots = match lane {
             Lane::Interactive => &self.interactive,
             Lane::Expensive => &self.expensive,
         };
-        let permit = match tokio::time::timeout_at(deadline, lane.clone().acquire_owned()).await {
-            Ok(Ok(p)) => p,
-            Ok(Err(_)) => return Err(ApiError::Internal("the planner pool is closed".into())),
-            Err(_) => return Err(timeout()),
+        let closed = || ApiError::Internal("the planner pool is closed".into());
+        let (permit, deadline) = match queue {
+            Queue::Counted => {
+                let deadline = tokio::time::Instant::now() + self.cfg.plan_deadline;
+                match tokio::time::timeout_at(deadline, slots.clone().acquire_owned()).await {
+                    Ok(p) => (p.map_err(|_| closed())?, deadline),
+                    Err(_) => return Err(self.timed_out()),
+                }
+            }
+            Queue::Free => {
+                let p = slots.clone().acquire_owned().await.map_err(|_| closed())?;
+                (p, tokio::time::Instant::now() + self.cfg.plan_deadline)
+            }
         };
+        let (budget, _cancel_on_drop) = Budget::until(deadline.into_std()).guarded();
         let job = tokio::task::spawn_blocking(move || {
             let _permit = permit;
             f(&budget)
@@ -97,8 +122,17 @@ impl AppState {
         match tokio::time::timeout_at(deadline, job).await {
             Ok(Ok(v)) => Ok(v),
             Ok(Err(e)) => Err(ApiError::Internal(format!("a planner failed: {e}"))),
-            Err(_) => Err(timeout()),
+            Err(_) => Err(self.timed_out()),
         }
+    }
+
+    /// The problem of planning that ran out of time, saying what to do.
+    pub(super) fn timed_out(&self) -> ApiError {
+        ApiError::Timeout(format!(
+            "planning did not finish within {} ms (90 % of --request-timeout-ms, STEPSTARE_REQUEST_TIMEOUT_MS): raise that, \
+             or ask for less (a smaller ROI, a cheaper method, fewer cells); a batch gives each item this deadline",
+            self.cfg.plan_deadline.as_millis()
+        ))
     }
 }
 
@@ -114,14 +148,14 @@ mod tests {
     async fn the_permit_is_held_until_the_job_ends() {
         let cfg = ServiceConfig { plan_deadline: Duration::from_millis(150), expensive_threads: 1, ..ServiceConfig::default() };
         let state = AppState::new(Arc::new(crate::store::MemoryStore::default()), cfg);
-        let stubborn = state.plan(Lane::Expensive, |_| std::thread::sleep(Duration::from_millis(600))).await;
+        let stubborn = state.plan(Lane::Expensive, Queue::Counted, |_| std::thread::sleep(Duration::from_millis(600))).await;
         assert!(matches!(stubborn, Err(ApiError::Timeout(_))));
-        let next = state.plan(Lane::Expensive, |_| ()).await;
+        let next = state.plan(Lane::Expensive, Queue::Counted, |_| ()).await;
         assert!(matches!(next, Err(ApiError::Timeout(_))), "the slot was free while the first job still ran: {next:?}");
         // The other lane is not held up by it.
-        assert!(state.plan(Lane::Interactive, |_| ()).await.is_ok());
+        assert!(state.plan(Lane::Interactive, Queue::Counted, |_| ()).await.is_ok());
         // Once the first job has ended the slot is free again.
         tokio::time::sleep(Duration::from_millis(500)).await;
-        assert!(state.plan(Lane::Expensive, |_| ()).await.is_ok());
+        assert!(state.plan(Lane::Expensive, Queue::Counted, |_| ()).await.is_ok());
     }
 }
