@@ -235,3 +235,74 @@ fn plans_a_region_from_the_command_line() {
     let problem: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(problem["errors"][0]["field"], "roi.polygons");
 }
+
+/// A file of 300 plan requests, lines 51 and 121 bad.
+fn jobs_file(name: &str) -> (std::path::PathBuf, usize) {
+    let dir = std::env::temp_dir().join(format!("stepstare-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("requests.jsonl");
+    let mut lines = Vec::new();
+    for k in 0..300 {
+        let roi = json!({"type": "circle", "center_m": [800.0 + 7.0 * k as f64, -300.0 + 3.0 * k as f64], "radius_m": 600.0 + (k % 17) as f64 * 40.0});
+        let mut r = request(roi);
+        r["path"] = json!("tour");
+        lines.push(match k {
+            50 => "{broken".to_string(),
+            120 => String::new(),
+            _ => r.to_string(),
+        });
+    }
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+    (path, lines.len())
+}
+
+/// `--jobs 1` and `--jobs 2` write the same answers in the same order
+/// (timings aside), and with stderr not a terminal nothing reaches it but
+/// the failures.
+#[test]
+fn jsonl_jobs_answer_alike_in_input_order() {
+    let (path, n) = jobs_file("jobs");
+    let file = path.to_str().unwrap();
+    let (code1, out1, err1) = run(&["plan", "--jsonl", "--jobs", "1", file], "");
+    let (code2, out2, err2) = run(&["plan", "--jsonl", "--jobs", "2", file], "");
+    assert_eq!((code1, code2), (0, 0));
+    let parse = |out: &str| -> Vec<Value> { out.lines().map(|l| serde_json::from_str(l).unwrap()).collect() };
+    let (a, b) = (parse(&out1), parse(&out2));
+    assert_eq!((a.len(), b.len()), (n, n));
+    for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+        if x.get("cells").is_some() {
+            assert_eq!(without_time(x), without_time(y), "line {}", k + 1);
+        } else {
+            assert_eq!(x, y, "line {}", k + 1);
+        }
+    }
+    assert_eq!((a[50]["status"].as_u64(), a[120]["status"].as_u64()), (Some(400), Some(400)));
+    assert_eq!(a.iter().filter(|v| v.get("cells").is_some()).count(), n - 2);
+    // No bar, only the two failures and their count.
+    for err in [&err1, &err2] {
+        assert_eq!(err.lines().count(), 3, "{err}");
+        assert!(err.starts_with("line 51: ") && err.contains("line 121: ") && err.ends_with("2 request(s) failed\n"), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(path.parent().unwrap());
+}
+
+/// Under a pseudo-terminal (`script`) the bar is drawn on stderr with the
+/// file's line count; `--quiet` hides it.
+#[test]
+fn jsonl_progress_bar_only_on_a_terminal() {
+    let (path, n) = jobs_file("bar");
+    let out = path.with_extension("out");
+    let under_pty = |flags: &str| {
+        let cmd = format!("{} plan --jsonl --jobs 2 {flags} {} > {}", env!("CARGO_BIN_EXE_stepstare"), path.display(), out.display());
+        let o = Command::new("script").args(["-qec", &cmd, "/dev/null"]).stdin(Stdio::null()).output().expect("script (util-linux) runs");
+        assert!(o.status.success(), "{o:?}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap().lines().count(), n);
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    let drawn = under_pty("");
+    assert!(drawn.contains(&format!("/{n} lines")), "no bar with the total: {drawn:?}");
+    let quiet = under_pty("--quiet");
+    assert!(!quiet.contains(" lines"), "{quiet:?}");
+    assert!(quiet.contains("2 request(s) failed"), "{quiet:?}");
+    let _ = std::fs::remove_dir_all(path.parent().unwrap());
+}

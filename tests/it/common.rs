@@ -5,7 +5,7 @@ use reqwest::{Client, Response};
 use serde_json::{Value, json};
 use std::sync::Arc;
 use std::time::Duration;
-use stepstare::api::http::{AppState, ServiceConfig, app_with, run_app};
+use stepstare::api::http::{AppState, ServiceConfig, app_with, serve};
 use stepstare::store::{MemoryStore, ProfileStore};
 
 /// A server of the library on 127.0.0.1:0 and a client for it.
@@ -25,13 +25,15 @@ pub async fn spawn_with(cfg: ServiceConfig) -> TestApp {
             "late"
         }),
     );
+    let connections = cfg.connections;
     let app = app_with(AppState::new(store, cfg), extra);
     let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
     let base = format!("http://{}", listener.local_addr().unwrap());
     let (tx, rx) = tokio::sync::oneshot::channel::<()>();
-    tokio::spawn(run_app(
+    tokio::spawn(serve(
         listener,
         app,
+        connections,
         async move {
             let _ = rx.await;
         },

@@ -399,9 +399,10 @@ async fn the_preview_page_is_served_at_the_root_with_a_closed_policy() {
 }
 
 #[tokio::test]
-async fn a_long_batch_answers_late_items_as_timed_out_within_the_deadline() {
-    let cfg =
-        ServiceConfig { plan_deadline: Duration::from_millis(400), request_timeout: Duration::from_secs(5), ..ServiceConfig::default() };
+async fn a_long_batch_gives_each_item_its_own_deadline() {
+    // PSO stops searching at half of the 600 ms request timeout: one item
+    // fits its deadline, twelve in the one expensive lane take seconds.
+    let cfg = ServiceConfig { expensive_threads: 1, ..ServiceConfig::default() }.with_request_timeout(Duration::from_millis(600));
     let app = spawn_with(cfg).await;
     let mut item = plan_inline(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 1500.0}));
     item["method"] = json!("pso");
@@ -413,16 +414,20 @@ async fn a_long_batch_answers_late_items_as_timed_out_within_the_deadline() {
     let body: Value = r.json().await.unwrap();
     let results = body["results"].as_array().unwrap();
     assert_eq!(results.len(), 12);
-    // Twelve PSO plans take seconds; the batch stops planning at its
-    // deadline and says so for each item it did not plan.
-    assert!(took < Duration::from_secs(2), "{took:?}");
-    let late: Vec<&Value> = results.iter().filter(|v| v["status"] == 504).collect();
-    assert!(!late.is_empty(), "{body}");
-    for (i, v) in results.iter().enumerate() {
-        if v["status"] == 504 {
-            assert!(v["detail"].as_str().unwrap().starts_with(&format!("requests[{i}]")), "{v}");
-        } else {
-            assert!(v["metrics"]["coverage_rate"].as_f64().unwrap() >= 0.98, "{v}");
-        }
+    // Waiting behind the batch's own items does not count: every item is
+    // planned, though the whole took longer than one request may.
+    assert!(took > Duration::from_millis(600), "{took:?}");
+    for v in results {
+        assert!(v["metrics"]["coverage_rate"].as_f64().unwrap() >= 0.98, "{v}");
     }
+    // An item that cannot finish in its deadline says which setting that is.
+    let app = spawn_with(ServiceConfig { plan_deadline: Duration::from_millis(50), ..ServiceConfig::default() }).await;
+    let mut slow = plan_inline(json!({"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 2500.0}));
+    slow["method"] = json!("fewest_cells");
+    let body: Value = app.post("/v1/plans/batch", &json!({"requests": [plan_inline(circle()), slow]})).await.json().await.unwrap();
+    assert!(body["results"][0]["cells"].is_array(), "{body}");
+    let late = &body["results"][1];
+    assert_eq!(late["status"], 504, "{body}");
+    let detail = late["detail"].as_str().unwrap();
+    assert!(detail.starts_with("requests[1]: ") && detail.contains("--request-timeout-ms"), "{detail}");
 }

@@ -26,5 +26,6 @@ mod postgres;
 mod quick;
 mod regions;
 mod schedule;
+mod stream;
 mod validation;
 mod wire;
