@@ -151,8 +151,22 @@ async fn streamed_row(
     let singles = run_scenario(&addr, &Target::Post("/v1/plans", bodies.clone()), c, warmup, duration).await?;
     let singles_rps = singles.count as f64 / singles.seconds;
     println!("fresh server {addr}: single POSTs at {c} connections {singles_rps:.0} req/s, {} errors", singles.errors);
-    let streamed = stream::stream_batch(&addr, server.pid(), bodies, n).await?;
-    Ok(singles.errors == 0 && stream::report(&streamed, singles_rps, ratio, 100.0, p99_max))
+    let streamed = stream::stream_batch(&addr, server.pid(), bodies.clone(), n).await?;
+    let mut ok = singles.errors == 0 && stream::report(&streamed, singles_rps, ratio, 100.0, p99_max);
+    // The same lines through curl, as a user would send them.
+    if let Some(curl) = which("curl") {
+        let file = server.dir.join("requests.jsonl");
+        let text: Vec<u8> = (0..n).flat_map(|k| bodies[k % bodies.len()].iter().copied().chain(std::iter::once(b'\n'))).collect();
+        std::fs::write(&file, text).map_err(|e| e.to_string())?;
+        let curled = tokio::task::block_in_place(|| stream::curl_batch(&curl, &addr, server.pid(), &file))?;
+        ok &= stream::report_curl(&curled, n, singles_rps, ratio, 100.0);
+    }
+    Ok(ok)
+}
+
+/// `name` on the `PATH`.
+fn which(name: &str) -> Option<PathBuf> {
+    std::env::var_os("PATH").and_then(|p| std::env::split_paths(&p).map(|d| d.join(name)).find(|f| f.is_file()))
 }
 
 async fn run(args: Args) -> Result<bool, String> {

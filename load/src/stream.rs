@@ -159,6 +159,68 @@ pub fn report(s: &Streamed, singles_rps: f64, min_ratio: f64, max_rss_mb: f64, p
     ok
 }
 
+/// What one curl of a streamed batch measured.
+pub struct Curled {
+    pub lines: u64,
+    pub ok: u64,
+    pub seconds: f64,
+    pub max_rss_kb: u64,
+}
+
+/// `curl --data-binary @file` to the batch path; its answer lines counted.
+pub fn curl_batch(curl: &std::path::Path, addr: &str, pid: u32, file: &std::path::Path) -> Result<Curled, String> {
+    let out = file.with_extension("answers");
+    let start = Instant::now();
+    let mut child = std::process::Command::new(curl)
+        .args(["-sS", "--fail", "--data-binary"])
+        .arg(format!("@{}", file.display()))
+        .args(["-H", "content-type: application/x-ndjson", "-o"])
+        .arg(&out)
+        .arg(format!("http://{addr}/v1/plans/batch"))
+        .spawn()
+        .map_err(|e| format!("cannot run curl: {e}"))?;
+    let mut max_rss_kb = rss_kb(pid);
+    let status = loop {
+        if let Some(s) = child.try_wait().map_err(|e| e.to_string())? {
+            break s;
+        }
+        max_rss_kb = max_rss_kb.max(rss_kb(pid));
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    if !status.success() {
+        return Err(format!("curl failed: {status}"));
+    }
+    let text = std::fs::read(&out).map_err(|e| e.to_string())?;
+    let _ = std::fs::remove_file(&out);
+    let (mut lines, mut ok) = (0, 0);
+    for (k, line) in text.split(|&b| b == b'\n').filter(|l| !l.is_empty()).enumerate() {
+        lines += 1;
+        ok += u64::from(line.starts_with(format!("{{\"index\":{k},\"status\":200,").as_bytes()));
+    }
+    Ok(Curled { lines, ok, seconds, max_rss_kb })
+}
+
+/// Print the curl row and check it as [`report`] does.
+pub fn report_curl(c: &Curled, n: usize, singles_rps: f64, min_ratio: f64, max_rss_mb: f64) -> bool {
+    let rps = c.lines as f64 / c.seconds;
+    let rss_mb = c.max_rss_kb as f64 / 1024.0;
+    println!(
+        "streamed batch through curl: {} lines in {:.2} s = {:.0} plans/s ({:.1} % of single POSTs), {} not 200 in order, server RSS max {:.1} MB",
+        c.lines,
+        c.seconds,
+        rps,
+        100.0 * rps / singles_rps,
+        c.lines - c.ok,
+        rss_mb
+    );
+    let ok = c.lines == n as u64 && c.ok == c.lines && rps >= min_ratio * singles_rps && rss_mb <= max_rss_mb;
+    if !ok {
+        eprintln!("FAIL: the curl batch: {} of {n} lines, {} in order with 200, {rps:.0} plans/s, {rss_mb:.1} MB", c.lines, c.ok);
+    }
+    ok
+}
+
 /// The request body: lines made as hyper asks for them, a few dozen per
 /// frame, so the client holds no more of the body than the socket does.
 mod futures_lines {
