@@ -262,3 +262,36 @@ async fn stalled_connections_are_closed_and_capped() {
     assert!(text.starts_with("HTTP/1.1 200"), "{text}");
     assert!(t >= Duration::from_millis(680) && t < Duration::from_millis(1400), "an idle keep-alive connection closed after {t:?}");
 }
+
+/// Beyond `--max-batch-lines` one problem line says so and the rest is not
+/// read; a body that stops arriving is answered up to where it stopped,
+/// then by a problem line naming `--idle-timeout-ms`.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn too_many_lines_and_a_stalled_body_end_the_batch_with_a_problem() {
+    let connections = Connections { idle_timeout: Duration::from_millis(300), ..Connections::default() };
+    let app = spawn_with(ServiceConfig { max_batch_lines: 3, connections, ..ServiceConfig::default() }).await;
+    let line = circle_at(1000.0).to_string() + "\n";
+    let answers = stream(&app, "", line.repeat(5)).await;
+    assert_eq!(answers.len(), 4, "{answers:?}");
+    assert!(answers[..3].iter().enumerate().all(|(i, a)| a["index"] == i && a["status"] == 200));
+    assert_eq!((answers[3]["index"].as_u64(), answers[3]["status"].as_u64()), (Some(3), Some(413)));
+    assert!(answers[3]["problem"]["detail"].as_str().unwrap().contains("--max-batch-lines"), "{}", answers[3]);
+    let addr = app.base.trim_start_matches("http://").to_string();
+    let text = tokio::task::spawn_blocking(move || {
+        let mut s = std::net::TcpStream::connect(&addr).unwrap();
+        let head = "POST /v1/plans/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/x-ndjson\r\nContent-Length: 100000\r\n\r\n";
+        s.write_all(head.as_bytes()).unwrap();
+        s.write_all(line.repeat(2).as_bytes()).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        let mut text = Vec::new();
+        let _ = s.read_to_end(&mut text);
+        String::from_utf8_lossy(&text).to_string()
+    })
+    .await
+    .unwrap();
+    assert!(text.starts_with("HTTP/1.1 200"), "{text}");
+    let (a, b, c) =
+        (text.find(r#"{"index":0,"status":200,"#), text.find(r#"{"index":1,"status":200,"#), text.find(r#"{"index":2,"status":504,"#));
+    assert!(a < b && b < c && a.is_some(), "{text}");
+    assert!(text.contains("--idle-timeout-ms"), "{text}");
+}

@@ -268,6 +268,7 @@ impl Pending {
 async fn drive(state: AppState, body: Body, order: Order, tx: tokio::sync::mpsc::Sender<Bytes>) {
     let in_flight = state.cfg.batch_in_flight.max(1);
     let max_lines = state.cfg.max_batch_lines;
+    let idle = state.cfg.connections.idle_timeout;
     let mut lines = Lines::new(body.into_data_stream());
     let mut pending = match order {
         Order::Input => Pending::Input(FuturesOrdered::new()),
@@ -283,16 +284,25 @@ async fn drive(state: AppState, body: Body, order: Order, tx: tokio::sync::mpsc:
                     return;
                 }
             }
-            next = lines.next(), if reading && pending.len() < in_flight => match next {
-                None => reading = false,
-                Some((index, _)) if index >= max_lines as u64 => {
+            next = tokio::time::timeout(idle, lines.next()), if reading && pending.len() < in_flight => match next {
+                Err(_) => {
+                    // The client stopped sending: answer what was read.
+                    reading = false;
+                    let e = ApiError::Timeout(format!(
+                        "no byte of the body arrived for {} ms (--idle-timeout-ms); the lines from here on were not read",
+                        idle.as_millis()
+                    ));
+                    pending.push(Box::pin(std::future::ready((lines.index, Err(e.problem())))));
+                }
+                Ok(None) => reading = false,
+                Ok(Some((index, _))) if index >= max_lines as u64 => {
                     reading = false;
                     let e = ApiError::BodyTooLarge(format!(
                         "a streamed batch holds at most {max_lines} lines (--max-batch-lines); the lines from here on were not read"
                     ));
                     pending.push(Box::pin(std::future::ready((index, Err(e.problem())))));
                 }
-                Some((index, line)) => {
+                Ok(Some((index, line))) => {
                     // A body that breaks off (the client went away) ends the
                     // batch after what was read.
                     reading = !matches!(line, Err(Broken::Read(_)));
