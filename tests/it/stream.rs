@@ -295,3 +295,33 @@ async fn too_many_lines_and_a_stalled_body_end_the_batch_with_a_problem() {
     assert!(a < b && b < c && a.is_some(), "{text}");
     assert!(text.contains("--idle-timeout-ms"), "{text}");
 }
+
+/// `Expect: 100-continue` (curl sends it with bodies over a megabyte) is
+/// answered with `100 Continue` before any answer line, so the client does
+/// not wait its second for it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn expect_continue_is_answered_at_once() {
+    let app = spawn_with(ServiceConfig::default()).await;
+    let addr = app.base.trim_start_matches("http://").to_string();
+    let line = circle_at(1000.0).to_string() + "\n";
+    let text = tokio::task::spawn_blocking(move || {
+        let mut s = std::net::TcpStream::connect(&addr).unwrap();
+        let head = format!(
+            "POST /v1/plans/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/x-ndjson\r\nExpect: 100-continue\r\nConnection: close\r\nContent-Length: {}\r\n\r\n",
+            line.len()
+        );
+        s.write_all(head.as_bytes()).unwrap();
+        s.set_read_timeout(Some(Duration::from_millis(500))).unwrap();
+        let mut buf = [0u8; 64];
+        let k = s.read(&mut buf).expect("an interim answer within 500 ms");
+        assert!(buf[..k].starts_with(b"HTTP/1.1 100 Continue\r\n"), "{}", String::from_utf8_lossy(&buf[..k]));
+        s.write_all(line.as_bytes()).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        let mut text = Vec::new();
+        let _ = s.read_to_end(&mut text);
+        String::from_utf8_lossy(&text).to_string()
+    })
+    .await
+    .unwrap();
+    assert!(text.contains("HTTP/1.1 200 OK") && text.contains(r#"{"index":0,"status":200,"#), "{text}");
+}

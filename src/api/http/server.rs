@@ -19,7 +19,8 @@ use tower::ServiceExt;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Connections {
     /// Open connections at most; beyond it new ones wait in the listen
-    /// backlog until one closes.
+    /// backlog until one closes. Lowered to what the open-file limit
+    /// allows, with a warning.
     pub max: usize,
     /// From the first byte of a request until its head (request line and
     /// headers) is complete; the connection is closed after it.
@@ -54,7 +55,8 @@ pub async fn serve(
     shutdown: impl std::future::Future<Output = ()> + Send + 'static,
     drain: Duration,
 ) -> std::io::Result<()> {
-    let slots = Arc::new(tokio::sync::Semaphore::new(limits.max.max(1)));
+    let slots = Arc::new(tokio::sync::Semaphore::new(connection_cap(limits.max)));
+    let mut last_warning: Option<Instant> = None;
     let (stop, stopping) = tokio::sync::watch::channel(false);
     let mut open = tokio::task::JoinSet::new();
     tokio::pin!(shutdown);
@@ -69,8 +71,12 @@ pub async fn serve(
                 Ok((stream, _)) => stream,
                 Err(e) => {
                     // Out of file descriptors or the like: the connections
-                    // already open still work; try again shortly.
-                    tracing::warn!(error = %e, "accepting a connection failed");
+                    // already open still work; try again shortly, and say
+                    // so at most once a second.
+                    if last_warning.is_none_or(|t| t.elapsed() >= Duration::from_secs(1)) {
+                        tracing::warn!(error = %e, "accepting a connection failed");
+                        last_warning = Some(Instant::now());
+                    }
                     tokio::time::sleep(Duration::from_millis(50)).await;
                     continue;
                 }
@@ -88,6 +94,35 @@ pub async fn serve(
         open.shutdown().await;
     }
     Ok(())
+}
+
+/// File descriptors kept for the listener, the store, logs and the like.
+const SPARE_FILES: u64 = 64;
+
+/// `max` connections, or fewer where the process's open-file limit would
+/// make accepting them fail (then it says so).
+fn connection_cap(max: usize) -> usize {
+    let max = max.max(1);
+    match open_file_limit() {
+        Some(limit) if (max as u64).saturating_add(SPARE_FILES) > limit => {
+            let cap = limit.saturating_sub(SPARE_FILES).max(1) as usize;
+            tracing::warn!(
+                max_connections = max,
+                open_file_limit = limit,
+                cap,
+                "the open-file limit (ulimit -n) is below --max-connections; accepting at most {cap} connections"
+            );
+            cap
+        }
+        _ => max,
+    }
+}
+
+/// The soft limit on open files, where `/proc` tells it (Linux).
+fn open_file_limit() -> Option<u64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits.lines().find(|l| l.starts_with("Max open files"))?;
+    line.trim_start_matches("Max open files").split_whitespace().next()?.parse().ok()
 }
 
 async fn connection(
@@ -253,5 +288,20 @@ impl AsyncWrite for Watched {
 
     fn is_write_vectored(&self) -> bool {
         self.inner.is_write_vectored()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The open-file limit is read (these machines run Linux), and a cap
+    /// above it is lowered below it.
+    #[test]
+    fn the_cap_stays_below_the_open_file_limit() {
+        let limit = open_file_limit().expect("/proc/self/limits names the open-file limit");
+        assert!(limit > SPARE_FILES);
+        assert_eq!(connection_cap(8), 8);
+        assert_eq!(connection_cap(usize::MAX) as u64, limit - SPARE_FILES);
     }
 }

@@ -141,7 +141,7 @@ async fn create_batch(
     let Query(query) = query.map_err(|e| ApiError::invalid("order", format!("expected input or completion ({})", e.body_text())))?;
     let ct = req.headers().get(header::CONTENT_TYPE).and_then(|v| v.to_str().ok()).unwrap_or("");
     if ct.split(';').next().unwrap_or("").trim().eq_ignore_ascii_case(NDJSON) {
-        return Ok(stream::answer(state, req.into_body(), query.order));
+        return Ok(stream::answer(state, req.into_body(), query.order).await);
     }
     let JsonBody(batch) = JsonBody::<BatchRequest>::from_request(req, &state).await?;
     json_batch(state, batch).await

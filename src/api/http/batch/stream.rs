@@ -15,7 +15,14 @@ use std::pin::Pin;
 /// The answer lines of a streamed batch, written by a driver task that
 /// reads the body, spawns the items and forwards their answers; the
 /// driver ends (aborting what is left) when this body is dropped.
-pub(super) fn answer(state: AppState, body: Body, order: Order) -> Response {
+///
+/// The body's first bytes are awaited before the answer begins: that read
+/// is what sends a client's `Expect: 100-continue` its `100 Continue`
+/// (curl sends it with bodies over a megabyte, then waits a second for it).
+pub(super) async fn answer(state: AppState, body: Body, order: Order) -> Response {
+    let mut body = body.into_data_stream();
+    let first = tokio::time::timeout(state.cfg.connections.idle_timeout, body.next()).await.unwrap_or(None);
+    let body = futures_util::stream::iter(first).chain(body);
     let (tx, rx) = tokio::sync::mpsc::channel::<Bytes>(16);
     tokio::spawn(drive(state, body, order, tx));
     let lines =
@@ -54,11 +61,14 @@ impl Pending {
     }
 }
 
-async fn drive(state: AppState, body: Body, order: Order, tx: tokio::sync::mpsc::Sender<Bytes>) {
+async fn drive<S>(state: AppState, body: S, order: Order, tx: tokio::sync::mpsc::Sender<Bytes>)
+where
+    S: futures_util::Stream<Item = Result<Bytes, axum::Error>> + Unpin + Send + 'static,
+{
     let in_flight = state.cfg.batch_in_flight.max(1);
     let max_lines = state.cfg.max_batch_lines;
     let idle = state.cfg.connections.idle_timeout;
-    let mut lines = Lines::new(body.into_data_stream());
+    let mut lines = Lines::new(body);
     let mut pending = match order {
         Order::Input => Pending::Input(FuturesOrdered::new()),
         Order::Completion => Pending::Completion(FuturesUnordered::new()),
