@@ -152,14 +152,14 @@ async fn streamed_row(
     let singles_rps = singles.count as f64 / singles.seconds;
     println!("fresh server {addr}: single POSTs at {c} connections {singles_rps:.0} req/s, {} errors", singles.errors);
     let streamed = stream::stream_batch(&addr, server.pid(), bodies.clone(), n).await?;
-    let mut ok = singles.errors == 0 && stream::report(&streamed, singles_rps, ratio, 100.0, p99_max);
+    let mut ok = singles.errors == 0 && stream::report("streamed batch", &streamed, n, singles_rps, ratio, 100.0, p99_max);
     // The same lines through curl, as a user would send them.
     if let Some(curl) = which("curl") {
         let file = server.dir.join("requests.jsonl");
         let text: Vec<u8> = (0..n).flat_map(|k| bodies[k % bodies.len()].iter().copied().chain(std::iter::once(b'\n'))).collect();
         std::fs::write(&file, text).map_err(|e| e.to_string())?;
         let curled = tokio::task::block_in_place(|| stream::curl_batch(&curl, &addr, server.pid(), &file))?;
-        ok &= stream::report_curl(&curled, n, singles_rps, ratio, 100.0);
+        ok &= stream::report("streamed batch through curl", &curled, n, singles_rps, ratio, 100.0, p99_max);
     }
     Ok(ok)
 }

@@ -22,8 +22,9 @@ pub struct Streamed {
     pub max_rss_kb: u64,
     /// Before the batch began.
     pub start_rss_kb: u64,
-    /// Single plans sent beside the batch, one at a time on one connection.
-    pub beside: Histogram<u64>,
+    /// Single plans sent beside the batch, one at a time on one connection
+    /// (the curl row sends none).
+    pub beside: Option<Histogram<u64>>,
 }
 
 /// The resident set of process `pid`, kB (0 where /proc cannot tell).
@@ -97,8 +98,7 @@ pub async fn stream_batch(addr: &str, pid: u32, bodies: Arc<Vec<Bytes>>, n: usiz
             // The head of a line names its index and status; the plan
             // after it is not parsed (the client must keep up).
             let head = std::str::from_utf8(&line[..line.len().min(64)]).unwrap_or("");
-            let expect = format!("{{\"index\":{lines},\"status\":200,");
-            if !head.starts_with(&expect) {
+            if !is_next(head.as_bytes(), lines) {
                 failed += 1;
                 if failed <= 3 {
                     eprintln!("streamed line {lines}: {}", String::from_utf8_lossy(&line[..line.len().min(300)]));
@@ -111,18 +111,23 @@ pub async fn stream_batch(addr: &str, pid: u32, bodies: Arc<Vec<Bytes>>, n: usiz
     done.store(true, Ordering::Relaxed);
     let _ = sampler.await;
     let beside = beside.await.map_err(|e| e.to_string())?;
-    Ok(Streamed { lines, failed, seconds, max_rss_kb: max_rss.load(Ordering::Relaxed), start_rss_kb, beside })
+    Ok(Streamed { lines, failed, seconds, max_rss_kb: max_rss.load(Ordering::Relaxed), start_rss_kb, beside: Some(beside) })
 }
 
-/// Print the streamed row and check it against single POSTs at
-/// `singles_rps`: throughput at least `min_ratio` of theirs, memory at
-/// most `max_rss_mb`, single plans beside it within `p99_max` ms.
-pub fn report(s: &Streamed, singles_rps: f64, min_ratio: f64, max_rss_mb: f64, p99_max: f64) -> bool {
+/// Whether `line` answers input line `k` with a plan.
+fn is_next(line: &[u8], k: u64) -> bool {
+    line.starts_with(format!("{{\"index\":{k},\"status\":200,").as_bytes())
+}
+
+/// Print the streamed row `label` and check it against single POSTs at
+/// `singles_rps`: all `n` lines the next index with 200, throughput at
+/// least `min_ratio` of theirs, memory at most `max_rss_mb`, single plans
+/// beside it (where sent) within `p99_max` ms.
+pub fn report(label: &str, s: &Streamed, n: usize, singles_rps: f64, min_ratio: f64, max_rss_mb: f64, p99_max: f64) -> bool {
     let rps = s.lines as f64 / s.seconds;
     let rss_mb = s.max_rss_kb as f64 / 1024.0;
-    let p99 = ms(s.beside.value_at_quantile(0.99));
     println!(
-        "streamed batch: {} lines in {:.2} s = {:.0} plans/s ({:.1} % of single POSTs at {:.0} req/s), {} failed, server RSS {:.1} MB before, max {:.1} MB",
+        "{label}: {} lines in {:.2} s = {:.0} plans/s ({:.1} % of single POSTs at {:.0} req/s), {} failed, server RSS {:.1} MB before, max {:.1} MB",
         s.lines,
         s.seconds,
         rps,
@@ -132,43 +137,38 @@ pub fn report(s: &Streamed, singles_rps: f64, min_ratio: f64, max_rss_mb: f64, p
         s.start_rss_kb as f64 / 1024.0,
         rss_mb
     );
-    println!(
-        "  single plans beside it: {} answered, p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms",
-        s.beside.len(),
-        ms(s.beside.value_at_quantile(0.5)),
-        p99,
-        ms(s.beside.max())
-    );
     let mut ok = true;
-    if s.failed > 0 || s.lines == 0 {
-        eprintln!("FAIL: streamed batch: {} of {} lines not the next index with status 200", s.failed, s.lines);
+    if s.failed > 0 || s.lines != n as u64 {
+        eprintln!("FAIL: {label}: {} of {} lines ({n} sent) not the next index with status 200", s.failed, s.lines);
         ok = false;
     }
     if rps < min_ratio * singles_rps {
-        eprintln!("FAIL: streamed batch {rps:.0} plans/s < {min_ratio} × single POSTs ({singles_rps:.0} req/s)");
+        eprintln!("FAIL: {label} {rps:.0} plans/s < {min_ratio} × single POSTs ({singles_rps:.0} req/s)");
         ok = false;
     }
     if rss_mb > max_rss_mb {
-        eprintln!("FAIL: server RSS {rss_mb:.1} MB > {max_rss_mb} MB during the streamed batch");
+        eprintln!("FAIL: server RSS {rss_mb:.1} MB > {max_rss_mb} MB during the {label}");
         ok = false;
     }
-    if p99 > p99_max {
-        eprintln!("FAIL: single plans beside the streamed batch: p99 {p99:.3} ms > {p99_max} ms");
-        ok = false;
+    if let Some(beside) = &s.beside {
+        let p99 = ms(beside.value_at_quantile(0.99));
+        println!(
+            "  single plans beside it: {} answered, p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms",
+            beside.len(),
+            ms(beside.value_at_quantile(0.5)),
+            p99,
+            ms(beside.max())
+        );
+        if p99 > p99_max {
+            eprintln!("FAIL: single plans beside the {label}: p99 {p99:.3} ms > {p99_max} ms");
+            ok = false;
+        }
     }
     ok
 }
 
-/// What one curl of a streamed batch measured.
-pub struct Curled {
-    pub lines: u64,
-    pub ok: u64,
-    pub seconds: f64,
-    pub max_rss_kb: u64,
-}
-
 /// `curl --data-binary @file` to the batch path; its answer lines counted.
-pub fn curl_batch(curl: &std::path::Path, addr: &str, pid: u32, file: &std::path::Path) -> Result<Curled, String> {
+pub fn curl_batch(curl: &std::path::Path, addr: &str, pid: u32, file: &std::path::Path) -> Result<Streamed, String> {
     let out = file.with_extension("answers");
     let start = Instant::now();
     let mut child = std::process::Command::new(curl)
@@ -179,7 +179,8 @@ pub fn curl_batch(curl: &std::path::Path, addr: &str, pid: u32, file: &std::path
         .arg(format!("http://{addr}/v1/plans/batch"))
         .spawn()
         .map_err(|e| format!("cannot run curl: {e}"))?;
-    let mut max_rss_kb = rss_kb(pid);
+    let start_rss_kb = rss_kb(pid);
+    let mut max_rss_kb = start_rss_kb;
     let status = loop {
         if let Some(s) = child.try_wait().map_err(|e| e.to_string())? {
             break s;
@@ -193,32 +194,12 @@ pub fn curl_batch(curl: &std::path::Path, addr: &str, pid: u32, file: &std::path
     }
     let text = std::fs::read(&out).map_err(|e| e.to_string())?;
     let _ = std::fs::remove_file(&out);
-    let (mut lines, mut ok) = (0, 0);
-    for (k, line) in text.split(|&b| b == b'\n').filter(|l| !l.is_empty()).enumerate() {
+    let (mut lines, mut failed) = (0, 0);
+    for line in text.split(|&b| b == b'\n').filter(|l| !l.is_empty()) {
+        failed += u64::from(!is_next(line, lines));
         lines += 1;
-        ok += u64::from(line.starts_with(format!("{{\"index\":{k},\"status\":200,").as_bytes()));
     }
-    Ok(Curled { lines, ok, seconds, max_rss_kb })
-}
-
-/// Print the curl row and check it as [`report`] does.
-pub fn report_curl(c: &Curled, n: usize, singles_rps: f64, min_ratio: f64, max_rss_mb: f64) -> bool {
-    let rps = c.lines as f64 / c.seconds;
-    let rss_mb = c.max_rss_kb as f64 / 1024.0;
-    println!(
-        "streamed batch through curl: {} lines in {:.2} s = {:.0} plans/s ({:.1} % of single POSTs), {} not 200 in order, server RSS max {:.1} MB",
-        c.lines,
-        c.seconds,
-        rps,
-        100.0 * rps / singles_rps,
-        c.lines - c.ok,
-        rss_mb
-    );
-    let ok = c.lines == n as u64 && c.ok == c.lines && rps >= min_ratio * singles_rps && rss_mb <= max_rss_mb;
-    if !ok {
-        eprintln!("FAIL: the curl batch: {} of {n} lines, {} in order with 200, {rps:.0} plans/s, {rss_mb:.1} MB", c.lines, c.ok);
-    }
-    ok
+    Ok(Streamed { lines, failed, seconds, max_rss_kb, start_rss_kb, beside: None })
 }
 
 /// The request body: lines made as hyper asks for them, a few dozen per

@@ -1,7 +1,7 @@
 //! `stepstare serve`: the HTTP planning service.
 
 use std::process::ExitCode;
-use stepstare::api::http::{AppState, Connections, ServiceConfig};
+use stepstare::api::http::{AppState, BATCH_IN_FLIGHT_PER_THREAD, Connections, ServiceConfig};
 use stepstare::coverage::PlanOptions;
 use stepstare::path::TourOptions;
 
@@ -139,7 +139,7 @@ pub fn run(args: ServeArgs) -> ExitCode {
     let mut cfg = ServiceConfig {
         body_limit: args.body_limit,
         max_batch: args.max_batch,
-        batch_in_flight: args.batch_in_flight.map_or(4 * planner_threads, |n| n as usize),
+        batch_in_flight: args.batch_in_flight.map_or(BATCH_IN_FLIGHT_PER_THREAD * planner_threads, |n| n as usize),
         max_batch_lines: args.max_batch_lines,
         connections: Connections {
             max: args.max_connections as usize,

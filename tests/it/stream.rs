@@ -94,6 +94,26 @@ async fn completion_order_lets_fast_lines_pass_a_slow_one() {
     assert_eq!(v["errors"][0]["field"], "order");
 }
 
+/// Send a streamed batch's head (with `headers` added) to `addr` by hand,
+/// read the interim answer where `headers` expect one, then send `body`;
+/// what the server answered by the time it closed (or 5 s).
+fn by_hand(addr: &str, headers: &str, length: usize, body: &[u8]) -> String {
+    let mut s = std::net::TcpStream::connect(addr).unwrap();
+    let head = format!(
+        "POST /v1/plans/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/x-ndjson\r\n{headers}Content-Length: {length}\r\n\r\n"
+    );
+    s.write_all(head.as_bytes()).unwrap();
+    s.set_read_timeout(Some(Duration::from_millis(500))).unwrap();
+    let mut interim = [0u8; 64];
+    let k = if headers.contains("Expect") { s.read(&mut interim).expect("an interim answer within 500 ms") } else { 0 };
+    let interim = String::from_utf8_lossy(&interim[..k]).to_string();
+    s.write_all(body).unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+    let mut text = Vec::new();
+    let _ = s.read_to_end(&mut text);
+    interim + &String::from_utf8_lossy(&text)
+}
+
 fn rss_kb(pid: u32) -> u64 {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
     status.lines().find_map(|l| l.strip_prefix("VmRSS:")).and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok()).unwrap()
@@ -277,18 +297,7 @@ async fn too_many_lines_and_a_stalled_body_end_the_batch_with_a_problem() {
     assert_eq!((answers[3]["index"].as_u64(), answers[3]["status"].as_u64()), (Some(3), Some(413)));
     assert!(answers[3]["problem"]["detail"].as_str().unwrap().contains("--max-batch-lines"), "{}", answers[3]);
     let addr = app.base.trim_start_matches("http://").to_string();
-    let text = tokio::task::spawn_blocking(move || {
-        let mut s = std::net::TcpStream::connect(&addr).unwrap();
-        let head = "POST /v1/plans/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/x-ndjson\r\nContent-Length: 100000\r\n\r\n";
-        s.write_all(head.as_bytes()).unwrap();
-        s.write_all(line.repeat(2).as_bytes()).unwrap();
-        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
-        let mut text = Vec::new();
-        let _ = s.read_to_end(&mut text);
-        String::from_utf8_lossy(&text).to_string()
-    })
-    .await
-    .unwrap();
+    let text = tokio::task::spawn_blocking(move || by_hand(&addr, "", 100_000, line.repeat(2).as_bytes())).await.unwrap();
     assert!(text.starts_with("HTTP/1.1 200"), "{text}");
     let (a, b, c) =
         (text.find(r#"{"index":0,"status":200,"#), text.find(r#"{"index":1,"status":200,"#), text.find(r#"{"index":2,"status":504,"#));
@@ -304,24 +313,10 @@ async fn expect_continue_is_answered_at_once() {
     let app = spawn_with(ServiceConfig::default()).await;
     let addr = app.base.trim_start_matches("http://").to_string();
     let line = circle_at(1000.0).to_string() + "\n";
-    let text = tokio::task::spawn_blocking(move || {
-        let mut s = std::net::TcpStream::connect(&addr).unwrap();
-        let head = format!(
-            "POST /v1/plans/batch HTTP/1.1\r\nHost: x\r\nContent-Type: application/x-ndjson\r\nExpect: 100-continue\r\nConnection: close\r\nContent-Length: {}\r\n\r\n",
-            line.len()
-        );
-        s.write_all(head.as_bytes()).unwrap();
-        s.set_read_timeout(Some(Duration::from_millis(500))).unwrap();
-        let mut buf = [0u8; 64];
-        let k = s.read(&mut buf).expect("an interim answer within 500 ms");
-        assert!(buf[..k].starts_with(b"HTTP/1.1 100 Continue\r\n"), "{}", String::from_utf8_lossy(&buf[..k]));
-        s.write_all(line.as_bytes()).unwrap();
-        s.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
-        let mut text = Vec::new();
-        let _ = s.read_to_end(&mut text);
-        String::from_utf8_lossy(&text).to_string()
-    })
-    .await
-    .unwrap();
+    let text =
+        tokio::task::spawn_blocking(move || by_hand(&addr, "Expect: 100-continue\r\nConnection: close\r\n", line.len(), line.as_bytes()))
+            .await
+            .unwrap();
+    assert!(text.starts_with("HTTP/1.1 100 Continue\r\n"), "{text}");
     assert!(text.contains("HTTP/1.1 200 OK") && text.contains(r#"{"index":0,"status":200,"#), "{text}");
 }

@@ -22,7 +22,7 @@ pub use extract::{AcceptGeoJson, EntityTag, IfMatch, JsonBody, quality};
 pub use ops::Status;
 pub use profiles::StoredProfile;
 pub use server::{Connections, serve};
-pub use state::{AppState, Lane, Queue};
+pub use state::{AppState, Lane};
 
 use crate::planner::Limits;
 use axum::extract::DefaultBodyLimit;
@@ -64,6 +64,10 @@ pub struct ServiceConfig {
     pub connections: Connections,
 }
 
+/// A batch's items in flight per planner thread, by default: enough to
+/// keep every lane busy while answers wait to be written.
+pub const BATCH_IN_FLIGHT_PER_THREAD: usize = 4;
+
 impl Default for ServiceConfig {
     /// The service's defaults, the ones `stepstare serve` documents.
     fn default() -> Self {
@@ -72,7 +76,7 @@ impl Default for ServiceConfig {
             limits: Limits::default(),
             body_limit: 2 * 1024 * 1024,
             max_batch: 100,
-            batch_in_flight: 4 * planner_threads,
+            batch_in_flight: BATCH_IN_FLIGHT_PER_THREAD * planner_threads,
             max_batch_lines: 1_000_000,
             request_timeout: Duration::ZERO,
             plan_deadline: Duration::ZERO,

@@ -83,6 +83,9 @@ pub struct BatchLine {
     /// The status a single `POST /v1/plans` of this line would have had.
     pub status: u16,
     /// The answer (a plan, or what `format` asks for), when `status` is 200.
+    // Lines with a plan are written by hand around the rendered text
+    // (`stream::line_bytes`), so this is `None` whenever it is serialised;
+    // it is here for the schema.
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schema(value_type = Option<PlanResponse>)]
     pub plan: Option<Box<serde_json::value::RawValue>>,
