@@ -50,6 +50,11 @@ pub enum ApiError {
     /// 503: the profile store cannot be reached.
     #[error("{0}")]
     StoreUnavailable(String),
+    /// 503 at `/readyz`: the server received SIGTERM and is about to stop.
+    #[error(
+        "shutting down: this server received a stop signal; it serves open and new requests for --shutdown-delay-ms (STEPSTARE_SHUTDOWN_DELAY_MS), then drains"
+    )]
+    ShuttingDown,
     /// 504: planning or the whole request ran out of time.
     #[error("{0}")]
     Timeout(String),
@@ -95,6 +100,7 @@ impl ApiError {
             ApiError::TooManyCells(_) => kind("too-many-cells", "Plan too large", 422),
             ApiError::Overloaded => kind("overloaded", "Service overloaded", 503),
             ApiError::StoreUnavailable(_) => kind("store-unavailable", "Store unavailable", 503),
+            ApiError::ShuttingDown => kind("shutting-down", "Shutting down", 503),
             ApiError::Timeout(_) => kind("timeout", "Timed out", 504),
             ApiError::Internal(_) => kind("internal", "Internal error", 500),
         }

@@ -80,7 +80,12 @@ pub struct ServeArgs {
     /// When set, profile writes need `Authorization: Bearer <token>`.
     #[arg(long, env = "STEPSTARE_API_TOKEN", hide_env_values = true)]
     pub api_token: Option<String>,
-    /// After SIGTERM or Ctrl-C, wait at most this long for open requests.
+    /// After SIGTERM or Ctrl-C, answer `/readyz` with 503 but keep serving
+    /// (new connections too) for this many milliseconds before draining,
+    /// so that a load balancer has stopped sending here first.
+    #[arg(long, env = "STEPSTARE_SHUTDOWN_DELAY_MS", default_value_t = 0)]
+    pub shutdown_delay_ms: u64,
+    /// Then wait at most this long for open requests.
     #[arg(long, env = "STEPSTARE_DRAIN_TIMEOUT_MS", default_value_t = 10_000)]
     pub drain_timeout_ms: u64,
     /// Log format.
@@ -110,7 +115,7 @@ fn init_logs(format: LogFormat) {
     }
 }
 
-async fn shutdown_signal() {
+async fn stop_signal() {
     let ctrl_c = async {
         let _ = tokio::signal::ctrl_c().await;
     };
@@ -126,6 +131,17 @@ async fn shutdown_signal() {
     #[cfg(not(unix))]
     let term = std::future::pending::<()>();
     tokio::select! { _ = ctrl_c => {}, _ = term => {} }
+}
+
+/// Resolves when the server should stop accepting and drain: `delay` after
+/// the stop signal, during which `/readyz` already answers 503.
+async fn shutdown_signal(state: AppState, delay: std::time::Duration) {
+    stop_signal().await;
+    state.begin_shutdown();
+    if !delay.is_zero() {
+        tracing::info!(shutdown_delay_ms = delay.as_millis() as u64, "shutdown signal received; not ready, still serving");
+        tokio::time::sleep(delay).await;
+    }
     tracing::info!("shutdown signal received; draining");
 }
 
@@ -172,11 +188,13 @@ pub fn run(args: ServeArgs) -> ExitCode {
         }
     };
     let drain = std::time::Duration::from_millis(args.drain_timeout_ms);
+    let delay = std::time::Duration::from_millis(args.shutdown_delay_ms);
     let result = rt.block_on(async move {
         let listener = tokio::net::TcpListener::bind(&args.listen).await?;
         let addr = listener.local_addr()?;
         tracing::info!(%addr, database = %args.database, "listening on http://{addr}");
-        stepstare::api::http::run(listener, AppState::new(store, cfg), shutdown_signal(), drain).await
+        let state = AppState::new(store, cfg);
+        stepstare::api::http::run(listener, state.clone(), shutdown_signal(state, delay), drain).await
     });
     // Planning jobs still running after the drain deadline were cancelled
     // with their requests; do not wait for them (a runtime's drop would).

@@ -168,3 +168,40 @@ fn healthcheck_command_reports_the_service_state() {
     drop(rt);
     assert!(!run("http://127.0.0.1:9/healthz").success(), "nothing listens there: unhealthy");
 }
+
+/// After SIGTERM with a shutdown delay, `/readyz` turns 503 at once while
+/// new connections and plans are still served; the server stops, with exit
+/// 0, only once the delay has passed.
+#[tokio::test]
+async fn sigterm_turns_readyz_away_but_serves_until_the_delay_ends() {
+    const DELAY: Duration = Duration::from_millis(1500);
+    let (mut child, base) = crate::common::start_binary_with("memory://", &["--shutdown-delay-ms", &DELAY.as_millis().to_string()]);
+    // A fresh connection per request: new connections must be accepted too.
+    let c = reqwest::Client::builder().pool_max_idle_per_host(0).build().unwrap();
+    assert_eq!(c.get(format!("{base}/readyz")).send().await.unwrap().status(), 200);
+    let signalled = std::time::Instant::now();
+    crate::common::sigterm(child.id());
+    let mut not_ready = None;
+    while not_ready.is_none() && signalled.elapsed() < DELAY / 2 {
+        let r = c.get(format!("{base}/readyz")).send().await.unwrap();
+        if r.status() == 503 {
+            not_ready = Some(crate::common::problem(r, 503).await);
+        }
+    }
+    let problem = not_ready.expect("/readyz answered 503 within half the delay");
+    assert_eq!(problem["type"], "/problems/shutting-down");
+    assert!(problem["detail"].as_str().unwrap().contains("--shutdown-delay-ms"), "{problem}");
+    let mut served = 0;
+    while signalled.elapsed() < DELAY * 3 / 4 {
+        assert_eq!(c.get(format!("{base}/healthz")).send().await.unwrap().status(), 200);
+        let r = c.post(format!("{base}/v1/plans")).json(&plan_body()).send().await.unwrap();
+        assert_eq!(r.status(), 200, "plans are served during the delay");
+        served += 1;
+    }
+    assert!(served > 0);
+    assert!(child.try_wait().unwrap().is_none(), "the server stopped before its delay passed");
+    let status = tokio::task::spawn_blocking(move || child.wait().unwrap()).await.unwrap();
+    let stopped = signalled.elapsed();
+    assert!(status.success(), "exit {status:?}");
+    assert!(stopped >= DELAY && stopped < DELAY + Duration::from_secs(5), "stopped after {stopped:?}");
+}

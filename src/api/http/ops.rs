@@ -34,15 +34,19 @@ async fn healthz() -> axum::Json<Status> {
     axum::Json(Status { status: "ok".into() })
 }
 
-/// Readiness: the profile store answers.
+/// Readiness: the profile store answers, and the server is not shutting
+/// down.
 #[utoipa::path(
     get, path = "/readyz", tag = "operations",
     responses(
         (status = 200, description = "Ready", body = Status),
-        (status = 503, description = "Store unreachable", body = Problem, content_type = "application/problem+json"),
+        (status = 503, description = "Store unreachable, or shutting down", body = Problem, content_type = "application/problem+json"),
     )
 )]
 async fn readyz(State(state): State<AppState>) -> Result<axum::Json<Status>, ApiError> {
+    if state.shutting_down() {
+        return Err(ApiError::ShuttingDown);
+    }
     state.store(|s| s.ping()).await?;
     Ok(axum::Json(Status { status: "ready".into() }))
 }

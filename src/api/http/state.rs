@@ -7,6 +7,7 @@ use crate::api::error::ApiError;
 use crate::budget::Budget;
 use crate::store::{ProfileRecord, ProfileStore, StoreError};
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use tokio::sync::Semaphore;
 
 /// Which planner lane a job queues in.
@@ -39,6 +40,7 @@ pub struct AppState {
     interactive: Arc<Semaphore>,
     expensive: Arc<Semaphore>,
     pub(super) metrics: Arc<Metrics>,
+    stopping: Arc<AtomicBool>,
 }
 
 impl AppState {
@@ -46,7 +48,21 @@ impl AppState {
     pub fn new(store: Arc<dyn ProfileStore>, cfg: ServiceConfig) -> Self {
         let interactive = Arc::new(Semaphore::new(cfg.planner_threads.max(1)));
         let expensive = Arc::new(Semaphore::new(cfg.expensive_threads.max(1)));
-        AppState { store, cfg: Arc::new(cfg), interactive, expensive, metrics: Arc::new(Metrics::default()) }
+        let stopping = Arc::new(AtomicBool::new(false));
+        AppState { store, cfg: Arc::new(cfg), interactive, expensive, metrics: Arc::new(Metrics::default()), stopping }
+    }
+
+    /// From now on `/readyz` answers 503, so that load balancers stop
+    /// sending new requests here; every other route is served as before
+    /// until the server itself stops (`stepstare serve` calls this on
+    /// SIGTERM, then waits `--shutdown-delay-ms`).
+    pub fn begin_shutdown(&self) {
+        self.stopping.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether [`AppState::begin_shutdown`] was called.
+    pub(super) fn shutting_down(&self) -> bool {
+        self.stopping.load(Ordering::Relaxed)
     }
 
     /// Run blocking store work off the reactor, counting unreachable-store errors.
