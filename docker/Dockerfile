@@ -37,7 +37,10 @@ RUN touch src/main.rs src/lib.rs load/src/main.rs && cargo build --release --loc
 
 # --- runtime stage: a small Debian with the binary, as a non-root user ---
 FROM debian:bookworm-slim AS runtime
-RUN useradd --system --uid 10001 --home-dir /data --shell /usr/sbin/nologin stepstare \
+# uid and gid 10001: the Kubernetes manifests' runAsUser, runAsGroup and
+# fsGroup (tests/it/kubernetes.rs checks that they agree).
+RUN groupadd --system --gid 10001 stepstare \
+ && useradd --system --uid 10001 --gid 10001 --home-dir /data --shell /usr/sbin/nologin stepstare \
  && mkdir -p /data && chown stepstare:stepstare /data
 COPY --from=build /src/target/release/stepstare /usr/local/bin/stepstare
 ENV STEPSTARE_LISTEN=0.0.0.0:8080 \

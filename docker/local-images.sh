@@ -5,20 +5,32 @@
 #                              Debian mirror apt uses here, slimmed, imported
 #   rust:<version>-slim-bookworm  that base + gcc/libc6-dev + this machine's
 #                              own Rust toolchain (the same version, copied in)
+# and, when asked for with `postgres`, the PostgreSQL image that
+# deploy/kubernetes/overlays/replicas runs:
+#   postgres:<major>-bookworm  that base + Debian's postgresql-<major>, the
+#                              postgres user as uid 999 and an entry point
+#                              with the official image's variables
+#                              (docker/postgres-entrypoint.sh)
 # Idempotent: an image that exists (or can be pulled) is left alone. With
 # registry access, plain `docker build` needs none of this.
 #
-# Usage: docker/local-images.sh [podman|docker]   (default: podman)
+# Usage: docker/local-images.sh [podman|docker] [postgres]   (default: podman)
 # Needs root (debootstrap), debootstrap, and the container tool.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tool=${1:-podman}
+want_postgres=${2:-}
 
 # The names, read from the Dockerfile so the two cannot drift apart.
 rust_image=$(awk '/^FROM .* AS build/ {print $2}' docker/Dockerfile)
 debian_image=$(awk '/^FROM .* AS runtime/ {print $2}' docker/Dockerfile)
 [[ $rust_image == rust:*-slim-bookworm && $debian_image == debian:bookworm-slim ]] || {
   echo "local-images.sh: unexpected base images '$rust_image' / '$debian_image' in docker/Dockerfile" >&2
+  exit 1
+}
+postgres_image=$(awk '$1 == "image:" && $2 ~ /^postgres:/ {print $2}' deploy/kubernetes/overlays/replicas/postgresql.yaml)
+[[ $postgres_image =~ ^postgres:[0-9]+-bookworm$ ]] || {
+  echo "local-images.sh: unexpected image '$postgres_image' in deploy/kubernetes/overlays/replicas/postgresql.yaml" >&2
   exit 1
 }
 # Short names resolve to Docker Hub's library; tag them so, so that a
@@ -124,4 +136,34 @@ RUN mkdir -p /usr/local/cargo/bin \\
 EOF
   "$tool" build --network host -q -t "$(qualified "$rust_image")" "$work/ctx" >/dev/null
   echo "local-images.sh: made $rust_image (Rust $host from this machine)"
+fi
+
+if [[ $want_postgres == postgres ]] && ! have "$postgres_image"; then
+  major=${postgres_image#postgres:}
+  major=${major%%-*}
+  mkdir -p "$work/pg"
+  cp docker/postgres-entrypoint.sh "$work/pg/entrypoint.sh"
+  # As in the official image: the postgres user is uid and gid 999 (made
+  # before the package, which then keeps it), no cluster made at install,
+  # the server's binaries on the PATH.
+  cat >"$work/pg/Containerfile" <<EOF
+FROM $(qualified "$debian_image")
+RUN groupadd --system --gid 999 postgres \\
+ && useradd --system --uid 999 --gid 999 --home-dir /var/lib/postgresql --shell /bin/bash postgres \\
+ && mkdir -p /etc/postgresql-common \\
+ && echo 'create_main_cluster = false' >/etc/postgresql-common/createcluster.conf \\
+ && apt-get update \\
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends postgresql-$major \\
+ && rm -rf /var/lib/apt/lists/* \\
+ && mkdir -p /var/lib/postgresql/data /var/run/postgresql \\
+ && chown -R postgres:postgres /var/lib/postgresql /var/run/postgresql
+COPY entrypoint.sh /usr/local/bin/postgres-entrypoint
+ENV PATH=/usr/lib/postgresql/$major/bin:/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \\
+    PGDATA=/var/lib/postgresql/data
+USER postgres
+EXPOSE 5432
+ENTRYPOINT ["/usr/local/bin/postgres-entrypoint"]
+EOF
+  "$tool" build --network host -q -t "$(qualified "$postgres_image")" "$work/pg" >/dev/null
+  echo "local-images.sh: made $postgres_image (Debian's postgresql-$major)"
 fi

@@ -91,10 +91,17 @@ pub fn start_binary(db: &str) -> (std::process::Child, String) {
 
 /// [`start_binary`] with more `serve` flags.
 pub fn start_binary_with(db: &str, flags: &[&str]) -> (std::process::Child, String) {
+    start_binary_env(db, flags, &[])
+}
+
+/// [`start_binary_with`] with more environment variables (`--listen`,
+/// `--database` and the flags win over them; the logs are text).
+pub fn start_binary_env(db: &str, flags: &[&str], env: &[(String, String)]) -> (std::process::Child, String) {
     use std::io::{BufRead, BufReader};
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_stepstare"))
         .args(["serve", "--listen", "127.0.0.1:0", "--database", db])
         .args(flags)
+        .envs(env.iter().map(|(k, v)| (k, v)))
         .env("STEPSTARE_LOG_FORMAT", "text")
         .env("NO_COLOR", "1")
         .stderr(std::process::Stdio::piped())

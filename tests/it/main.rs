@@ -18,6 +18,7 @@ mod fuzz;
 mod geodetic;
 mod hardening;
 mod http;
+mod kubernetes;
 mod mission;
 mod motion;
 mod ops;
