@@ -148,7 +148,7 @@ async fn streamed_row(
     let addr = server.addr.clone();
     let id = register(&mut connect(&addr).await?, &addr).await?;
     let bodies = Arc::new(plan_bodies(&id, 200));
-    let singles = run_scenario(&addr, &Target::Post("/v1/plans", bodies.clone()), c, warmup, duration).await?;
+    let singles = run_scenario(&addr, server.pid(), &Target::Post("/v1/plans", bodies.clone()), c, warmup, duration).await?;
     let singles_rps = singles.count as f64 / singles.seconds;
     println!("fresh server {addr}: single POSTs at {c} connections {singles_rps:.0} req/s, {} errors", singles.errors);
     let streamed = stream::stream_batch(&addr, server.pid(), bodies.clone(), n).await?;
@@ -201,11 +201,12 @@ async fn run(args: Args) -> Result<bool, String> {
         duration
     );
     println!(
-        "{:<10} {:>5} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7}",
-        "endpoint", "conns", "req/s", "p50 ms", "p90 ms", "p99 ms", "p99.9 ms", "max ms", "errors"
+        "{:<10} {:>5} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8} {:>7} {:>9} {:>12}",
+        "endpoint", "conns", "req/s", "p50 ms", "p90 ms", "p99 ms", "p99.9 ms", "max ms", "errors", "srv cores", "req/core-s"
     );
     let mut ok = true;
     let mut rps = std::collections::HashMap::new();
+    let mut per_core = std::collections::HashMap::new();
     let rows = [
         ("healthz", Target::Get("/healthz")),
         ("plans", Target::Post("/v1/plans", bodies.clone())),
@@ -214,12 +215,17 @@ async fn run(args: Args) -> Result<bool, String> {
     ];
     for (name, target) in rows {
         for &c in &args.connections {
-            let o = run_scenario(&addr, &target, c, warmup, duration).await?;
+            let o = run_scenario(&addr, server.pid(), &target, c, warmup, duration).await?;
             let h = &o.hist;
             let r = o.count as f64 / o.seconds;
             rps.insert((name, c), r);
+            // The server's CPU while measured: what a replica's capacity
+            // per core is (the load generator shares the machine).
+            let cores = o.server_cpu_s / o.seconds;
+            let per_core_s = if o.server_cpu_s > 0.0 { o.count as f64 / o.server_cpu_s } else { 0.0 };
+            per_core.insert((name, c), (per_core_s, cores));
             println!(
-                "{:<10} {:>5} {:>10.0} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7}",
+                "{:<10} {:>5} {:>10.0} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7} {:>9.2} {:>12.0}",
                 name,
                 c,
                 r,
@@ -228,7 +234,9 @@ async fn run(args: Args) -> Result<bool, String> {
                 ms(h.value_at_quantile(0.99)),
                 ms(h.value_at_quantile(0.999)),
                 ms(h.max()),
-                o.errors
+                o.errors,
+                cores,
+                per_core_s
             );
             if o.errors > 0 {
                 eprintln!("FAIL: {} errors on {name} at {c} connections", o.errors);
@@ -252,12 +260,15 @@ async fn run(args: Args) -> Result<bool, String> {
         }
     }
     let interactive_p99 = args.interactive_p99_ms.unwrap_or(if args.quick { 50.0 } else { 25.0 });
-    ok &= expensive_scenario(&addr, &id, bodies.clone(), warmup, duration, interactive_p99).await?;
+    ok &= expensive_scenario(&addr, server.pid(), &id, bodies.clone(), warmup, duration, interactive_p99).await?;
     let top = args.connections.iter().copied().max().unwrap_or(1);
     for (label, row) in [("plan", "plans"), ("region plan", "regions"), ("holed region plan", "holes")] {
         if let (Some(p), Some(h)) = (rps.get(&(row, top)), rps.get(&("healthz", top))) {
             println!("{label} / healthz throughput at {top} connections: {:.1} %", 100.0 * p / h);
         }
+    }
+    if let Some((n, cores)) = per_core.get(&("plans", top)) {
+        println!("capacity: {n:.0} plans per server CPU-second at {top} connections (the server busy on {cores:.2} cores)");
     }
     if let Some(bin) = &args.wrk {
         // wrk runs as a child process; this worker waits for it.

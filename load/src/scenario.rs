@@ -14,10 +14,20 @@ pub struct Outcome {
     pub count: u64,
     pub errors: u64,
     pub seconds: f64,
+    /// CPU seconds the server used while measured (0 where /proc cannot tell).
+    pub server_cpu_s: f64,
 }
 
-/// Closed loop on `c` connections: warm up, then measure for `duration`.
-pub async fn run_scenario(addr: &str, target: &Target, c: usize, warmup: Duration, duration: Duration) -> Result<Outcome, String> {
+/// Closed loop on `c` connections to the server `pid` at `addr`: warm up,
+/// then measure for `duration`.
+pub async fn run_scenario(
+    addr: &str,
+    pid: u32,
+    target: &Target,
+    c: usize,
+    warmup: Duration,
+    duration: Duration,
+) -> Result<Outcome, String> {
     let measuring = Arc::new(AtomicBool::new(false));
     let stop = Arc::new(AtomicBool::new(false));
     let mut tasks = Vec::with_capacity(c);
@@ -54,8 +64,10 @@ pub async fn run_scenario(addr: &str, target: &Target, c: usize, warmup: Duratio
     tokio::time::sleep(warmup).await;
     measuring.store(true, Ordering::Relaxed);
     let start = Instant::now();
+    let cpu_before = crate::stream::cpu_seconds(pid);
     tokio::time::sleep(duration).await;
     measuring.store(false, Ordering::Relaxed);
+    let server_cpu_s = crate::stream::cpu_seconds(pid) - cpu_before;
     let seconds = start.elapsed().as_secs_f64();
     stop.store(true, Ordering::Relaxed);
     let mut hist = Histogram::<u64>::new_with_bounds(1, 60_000_000, 3).expect("histogram bounds");
@@ -66,7 +78,7 @@ pub async fn run_scenario(addr: &str, target: &Target, c: usize, warmup: Duratio
         count += n;
         errors += e;
     }
-    Ok(Outcome { hist, count, errors, seconds })
+    Ok(Outcome { hist, count, errors, seconds, server_cpu_s })
 }
 
 /// Closed loops on `c` connections that nobody measures, until `stop`.
@@ -109,6 +121,7 @@ async fn background(
 /// one polls `/healthz`. Returns whether the interactive p99 held.
 pub async fn expensive_scenario(
     addr: &str,
+    pid: u32,
     profile_id: &str,
     cheap: Arc<Vec<Bytes>>,
     warmup: Duration,
@@ -151,7 +164,7 @@ pub async fn expensive_scenario(
     }
     let plans = Target::Post("/v1/plans", cheap.clone());
     let health = Target::Get("/healthz");
-    let (p, h) = tokio::join!(run_scenario(addr, &plans, 1, warmup, duration), run_scenario(addr, &health, 1, warmup, duration));
+    let (p, h) = tokio::join!(run_scenario(addr, pid, &plans, 1, warmup, duration), run_scenario(addr, pid, &health, 1, warmup, duration));
     stop.store(true, Ordering::Relaxed);
     let (p, h) = (p?, h?);
     let (mut done, mut failed) = (0, 0);

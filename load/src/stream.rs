@@ -35,6 +35,20 @@ pub fn rss_kb(pid: u32) -> u64 {
         .unwrap_or(0)
 }
 
+/// CPU seconds process `pid` has used, user and system (0 where /proc
+/// cannot tell): fields 14 and 15 of `/proc/PID/stat`, in the kernel's
+/// user-visible ticks of 1/100 s.
+pub fn cpu_seconds(pid: u32) -> f64 {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .ok()
+        .and_then(|s| {
+            // After the command's name, which may hold spaces: state is field 3.
+            let fields: Vec<u64> = s.rsplit_once(')')?.1.split_whitespace().skip(11).take(2).filter_map(|f| f.parse().ok()).collect();
+            (fields.len() == 2).then(|| (fields[0] + fields[1]) as f64 / 100.0)
+        })
+        .unwrap_or(0.0)
+}
+
 /// Stream `n` requests (cycling through `bodies`, one per line) to
 /// `/v1/plans/batch` and read every answer line; check that each is the
 /// next index with status 200.

@@ -21,13 +21,13 @@ fn root() -> &'static str {
     env!("CARGO_MANIFEST_DIR")
 }
 
-fn podman(args: &[&str]) -> Output {
+pub fn podman(args: &[&str]) -> Output {
     Command::new("podman").args(args).current_dir(root()).output().unwrap_or_else(|e| panic!("podman {args:?}: {e}"))
 }
 
 /// Runs podman, panics with its error output unless it succeeds; returns
 /// standard output, trimmed.
-fn podman_ok(args: &[&str]) -> String {
+pub fn podman_ok(args: &[&str]) -> String {
     let out = podman(args);
     assert!(out.status.success(), "podman {args:?}: {}\n{}", out.status, String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).unwrap().trim().to_string()
@@ -83,6 +83,31 @@ fn wait_healthy(name: &str) {
     assert_eq!(podman_ok(&["inspect", "--format", "{{.State.Health.Status}}", name]), "healthy");
 }
 
+/// docker/local-images.sh, one call at a time (the tests that need it run
+/// in parallel); with `postgres`, the PostgreSQL image too.
+pub fn local_images(postgres: bool) {
+    static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let script = format!("{}/docker/local-images.sh", root());
+    let status = Command::new(script).args(if postgres { &["podman", "postgres"][..] } else { &["podman"][..] }).status().unwrap();
+    assert!(status.success(), "docker/local-images.sh failed");
+}
+
+/// The service's image, built from docker/Dockerfile once per test run
+/// (this test and the Kubernetes one share it); its name.
+pub fn image() -> &'static str {
+    static BUILT: std::sync::Mutex<bool> = std::sync::Mutex::new(false);
+    let mut built = BUILT.lock().unwrap_or_else(|e| e.into_inner());
+    if !*built {
+        local_images(false);
+        let started = Instant::now();
+        podman_ok(&["build", "--network", "host", "--format", "docker", "-f", "docker/Dockerfile", "-t", IMAGE, "."]);
+        eprintln!("image built in {:.0} s", started.elapsed().as_secs_f64());
+        *built = true;
+    }
+    IMAGE
+}
+
 fn profile_body() -> Value {
     json!({"name": "container-lwir",
            "camera": crate::common::camera(),
@@ -97,11 +122,7 @@ fn image_builds_runs_keeps_data_and_stops_cleanly() {
     let (first, second) = (format!("stepstare-test-{tag}-a"), format!("stepstare-test-{tag}-b"));
     let mut cleanup = Cleanup { containers: vec![first.clone(), second.clone()], volume: volume.clone() };
 
-    let images = Command::new(format!("{}/docker/local-images.sh", root())).arg("podman").status().unwrap();
-    assert!(images.success(), "docker/local-images.sh failed");
-    let built = Instant::now();
-    podman_ok(&["build", "--network", "host", "--format", "docker", "-f", "docker/Dockerfile", "-t", IMAGE, "."]);
-    eprintln!("image built in {:.0} s", built.elapsed().as_secs_f64());
+    image();
 
     let size: u64 = podman_ok(&["image", "inspect", "--format", "{{.Size}}", IMAGE]).parse().unwrap();
     eprintln!("runtime image: {:.1} MB", size as f64 / 1e6);

@@ -2,7 +2,8 @@
 # planning replicas behind a Service. Deploy an overlay, not this:
 #   kubectl apply -k deploy/kubernetes/overlays/single     (SQLite, 1 pod)
 #   kubectl apply -k deploy/kubernetes/overlays/replicas   (PostgreSQL, 2+)
-# Point it at your registry's image with
+# The Deployment's image is named `stepstare`, which no registry serves:
+# point it at yours in your own overlay (an `images:` entry), or with
 #   kustomize edit set image stepstare=registry.example/stepstare:1.0
 apiVersion: kustomize.config.k8s.io/v1beta1
 kind: Kustomization
@@ -34,7 +35,3 @@ configMapGenerator:
       # Planner threads as the CPU limit (2): the container sees the
       # node's cores, not its quota.
       - STEPSTARE_PLANNER_THREADS=2
-images:
-  - name: stepstare
-    newName: localhost/stepstare
-    newTag: latest

@@ -6,6 +6,9 @@
 //! database's address) checked against the binary and the Dockerfile; and
 //! the `replicas` overlay played for real with podman (`podman.rs`).
 
+mod load;
+mod podman;
+
 use serde::Deserialize;
 use serde_json::Value;
 use std::path::{Path, PathBuf};

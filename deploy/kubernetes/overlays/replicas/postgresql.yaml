@@ -97,8 +97,9 @@ spec:
           volumeMounts:
             - name: data
               mountPath: /var/lib/postgresql/data
+            # The socket's directory (/var/run/postgresql is a link to it).
             - name: run
-              mountPath: /var/run/postgresql
+              mountPath: /run/postgresql
             - name: tmp
               mountPath: /tmp
       volumes:
