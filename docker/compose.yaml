@@ -1,79 +1,64 @@
-# docker compose -f docker/compose.yaml up --build
-# (docker compose is not run here: no Docker engine, no podman-compose. The
-# image itself is built and run with podman by tests/it/container.rs.)
+# The service with Docker Compose (or podman-compose), from the repository
+# root:
+#   docker compose -f docker/compose.yaml up --build
+#       one server, profiles in SQLite on the volume stepstare-data, on
+#       http://127.0.0.1:8080
+#   docker compose -f docker/compose.yaml --profile replicas up --build
+#       also PostgreSQL and two servers sharing it, on :8081 and :8082
+#       (put your own load balancer in front; deploy/kubernetes has the
+#       same topology behind a Service)
+# Both are run by tests/it/compose.rs with podman-compose.
+# STEPSTARE_IMAGE names another image than the one built here;
+# STEPSTARE_HOST_PORT, STEPSTARE_REPLICA_A_PORT and STEPSTARE_REPLICA_B_PORT
+# move the published ports. Published on 127.0.0.1 only: set the address
+# to publish further.
 services:
   stepstare:
     build:
       context: ..
       dockerfile: docker/Dockerfile
-    image: stepstare:latest
+    image: ${STEPSTARE_IMAGE:-stepstare:latest}
     ports:
-      - "8080:8080"
+      - "127.0.0.1:${STEPSTARE_HOST_PORT:-8080}:8080"
     environment:
-      STEPSTARE_LISTEN: "0.0.0.0:8080"
       STEPSTARE_DATABASE: "sqlite:///data/stepstare.db"
-      STEPSTARE_LOG_FORMAT: "json"
-      STEPSTARE_CORS_ORIGINS: ""
       # STEPSTARE_API_TOKEN: "change-me"
+    read_only: true
     volumes:
       - stepstare-data:/data
-    healthcheck:
-      test: ["CMD", "/usr/local/bin/stepstare", "healthcheck", "--url", "http://127.0.0.1:8080/healthz"]
-      interval: 10s
-      timeout: 3s
-      retries: 3
-      start_period: 5s
     restart: unless-stopped
 
-  # --- `docker compose -f docker/compose.yaml --profile replicas up --build`:
-  # PostgreSQL, two replicas sharing it, and nginx balancing between them.
   postgres:
     profiles: ["replicas"]
-    image: postgres:16
+    # The official image; docker/local-images.sh makes one of the same name
+    # and interface from Debian's package where no registry answers.
+    image: postgres:15-bookworm
     environment:
       POSTGRES_USER: stepstare
-      POSTGRES_PASSWORD: stepstare
+      POSTGRES_PASSWORD: try-it-out-only
       POSTGRES_DB: stepstare
     volumes:
       - postgres-data:/var/lib/postgresql/data
-    healthcheck:
-      test: ["CMD-SHELL", "pg_isready -U stepstare -d stepstare"]
-      interval: 5s
-      timeout: 3s
-      retries: 10
+    restart: unless-stopped
 
   replica-a: &replica
     profiles: ["replicas"]
-    image: stepstare:latest
-    build:
-      context: ..
-      dockerfile: docker/Dockerfile
+    image: ${STEPSTARE_IMAGE:-stepstare:latest}
+    ports:
+      - "127.0.0.1:${STEPSTARE_REPLICA_A_PORT:-8081}:8080"
     environment:
-      STEPSTARE_LISTEN: "0.0.0.0:8080"
-      STEPSTARE_DATABASE: "postgres://stepstare:stepstare@postgres:5432/stepstare"
-      STEPSTARE_LOG_FORMAT: "json"
+      STEPSTARE_DATABASE: "postgres://stepstare:try-it-out-only@postgres:5432/stepstare"
+    read_only: true
     depends_on:
-      postgres:
-        condition: service_healthy
-    healthcheck:
-      test: ["CMD", "/usr/local/bin/stepstare", "healthcheck", "--url", "http://127.0.0.1:8080/readyz"]
-      interval: 10s
-      timeout: 3s
-      retries: 3
+      - postgres
+    # The server exits when the database does not answer at start-up; the
+    # restart policy tries again until it does.
     restart: unless-stopped
 
-  replica-b: *replica
-
-  balancer:
-    profiles: ["replicas"]
-    image: nginx:1.27
+  replica-b:
+    <<: *replica
     ports:
-      - "8090:80"
-    volumes:
-      - ./nginx.conf:/etc/nginx/conf.d/default.conf:ro
-    depends_on:
-      - replica-a
-      - replica-b
+      - "127.0.0.1:${STEPSTARE_REPLICA_B_PORT:-8082}:8080"
 
 volumes:
   stepstare-data:

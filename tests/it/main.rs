@@ -10,6 +10,7 @@ mod baselines;
 mod browser;
 mod cancel;
 mod cli;
+mod compose;
 mod container;
 mod coverage_props;
 mod coverage_rate;
