@@ -53,9 +53,10 @@ spec:
                   name: stepstare-secrets
                   key: api-token
                   optional: true
-          # From the load test: a replica plans about 2 500 small plans a
-          # second per core and stays under 40 MB resident; the limit
-          # leaves room for the largest plans (--max-cells).
+          # From the load test: 2 652 plans per server CPU-second, under
+          # 40 MB resident through every row (a 100 000-line streamed
+          # batch included); the memory limit leaves room for the largest
+          # plans (STEPSTARE_MAX_CELLS).
           resources:
             requests:
               cpu: "1"

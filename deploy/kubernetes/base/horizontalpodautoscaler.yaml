@@ -1,8 +1,9 @@
 # Planning is CPU-bound, so CPU is the signal. Capacity measured by the
-# load test (stepstare-load, docs/performance.md): about 2 500 small plans
-# a second per core, so a replica at its request of one core serves about
-# 2 500 a second, and the target of 70 % adds a replica from about 1 750 a
-# second each (docs/deployment.md, "Sizing").
+# load test (`cargo run --release -p stepstare-load`, its `capacity:`
+# line; docs/deployment.md, "Sizing replicas"): 2 652 plans per server
+# CPU-second on 2026-12-22, paper-sized ROIs with the tour. A replica at
+# its request of one core so serves about 2 500 plans a second, and the
+# 70 % target adds one when the replicas average about 1 800 a second.
 apiVersion: autoscaling/v2
 kind: HorizontalPodAutoscaler
 metadata:
