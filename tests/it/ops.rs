@@ -174,7 +174,9 @@ fn healthcheck_command_reports_the_service_state() {
 /// 0, only once the delay has passed.
 #[tokio::test]
 async fn sigterm_turns_readyz_away_but_serves_until_the_delay_ends() {
-    const DELAY: Duration = Duration::from_millis(1500);
+    // Long enough that a slow request under a loaded CI machine still
+    // ends well inside it.
+    const DELAY: Duration = Duration::from_millis(3000);
     let (mut child, base) = crate::common::start_binary_with("memory://", &["--shutdown-delay-ms", &DELAY.as_millis().to_string()]);
     // A fresh connection per request: new connections must be accepted too.
     let c = reqwest::Client::builder().pool_max_idle_per_host(0).build().unwrap();
@@ -192,7 +194,7 @@ async fn sigterm_turns_readyz_away_but_serves_until_the_delay_ends() {
     assert_eq!(problem["type"], "/problems/shutting-down");
     assert!(problem["detail"].as_str().unwrap().contains("--shutdown-delay-ms"), "{problem}");
     let mut served = 0;
-    while signalled.elapsed() < DELAY * 3 / 4 {
+    while signalled.elapsed() < DELAY / 2 {
         assert_eq!(c.get(format!("{base}/healthz")).send().await.unwrap().status(), 200);
         let r = c.post(format!("{base}/v1/plans")).json(&plan_body()).send().await.unwrap();
         assert_eq!(r.status(), 200, "plans are served during the delay");
