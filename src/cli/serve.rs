@@ -138,11 +138,13 @@ async fn stop_signal() {
 async fn shutdown_signal(state: AppState, delay: std::time::Duration) {
     stop_signal().await;
     state.begin_shutdown();
-    if !delay.is_zero() {
-        tracing::info!(shutdown_delay_ms = delay.as_millis() as u64, "shutdown signal received; not ready, still serving");
-        tokio::time::sleep(delay).await;
+    if delay.is_zero() {
+        tracing::info!("shutdown signal received; draining");
+        return;
     }
-    tracing::info!("shutdown signal received; draining");
+    tracing::info!(shutdown_delay_ms = delay.as_millis() as u64, "shutdown signal received; not ready, still serving");
+    tokio::time::sleep(delay).await;
+    tracing::info!("shutdown delay over; draining");
 }
 
 /// Run `stepstare serve`.

@@ -121,6 +121,15 @@ pub fn start_binary_env(db: &str, flags: &[&str], env: &[(String, String)]) -> (
     (child, format!("http://{addr}"))
 }
 
+/// Wait until `{base}/readyz` answers 200, at most `within`.
+pub async fn wait_ready(client: &Client, base: &str, within: Duration) {
+    let deadline = std::time::Instant::now() + within;
+    while !client.get(format!("{base}/readyz")).send().await.is_ok_and(|r| r.status() == 200) {
+        assert!(std::time::Instant::now() < deadline, "{base} not ready within {within:?}");
+        tokio::time::sleep(Duration::from_millis(200)).await;
+    }
+}
+
 /// Send SIGTERM to `pid`.
 pub fn sigterm(pid: u32) {
     let ok = std::process::Command::new("kill").args(["-TERM", &pid.to_string()]).status().unwrap();

@@ -4,10 +4,11 @@
 //! nothing behind. The image is the container test's; PostgreSQL's is the
 //! local one where no registry answers (docker/local-images.sh).
 
+use crate::common::{profile, wait_ready};
 use crate::container::{image, local_images, podman_ok};
-use serde_json::{Value, json};
+use serde_json::Value;
 use std::process::Command;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// One podman-compose project of this test, with its published ports.
 struct Project {
@@ -62,21 +63,6 @@ fn free_port() -> u16 {
     std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port()
 }
 
-async fn ready(client: &reqwest::Client, base: &str, within: Duration) {
-    let deadline = Instant::now() + within;
-    loop {
-        if client.get(format!("{base}/readyz")).send().await.is_ok_and(|r| r.status() == 200) {
-            return;
-        }
-        assert!(Instant::now() < deadline, "{base} not ready within {within:?}");
-        tokio::time::sleep(Duration::from_millis(250)).await;
-    }
-}
-
-fn profile(name: &str) -> Value {
-    json!({"name": name, "camera": crate::common::camera()})
-}
-
 #[test]
 #[ignore = "needs podman (root, runc), podman-compose (pip) and debootstrap or registry access: .ci/run installs them"]
 fn the_compose_file_runs_the_service_and_its_replicas() {
@@ -92,7 +78,7 @@ fn the_compose_file_runs_the_service_and_its_replicas() {
     // The default service: a profile survives down and up on the volume.
     project.compose_ok(&["up", "-d", "--no-build"]);
     let created: Value = rt.block_on(async {
-        ready(&client, &project.base(0), Duration::from_secs(60)).await;
+        wait_ready(&client, &project.base(0), Duration::from_secs(60)).await;
         let r = client.post(format!("{}/v1/profiles", project.base(0))).json(&profile("compose")).send().await.unwrap();
         assert_eq!(r.status(), 201);
         r.json().await.unwrap()
@@ -101,7 +87,7 @@ fn the_compose_file_runs_the_service_and_its_replicas() {
     assert!(project.left(&["ps", "-a"]).is_empty(), "containers after down: {:?}", project.left(&["ps", "-a"]));
     project.compose_ok(&["up", "-d", "--no-build"]);
     rt.block_on(async {
-        ready(&client, &project.base(0), Duration::from_secs(60)).await;
+        wait_ready(&client, &project.base(0), Duration::from_secs(60)).await;
         let r = client.get(format!("{}/v1/profiles/{}", project.base(0), created["id"].as_str().unwrap())).send().await.unwrap();
         assert_eq!(r.status(), 200, "the profile is still on the volume");
         assert_eq!(r.json::<Value>().await.unwrap(), created);
@@ -112,8 +98,8 @@ fn the_compose_file_runs_the_service_and_its_replicas() {
     rt.block_on(async {
         // The servers exit until PostgreSQL answers; the restart policy
         // brings them back.
-        ready(&client, &project.base(1), Duration::from_secs(90)).await;
-        ready(&client, &project.base(2), Duration::from_secs(90)).await;
+        wait_ready(&client, &project.base(1), Duration::from_secs(90)).await;
+        wait_ready(&client, &project.base(2), Duration::from_secs(90)).await;
         let r = client.post(format!("{}/v1/profiles", project.base(1))).json(&profile("shared")).send().await.unwrap();
         assert_eq!(r.status(), 201);
         let shared: Value = r.json().await.unwrap();

@@ -53,10 +53,10 @@ spec:
                   name: stepstare-secrets
                   key: api-token
                   optional: true
-          # From the load test: 2 652 plans per server CPU-second, under
-          # 40 MB resident through every row (a 100 000-line streamed
-          # batch included); the memory limit leaves room for the largest
-          # plans (STEPSTARE_MAX_CELLS).
+          # From the load test: 2 652 plans per server CPU-second, and at
+          # most 41.4 MB resident during its 100 000-line streamed batches;
+          # the memory limit leaves room for the largest plans
+          # (STEPSTARE_MAX_CELLS).
           resources:
             requests:
               cpu: "1"

@@ -32,6 +32,6 @@ configMapGenerator:
       # terminationGracePeriodSeconds (30) covers both.
       - STEPSTARE_SHUTDOWN_DELAY_MS=5000
       - STEPSTARE_DRAIN_TIMEOUT_MS=10000
-      # Planner threads as the CPU limit (2): the container sees the
-      # node's cores, not its quota.
-      - STEPSTARE_PLANNER_THREADS=2
+      # STEPSTARE_PLANNER_THREADS is left to its default, the cores Rust's
+      # available_parallelism reports, which follows the container's CPU
+      # limit (the cgroup quota, rounded down).

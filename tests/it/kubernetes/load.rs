@@ -3,6 +3,7 @@
 //! client plays the Service: it spreads requests over the replicas it
 //! believes in (see `podman.rs`).
 
+use crate::common::{circle, profile};
 use crate::container::{podman, podman_ok};
 use serde_json::{Value, json};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -12,14 +13,9 @@ use std::time::{Duration, Instant};
 /// Clients sending at once.
 const CLIENTS: usize = 8;
 
-fn profile(name: &str) -> Value {
-    json!({"name": name, "camera": crate::common::camera(),
-           "gimbal": {"pitch_limits_deg": [-80.0, 80.0], "roll_limits_deg": [-80.0, 80.0]}})
-}
-
 fn plan_request(profile: Value) -> Value {
     let mut body = json!({"platform": {"altitude_m": 5000.0},
-                          "roi": {"type": "circle", "center_m": [1200.0, -300.0], "radius_m": 900.0}, "path": "tour"});
+                          "roi": circle(), "path": "tour"});
     if let Some(id) = profile["id"].as_str() {
         body["profile_id"] = json!(id);
     } else {

@@ -24,6 +24,7 @@
 //!   policies and the rolling update itself (Kubernetes controllers).
 
 use super::{object, objects, render, scratch, secret_value};
+use crate::common::wait_ready;
 use crate::container::{image, local_images, podman, podman_ok};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -38,8 +39,9 @@ struct Played {
     volumes: Vec<String>,
 }
 
-impl Drop for Played {
-    fn drop(&mut self) {
+impl Played {
+    /// Removes all of it that exists.
+    fn clean(&self) {
         for f in self.files.iter().rev() {
             let _ = podman(&["kube", "down", f.to_str().unwrap()]);
         }
@@ -50,6 +52,12 @@ impl Drop for Played {
             let _ = podman(&["volume", "rm", "-f", v]);
         }
         let _ = podman(&["network", "rm", "-f", NETWORK]);
+    }
+}
+
+impl Drop for Played {
+    fn drop(&mut self) {
+        self.clean();
     }
 }
 
@@ -198,19 +206,18 @@ fn the_replicas_overlay_runs_under_podman_kube_play() {
 
     let podman_form = for_podman(&rendered);
     let (pg_file, app_file) = (dir.join("postgresql.yaml"), dir.join("stepstare.yaml"));
-    // Whatever an earlier run left.
-    drop(Played {
+    let played = Played {
         files: vec![pg_file.clone(), app_file.clone()],
         secrets: podman_form.secrets.iter().map(|s| s.0.clone()).collect(),
         volumes: podman_form.claims.clone(),
-    });
-    let mut played = Played { files: vec![pg_file.clone(), app_file.clone()], secrets: vec![], volumes: podman_form.claims.clone() };
+    };
+    // Whatever an earlier run left.
+    played.clean();
     podman_ok(&["network", "create", NETWORK]);
     for (secret, data) in &podman_form.secrets {
         let file = dir.join(format!("{secret}.json"));
         std::fs::write(&file, data).unwrap();
         podman_ok(&["secret", "create", secret, file.to_str().unwrap()]);
-        played.secrets.push(secret.clone());
     }
 
     // PostgreSQL first, ready by the manifest's own readiness command.
@@ -243,17 +250,16 @@ fn the_replicas_overlay_runs_under_podman_kube_play() {
     let rt = tokio::runtime::Runtime::new().unwrap();
     let client = reqwest::Client::builder().timeout(Duration::from_secs(10)).build().unwrap();
     for base in &bases {
-        wait("a replica ready", Duration::from_secs(60), || {
-            rt.block_on(async { client.get(format!("{base}/readyz")).send().await.is_ok_and(|r| r.status() == 200) })
-        });
+        rt.block_on(wait_ready(&client, base, Duration::from_secs(60)));
     }
 
     // The securityContext holds in the running pod.
+    let (uid, gid) = (pod_spec["securityContext"]["runAsUser"].to_string(), pod_spec["securityContext"]["runAsGroup"].to_string());
     for pod in &replicas {
         let container = format!("{pod}-stepstare");
         let status = status_of(&container);
-        assert!(status["Uid"].split_whitespace().all(|u| u == "10001"), "{container}: uid {}", status["Uid"]);
-        assert!(status["Gid"].split_whitespace().all(|g| g == "10001"), "{container}: gid {}", status["Gid"]);
+        assert!(status["Uid"].split_whitespace().all(|u| u == uid), "{container}: uid {} (want {uid})", status["Uid"]);
+        assert!(status["Gid"].split_whitespace().all(|g| g == gid), "{container}: gid {} (want {gid})", status["Gid"]);
         assert_eq!(status["CapEff"], "0000000000000000", "{container}: capabilities");
         assert_eq!(status["NoNewPrivs"], "1", "{container}: no privilege escalation");
         assert_eq!(status["Seccomp"], "2", "{container}: a seccomp filter");
@@ -266,9 +272,7 @@ fn the_replicas_overlay_runs_under_podman_kube_play() {
     // Back again (at a new address, as a replaced pod would be).
     podman_ok(&["pod", "start", &replicas[0]]);
     let bases = vec![format!("http://{}:8080", address(&replicas[0])), bases[1].clone()];
-    wait("the killed replica back", Duration::from_secs(60), || {
-        rt.block_on(async { client.get(format!("{}/readyz", bases[0])).send().await.is_ok_and(|r| r.status() == 200) })
-    });
+    rt.block_on(wait_ready(&client, &bases[0], Duration::from_secs(60)));
     rt.block_on(super::load::stop_one_under_load(&client, &bases, &replicas, &token, grace, delay));
 
     // Down: nothing of the play is left.
