@@ -129,6 +129,34 @@ async fn geojson_answers_follow_rfc_7946() {
     }
 }
 
+/// A moving platform's GeoJSON carries its track: from where it starts to
+/// where the scan ends, velocity × scan time away (and a still one none).
+#[tokio::test]
+async fn a_moving_platforms_track_is_a_feature() {
+    use stepstare::geometry::LocalPlane;
+    let app = spawn_app().await;
+    let plane = LocalPlane::new([7.75, 46.017]).unwrap();
+    let mut req = geo_request(json!({"type": "circle", "center_wgs84": plane.to_wgs84([1200.0, -300.0]), "radius_m": 900.0}));
+    req["profile"]["gimbal"] = json!({"max_rate_deg_s": [60.0, 60.0], "max_accel_deg_s2": [200.0, 200.0]});
+    req["format"] = json!("geojson");
+    let still: Value = app.post("/v1/plans", &req).await.json().await.unwrap();
+    assert!(still["features"].as_array().unwrap().iter().all(|f| f["properties"]["kind"] != "track"));
+    req["platform"]["velocity_m_s"] = json!([30.0, 40.0]);
+    let fc: Value = app.post("/v1/plans", &req).await.json().await.unwrap();
+    let tracks: Vec<&Value> = fc["features"].as_array().unwrap().iter().filter(|f| f["properties"]["kind"] == "track").collect();
+    assert_eq!(tracks.len(), 1);
+    let t = tracks[0];
+    assert_eq!(t["geometry"]["type"], "LineString");
+    let scan = fc["metrics"]["scan_time_s"].as_f64().unwrap();
+    assert_eq!(t["properties"]["scan_time_s"].as_f64().unwrap(), scan);
+    assert_eq!(t["properties"]["velocity_m_s"], json!([30.0, 40.0]));
+    let line = t["geometry"]["coordinates"].as_array().unwrap();
+    let local = |c: &Value| plane.to_local([c[0].as_f64().unwrap(), c[1].as_f64().unwrap()]);
+    let (a, b) = (local(&line[0]), local(&line[1]));
+    assert!(a[0].abs() < 1e-6 && a[1].abs() < 1e-6, "starts at the nadir: {a:?}");
+    assert!((b[0] - 30.0 * scan).abs() < 1e-3 && (b[1] - 40.0 * scan).abs() < 1e-3, "ends velocity × scan time on: {b:?}");
+}
+
 #[tokio::test]
 async fn geodetic_mistakes_are_named() {
     let app = spawn_app().await;

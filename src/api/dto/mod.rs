@@ -2,10 +2,14 @@
 //! Degrees and millimetres live here only: the library sees radians and
 //! metres (`api/convert.rs`).
 
+mod geojson;
+mod mission;
 mod profile;
 mod request;
 mod response;
 
+pub use geojson::{FeatureCollectionType, FeatureProperties, FeatureType, Geometry, PlanFeature, PlanFeatureCollection, Position};
+pub use mission::{PlanAnswer, PlanJsonAnswer, QgcGeoFence, QgcItem, QgcMission, QgcPlanFile, QgcRallyPoints};
 pub use profile::{CameraDto, GimbalDto, Profile};
 pub use request::{
     GeoJsonPolygon, MissionOptions, OutputFormat, PathCost, PathKind, PlanRequest, PlatformDto, Pointing, PolygonDto, RoiDto,

@@ -5,7 +5,7 @@ use super::profiles::load;
 use super::state::{AppState, Lane, Queue};
 use crate::api::Names;
 use crate::api::convert::{Converted, ProfileSource, convert, profile_source};
-use crate::api::dto::{OutputFormat, PlanRequest, PlanResponse};
+use crate::api::dto::{OutputFormat, PlanFeatureCollection, PlanJsonAnswer, PlanRequest};
 use crate::api::error::{ApiError, Problem};
 use crate::api::render::{Rendered, render, svg};
 use crate::budget::Budget;
@@ -90,9 +90,9 @@ fn answer(r: Rendered) -> Response {
     post, path = "/v1/plans", tag = "plans",
     request_body = PlanRequest,
     responses(
-        (status = 200, description = "The plan; with `format: geojson`, or `Accept` preferring `application/geo+json` (q-values honoured), an RFC 7946 FeatureCollection", content(
-            (PlanResponse = "application/json"),
-            (Object = "application/geo+json"),
+        (status = 200, description = "The plan; with `format: qgc_plan` a QGroundControl mission; with `format: geojson`, or `Accept` preferring `application/geo+json` (q-values honoured), an RFC 7946 FeatureCollection", content(
+            (PlanJsonAnswer = "application/json"),
+            (PlanFeatureCollection = "application/geo+json"),
         )),
         (status = 404, description = "Unknown profile_id", body = Problem, content_type = "application/problem+json"),
         (status = 422, description = "Invalid values, an ROI that cannot be planned, or too many cells", body = Problem, content_type = "application/problem+json"),

@@ -29,18 +29,16 @@ pub struct Rendered {
 /// or a QGroundControl mission. Text bodies end with a newline.
 pub fn render(p: &Planned, out: &Output) -> Result<Rendered, ApiError> {
     let (content_type, mut body) = match out.format {
-        OutputFormat::Geojson => ("application/geo+json", geojson::feature_collection(p, out)?.to_string()),
-        OutputFormat::QgcPlan => ("application/json", qgc::plan_file(p, out)?.to_string()),
-        OutputFormat::Json => {
-            let answer = json::response(p, out)?;
-            (
-                "application/json",
-                serde_json::to_string(&answer).map_err(|e| ApiError::Internal(format!("the answer did not serialise: {e}")))?,
-            )
-        }
+        OutputFormat::Geojson => ("application/geo+json", text(&geojson::feature_collection(p, out)?)?),
+        OutputFormat::QgcPlan => ("application/json", text(&qgc::plan_file(p, out)?)?),
+        OutputFormat::Json => ("application/json", text(&json::response(p, out)?)?),
     };
     body.push('\n');
     Ok(Rendered { content_type, body })
+}
+
+fn text(answer: &impl serde::Serialize) -> Result<String, ApiError> {
+    serde_json::to_string(answer).map_err(|e| ApiError::Internal(format!("the answer did not serialise: {e}")))
 }
 
 /// A cell's pitch and roll in degrees, finite (every renderer's angles).

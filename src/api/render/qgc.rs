@@ -21,9 +21,8 @@
 
 use super::{ApiError, Planned};
 use crate::api::convert::{Output, needs_wgs84};
-use crate::api::dto::{OutputFormat, Pointing};
+use crate::api::dto::{OutputFormat, Pointing, QgcGeoFence, QgcItem, QgcMission, QgcPlanFile, QgcRallyPoints};
 use crate::geometry::mount_angles;
-use serde_json::{Value, json};
 
 /// `MAV_CMD` numbers used.
 mod cmd {
@@ -42,13 +41,13 @@ const FRAME_RELATIVE_ALT: u32 = 3;
 /// `MAV_MOUNT_MODE_MAVLINK_TARGETING`.
 const MOUNT_MODE_TARGETING: f64 = 2.0;
 
-fn item(id: usize, command: u32, frame: u32, params: [Option<f64>; 7]) -> Value {
-    json!({"type": "SimpleItem", "autoContinue": true, "command": command, "doJumpId": id, "frame": frame, "params": params})
+fn item(id: usize, command: u32, frame: u32, params: [Option<f64>; 7]) -> QgcItem {
+    QgcItem { kind: "SimpleItem".into(), auto_continue: true, command, do_jump_id: id, frame, params }
 }
 
 /// The `.plan` file of `planned`, pointing the gimbal as `out` says (a
 /// geodetic platform is needed).
-pub fn plan_file(planned: &Planned, out: &Output) -> Result<Value, ApiError> {
+pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiError> {
     let Some(plane) = out.plane.as_ref() else { return Err(needs_wgs84(OutputFormat::QgcPlan)) };
     let platform = *planned.scene.platform();
     let h = platform.altitude;
@@ -115,20 +114,20 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<Value, ApiError> {
         );
     }
     push(cmd::DO_SET_ROI_NONE, FRAME_MISSION, [Some(0.0), None, None, None, None, None, None]);
-    Ok(json!({
-        "fileType": "Plan",
-        "version": 1,
-        "groundStation": "stepstare",
-        "mission": {
-            "version": 2,
-            "firmwareType": 12,
-            "vehicleType": 1,
-            "cruiseSpeed": cruise,
-            "hoverSpeed": 5.0,
-            "plannedHomePosition": [lat0, lon0, 0.0],
-            "items": items,
+    Ok(QgcPlanFile {
+        file_type: "Plan".into(),
+        version: 1,
+        ground_station: "stepstare".into(),
+        mission: QgcMission {
+            version: 2,
+            firmware_type: 12,
+            vehicle_type: 1,
+            cruise_speed: cruise,
+            hover_speed: 5.0,
+            planned_home_position: [lat0, lon0, 0.0],
+            items,
         },
-        "geoFence": {"version": 2, "circles": [], "polygons": []},
-        "rallyPoints": {"version": 2, "points": []},
-    }))
+        geo_fence: QgcGeoFence { version: 2, circles: Vec::new(), polygons: Vec::new() },
+        rally_points: QgcRallyPoints { version: 2, points: Vec::new() },
+    })
 }

@@ -11,7 +11,7 @@
 use super::extract::JsonBody;
 use super::plans::converted;
 use super::state::{AppState, Queue};
-use crate::api::dto::{PlanRequest, PlanResponse};
+use crate::api::dto::{PlanAnswer, PlanRequest};
 use crate::api::error::{ApiError, Problem};
 use crate::api::render::render;
 use crate::api::{Shape, parse_plan_request, parse_value};
@@ -69,8 +69,8 @@ pub struct BatchResponse {
 #[serde(untagged)]
 #[allow(dead_code)]
 pub enum BatchItem {
-    /// A plan.
-    Plan(PlanResponse),
+    /// A plan, or what its `format` asks for.
+    Plan(PlanAnswer),
     /// The problem with this request.
     Problem(Problem),
 }
@@ -87,7 +87,7 @@ pub struct BatchLine {
     // (`stream::line_bytes`), so this is `None` whenever it is serialised;
     // it is here for the schema.
     #[serde(skip_serializing_if = "Option::is_none")]
-    #[schema(value_type = Option<PlanResponse>)]
+    #[schema(value_type = Option<PlanAnswer>)]
     pub plan: Option<Box<serde_json::value::RawValue>>,
     /// What is wrong with this line, otherwise.
     #[serde(skip_serializing_if = "Option::is_none")]
