@@ -327,6 +327,29 @@ async fn served_spec_equals_the_checked_in_file() {
     let problem_ct = &spec["paths"]["/v1/plans"]["post"]["responses"]["422"]["content"]["application/problem+json"];
     assert!(problem_ct.is_object(), "422 must be documented as application/problem+json");
     assert!(spec["components"]["securitySchemes"]["bearer"].is_object());
+    // Every reference resolves: a generated client refuses the whole
+    // document over one that does not (openapi-typescript did, over the
+    // batch's `order` parameter).
+    let mut refs = Vec::new();
+    collect_refs(&spec, &mut refs);
+    assert!(refs.len() > 20, "{refs:?}");
+    for r in refs {
+        let pointer = r.strip_prefix('#').unwrap_or_else(|| panic!("{r} is not a local reference"));
+        assert!(spec.pointer(pointer).is_some(), "{r} does not resolve");
+    }
+}
+
+fn collect_refs(v: &Value, out: &mut Vec<String>) {
+    match v {
+        Value::Object(m) => {
+            if let Some(Value::String(r)) = m.get("$ref") {
+                out.push(r.clone());
+            }
+            m.values().for_each(|x| collect_refs(x, out));
+        }
+        Value::Array(a) => a.iter().for_each(|x| collect_refs(x, out)),
+        _ => {}
+    }
 }
 
 #[tokio::test]

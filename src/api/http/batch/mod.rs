@@ -111,6 +111,7 @@ pub enum Order {
 pub struct BatchQuery {
     /// `input` (default) or `completion`; only streamed batches honour it.
     #[serde(default)]
+    #[param(inline)]
     pub order: Order,
 }
 
