@@ -123,6 +123,9 @@ fn plainly_shaped(text: &str, objects: &[&str]) -> bool {
 /// [`parse_json`] for a body already parsed as JSON (a batch item).
 pub fn parse_value<T: serde::de::DeserializeOwned + Shape>(value: serde_json::Value) -> Result<T, ApiError> {
     check_objects(&value, T::OBJECTS)?;
+    // Kept for a closer look at a type error inside a tagged enum; a clone
+    // only on the way to a 422.
+    let original = value.clone();
     serde_path_to_error::deserialize(value).map_err(|e| {
         let path = e.path().to_string();
         let message = e.into_inner().to_string();
@@ -134,13 +137,75 @@ pub fn parse_value<T: serde::de::DeserializeOwned + Shape>(value: serde_json::Va
         {
             field = if field == "body" { name.to_string() } else { format!("{field}.{name}") };
         }
+        // Likewise a value of the wrong type deep inside it (a null vertex
+        // coordinate: what a browser's JSON.stringify makes of NaN) is
+        // reported at the enum; name the value's own place when exactly
+        // one value there has that type.
+        if let Some(kind) = message.strip_prefix("invalid type: ").and_then(|r| r.split([',', ' ']).next())
+            && let Some(inner) = pointer(&original, &field)
+            && let Ok([only]) = <[String; 1]>::try_from(of_kind(inner, kind, &field))
+        {
+            field = only;
+        }
         ApiError::invalid(field, message)
     })
+}
+
+/// The value at dotted `field` (`roi`, `profile.gimbal`) of `v`.
+fn pointer<'a>(v: &'a serde_json::Value, field: &str) -> Option<&'a serde_json::Value> {
+    field.split('.').try_fold(v, |cur, key| cur.as_object()?.get(key))
+}
+
+/// The places below `at` (named from `name`, as errors name fields) whose
+/// values are of serde's `kind` (`null`, `string`, `boolean`, `map`,
+/// `sequence`), the enum's `type` tag excepted.
+fn of_kind(at: &serde_json::Value, kind: &str, name: &str) -> Vec<String> {
+    use serde_json::Value;
+    let mut found = Vec::new();
+    let mut stack = vec![(at, name.to_string(), true)];
+    while let Some((v, place, top)) = stack.pop() {
+        let matches = match v {
+            Value::Null => kind == "null",
+            Value::String(_) => kind == "string",
+            Value::Bool(_) => kind == "boolean",
+            Value::Object(_) => kind == "map",
+            Value::Array(_) => kind == "sequence",
+            Value::Number(_) => false,
+        };
+        if matches && !top {
+            found.push(place.clone());
+        }
+        match v {
+            Value::Object(m) => {
+                stack.extend(m.iter().filter(|(k, _)| !(top && k.as_str() == "type")).map(|(k, x)| (x, format!("{place}.{k}"), false)))
+            }
+            Value::Array(a) => stack.extend(a.iter().enumerate().map(|(i, x)| (x, format!("{place}[{i}]"), false))),
+            _ => {}
+        }
+    }
+    found
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A wrongly typed value inside the tagged `roi` is named where it is,
+    /// when it is the only one of its type there; otherwise at `roi`.
+    #[test]
+    fn a_wrong_type_inside_the_roi_is_named_where_it_is() {
+        let field = |roi: &str| {
+            let text = body(PROFILE, PLATFORM, roi, "");
+            match parse_plan_request(&text) {
+                Err(ApiError::Invalid(errors)) => errors[0].field.clone(),
+                other => panic!("{other:?}"),
+            }
+        };
+        let hole = r#"{"type": "polygon", "vertices_m": [[0, 0], [1000, 0], [0, 1000]], "holes_m": [[[100, 100], [null, 0], [200, 300]]]}"#;
+        assert_eq!(field(hole), "roi.holes_m[0][1][0]");
+        assert_eq!(field(r#"{"type": "circle", "center_m": [0, 0], "radius_m": "900"}"#), "roi.radius_m");
+        assert_eq!(field(r#"{"type": "circle", "center_m": [null, 0], "radius_m": null}"#), "roi");
+    }
 
     const PROFILE: &str =
         r#"{"camera": {"focal_length_mm": 50.0, "pixel_size_um": 12.0, "pixels_x": 640, "pixels_y": 480}, "resolution_threshold_m": 2.0}"#;

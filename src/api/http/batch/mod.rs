@@ -48,7 +48,7 @@ pub struct BatchRequest {
     /// The plan requests (each a `PlanRequest`), answered in order. Items are
     /// checked one by one: an invalid item gets its own problem in `results`
     /// and fails only itself.
-    #[schema(value_type = Vec<Object>, min_items = 1, max_items = 100)]
+    #[schema(value_type = Vec<PlanRequest>, min_items = 1, max_items = 100)]
     pub requests: Vec<serde_json::Value>,
 }
 
