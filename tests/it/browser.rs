@@ -18,14 +18,14 @@ use serde_json::{Value, json};
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-fn chromedriver() -> Option<String> {
+pub(crate) fn chromedriver() -> Option<String> {
     let exe = std::env::var("STEPSTARE_CHROMEDRIVER").unwrap_or_else(|_| "chromedriver".into());
     let found = Command::new(&exe).arg("--version").stdout(Stdio::null()).stderr(Stdio::null()).status().is_ok_and(|s| s.success());
     found.then_some(exe)
 }
 
 /// Kills the child processes however the test ends.
-struct Reaper(Vec<std::process::Child>);
+pub(crate) struct Reaper(pub(crate) Vec<std::process::Child>);
 
 impl Drop for Reaper {
     fn drop(&mut self) {
@@ -36,7 +36,7 @@ impl Drop for Reaper {
     }
 }
 
-async fn connect(port: u16) -> Client {
+pub(crate) async fn connect(port: u16) -> Client {
     let mut args = vec!["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1400,900"];
     args.push("--hide-scrollbars");
     let mut opts = json!({"args": args});

@@ -17,6 +17,7 @@ mod coverage_rate;
 mod fewest;
 mod fuzz;
 mod geodetic;
+mod ground_control;
 mod hardening;
 mod http;
 mod kubernetes;
