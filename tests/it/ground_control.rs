@@ -228,16 +228,18 @@ async fn drive(client: &Client, origin: &str, base: &str, refusing: &str) -> R<(
     assert_eq!(text(client, "scan-time").await?, format!("{scan:.3} s"));
     assert_eq!(js(client, "return document.querySelectorAll('#map path.track').length;").await?, json!(1));
 
+    js(client, "document.getElementById('panel').scrollTop = 1e6;").await?;
+    let png = client.screenshot().await.map_err(e)?;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/browser");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("ground-control.png"), png).unwrap();
+
     // The mission downloads as a file.
     click(client, "download-plan").await?;
     client.wait().at_most(Duration::from_secs(20)).for_element(Locator::Id("download-link")).await.map_err(e)?;
     let link = js(client, "const a = document.getElementById('download-link'); return [a.download, a.href];").await?;
     assert_eq!(link[0], "stepstare.plan");
     assert!(link[1].as_str().is_some_and(|h| h.starts_with("blob:")), "{link}");
-    let png = client.screenshot().await.map_err(e)?;
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/browser");
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("ground-control.png"), png).unwrap();
 
     // A service that does not allow this origin: the browser refuses its
     // answers, and the page says why and what to set, over a drawn map.

@@ -25,8 +25,8 @@ export function graticule(map: L.Map): L.LayerGroup {
     const style = { color: "#8a9bb0", weight: 1, opacity: 0.6, interactive: false, className: "graticule" };
     for (let lon = Math.ceil(b.getWest() / s) * s; lon <= b.getEast(); lon += s) {
       layer.addLayer(L.polyline([[b.getSouth(), lon], [b.getNorth(), lon]], style));
-      const tip = L.tooltip({ permanent: true, direction: "right", className: "graticule-label", offset: [0, 0] });
-      layer.addLayer(tip.setLatLng([b.getSouth(), lon]).setContent(label(lon, s, "E", "W")));
+      const tip = L.tooltip({ permanent: true, direction: "bottom", className: "graticule-label" });
+      layer.addLayer(tip.setLatLng([b.getNorth(), lon]).setContent(label(lon, s, "E", "W")));
     }
     for (let lat = Math.ceil(b.getSouth() / s) * s; lat <= b.getNorth(); lat += s) {
       layer.addLayer(L.polyline([[lat, b.getWest()], [lat, b.getEast()]], style));
