@@ -72,12 +72,16 @@ export interface ClientOptions {
   fetch?: typeof globalThis.fetch;
 }
 
+/** Options of any call. */
+export interface CallOptions {
+  /** Aborts the call (the service then stops the plan, where it is still running). */
+  signal?: AbortSignal;
+}
+
 /** Options of a streamed batch. */
-export interface StreamOptions {
+export interface StreamOptions extends CallOptions {
   /** `input` (default): line i after every line before it; `completion`: as soon as planned. */
   order?: "input" | "completion";
-  /** Stops reading (and closes the connection, which cancels the rest). */
-  signal?: AbortSignal;
 }
 
 type Answer<T> = { data?: T; error?: unknown; response: Response };
@@ -129,69 +133,69 @@ export class Stepstare {
   }
 
   /** `GET /healthz`. */
-  async healthz(): Promise<Schemas["Status"]> {
-    return unwrap(await this.raw.GET("/healthz"));
+  async healthz(options: CallOptions = {}): Promise<Schemas["Status"]> {
+    return unwrap(await this.raw.GET("/healthz", { ...options }));
   }
 
   /** Every stored profile. */
-  async listProfiles(): Promise<StoredProfile[]> {
-    return unwrap(await this.raw.GET("/v1/profiles"));
+  async listProfiles(options: CallOptions = {}): Promise<StoredProfile[]> {
+    return unwrap(await this.raw.GET("/v1/profiles", { ...options }));
   }
 
   /** Store a profile; its `ETag` comes back with it. */
-  async createProfile(profile: Profile): Promise<Versioned<StoredProfile>> {
-    const answer = await this.raw.POST("/v1/profiles", { body: profile });
+  async createProfile(profile: Profile, options: CallOptions = {}): Promise<Versioned<StoredProfile>> {
+    const answer = await this.raw.POST("/v1/profiles", { body: profile, ...options });
     return { value: unwrap(answer), etag: etagOf(answer.response) };
   }
 
   /** One stored profile and its `ETag`. */
-  async getProfile(id: string): Promise<Versioned<StoredProfile>> {
-    const answer = await this.raw.GET("/v1/profiles/{id}", { params: { path: { id } } });
+  async getProfile(id: string, options: CallOptions = {}): Promise<Versioned<StoredProfile>> {
+    const answer = await this.raw.GET("/v1/profiles/{id}", { params: { path: { id } }, ...options });
     return { value: unwrap(answer), etag: etagOf(answer.response) };
   }
 
   /** Replace a profile; with `ifMatch`, only if it is still that version (else 412). */
-  async replaceProfile(id: string, profile: Profile, ifMatch?: string): Promise<Versioned<StoredProfile>> {
+  async replaceProfile(id: string, profile: Profile, ifMatch?: string, options: CallOptions = {}): Promise<Versioned<StoredProfile>> {
     const header = ifMatch === undefined ? {} : { "If-Match": ifMatch };
-    const answer = await this.raw.PUT("/v1/profiles/{id}", { params: { path: { id }, header }, body: profile });
+    const answer = await this.raw.PUT("/v1/profiles/{id}", { params: { path: { id }, header }, body: profile, ...options });
     return { value: unwrap(answer), etag: etagOf(answer.response) };
   }
 
   /** Delete a profile; with `ifMatch`, only if it is still that version (else 412). */
-  async deleteProfile(id: string, ifMatch?: string): Promise<void> {
+  async deleteProfile(id: string, ifMatch?: string, options: CallOptions = {}): Promise<void> {
     const header = ifMatch === undefined ? {} : { "If-Match": ifMatch };
-    unwrap(await this.raw.DELETE("/v1/profiles/{id}", { params: { path: { id }, header } }));
+    unwrap(await this.raw.DELETE("/v1/profiles/{id}", { params: { path: { id }, header }, ...options }));
   }
 
   /** A plan (the request's `format` is set to `json`). */
-  async plan(request: PlanRequest): Promise<PlanResponse> {
-    const answer = unwrap(await this.raw.POST("/v1/plans", { body: { ...request, format: "json" } }));
+  async plan(request: PlanRequest, options: CallOptions = {}): Promise<PlanResponse> {
+    const answer = unwrap(await this.raw.POST("/v1/plans", { body: { ...request, format: "json" }, ...options }));
     if (!isPlanResponse(answer)) throw new Error("the service answered something other than a plan");
     return answer;
   }
 
   /** The plan as an RFC 7946 FeatureCollection in WGS84 (needs `platform.position_wgs84`). */
-  async planGeoJson(request: PlanRequest): Promise<PlanFeatureCollection> {
-    const answer = unwrap(await this.raw.POST("/v1/plans", { body: { ...request, format: "geojson" } }));
+  async planGeoJson(request: PlanRequest, options: CallOptions = {}): Promise<PlanFeatureCollection> {
+    const answer = unwrap(await this.raw.POST("/v1/plans", { body: { ...request, format: "geojson" }, ...options }));
     if (!("features" in answer)) throw new Error("the service answered something other than a FeatureCollection");
     return answer;
   }
 
   /** The plan as a QGroundControl `.plan` mission (needs `platform.position_wgs84`). */
-  async planMission(request: PlanRequest): Promise<QgcPlanFile> {
-    const answer = unwrap(await this.raw.POST("/v1/plans", { body: { ...request, format: "qgc_plan" } }));
+  async planMission(request: PlanRequest, options: CallOptions = {}): Promise<QgcPlanFile> {
+    const answer = unwrap(await this.raw.POST("/v1/plans", { body: { ...request, format: "qgc_plan" }, ...options }));
     if (!isMission(answer)) throw new Error("the service answered something other than a mission");
     return answer;
   }
 
   /** The plan as an SVG picture. */
-  async planSvg(request: PlanRequest): Promise<string> {
-    return unwrap(await this.raw.POST("/v1/plans/svg", { body: request, parseAs: "text" }));
+  async planSvg(request: PlanRequest, options: CallOptions = {}): Promise<string> {
+    return unwrap(await this.raw.POST("/v1/plans/svg", { body: request, parseAs: "text", ...options }));
   }
 
   /** Many plans in one JSON answer; each item is a plan or that item's own problem. */
-  async batch(requests: PlanRequest[]): Promise<BatchResponse> {
-    const answer = unwrap(await this.raw.POST("/v1/plans/batch", { body: { requests } }));
+  async batch(requests: PlanRequest[], options: CallOptions = {}): Promise<BatchResponse> {
+    const answer = unwrap(await this.raw.POST("/v1/plans/batch", { body: { requests }, ...options }));
     if (!("results" in answer)) throw new Error("the service answered something other than a batch");
     return answer;
   }

@@ -153,6 +153,14 @@ describe("plans", () => {
     assert.deepEqual(mission.mission.plannedHomePosition.slice(0, 2), [46.017, 7.75]);
   });
 
+  test("an aborted call rejects with the abort, not a ProblemError", async () => {
+    const abort = new AbortController();
+    const pending = api.plan({ ...circle, method: "pso" }, { signal: abort.signal });
+    abort.abort();
+    await assert.rejects(pending, (e: unknown) => e instanceof Error && e.name === "AbortError" && !(e instanceof ProblemError));
+    assert.equal((await api.plan(circle)).cells.length, 12);
+  });
+
   test("SVG: a picture", async () => {
     const svg = await api.planSvg(circle);
     assert.match(svg, /^<svg[\s\S]*<\/svg>\s*$/);
