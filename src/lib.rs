@@ -39,3 +39,4 @@ pub mod numerics;
 pub mod path;
 pub mod planner;
 pub mod store;
+pub mod terrain;

@@ -30,5 +30,6 @@ mod quick;
 mod regions;
 mod schedule;
 mod stream;
+mod terrain;
 mod validation;
 mod wire;
