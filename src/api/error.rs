@@ -18,7 +18,7 @@ pub enum ApiError {
     #[error("{0}")]
     BadPrecondition(String),
     /// 401: a profile write without the configured bearer token.
-    #[error("profile writes need Authorization: Bearer <token>")]
+    #[error("profile and terrain writes need Authorization: Bearer <token>")]
     Unauthorized,
     /// 404: an unknown resource or route.
     #[error("{0}")]

@@ -44,6 +44,13 @@ pub struct ServeArgs {
     /// Largest number of lines of a streamed (NDJSON) batch.
     #[arg(long, env = "STEPSTARE_MAX_BATCH_LINES", default_value_t = ServiceConfig::default().max_batch_lines)]
     pub max_batch_lines: usize,
+    /// Largest terrain file (GeoTIFF) accepted by `POST /v1/terrains`, MiB.
+    #[arg(long, env = "STEPSTARE_MAX_TERRAIN_MB", default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub max_terrain_mb: u32,
+    /// Memory for decoded terrain grids, MiB; a terrain whose grid alone
+    /// would need more is refused at upload.
+    #[arg(long, env = "STEPSTARE_TERRAIN_CACHE_MB", default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub terrain_cache_mb: u32,
     /// Open connections at most; more wait in the listen backlog.
     #[arg(long, env = "STEPSTARE_MAX_CONNECTIONS", default_value_t = Connections::default().max as u32, value_parser = clap::value_parser!(u32).range(1..))]
     pub max_connections: u32,
@@ -77,7 +84,7 @@ pub struct ServeArgs {
     /// Comma-separated origins allowed by CORS (none by default).
     #[arg(long, env = "STEPSTARE_CORS_ORIGINS", value_delimiter = ',')]
     pub cors_origins: Vec<String>,
-    /// When set, profile writes need `Authorization: Bearer <token>`.
+    /// When set, profile and terrain writes need `Authorization: Bearer <token>`.
     #[arg(long, env = "STEPSTARE_API_TOKEN", hide_env_values = true)]
     pub api_token: Option<String>,
     /// After SIGTERM or Ctrl-C, answer `/readyz` with 503 but keep serving
@@ -159,6 +166,8 @@ pub fn run(args: ServeArgs) -> ExitCode {
         max_batch: args.max_batch,
         batch_in_flight: args.batch_in_flight.map_or(BATCH_IN_FLIGHT_PER_THREAD * planner_threads, |n| n as usize),
         max_batch_lines: args.max_batch_lines,
+        max_terrain_bytes: (args.max_terrain_mb as usize) << 20,
+        terrain_cache_bytes: (args.terrain_cache_mb as usize) << 20,
         connections: Connections {
             max: args.max_connections as usize,
             header_read_timeout: ms(args.header_read_timeout_ms),

@@ -1,12 +1,13 @@
 //! In-memory profile store.
 
-use super::{ProfileRecord, ProfileStore, StoreError, new_id, now_rfc3339};
-use std::sync::Mutex;
+use super::{ProfileRecord, ProfileStore, StoreError, TerrainRecord, new_id, now_rfc3339};
+use std::sync::{Arc, Mutex};
 
-/// Profiles in a vector behind a mutex: for tests and throwaway servers.
+/// Profiles and terrains in vectors behind mutexes: for tests and throwaway servers.
 #[derive(Debug, Default)]
 pub struct MemoryStore {
     records: Mutex<Vec<ProfileRecord>>,
+    terrains: Mutex<Vec<(TerrainRecord, Arc<Vec<u8>>)>>,
 }
 
 impl MemoryStore {
@@ -14,6 +15,10 @@ impl MemoryStore {
         // A panic while holding the lock cannot leave a record half-written
         // (every write is one assignment), so a poisoned lock is still sound.
         self.records.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn terrains(&self) -> std::sync::MutexGuard<'_, Vec<(TerrainRecord, Arc<Vec<u8>>)>> {
+        self.terrains.lock().unwrap_or_else(|e| e.into_inner())
     }
 }
 
@@ -69,6 +74,32 @@ impl ProfileStore for MemoryStore {
     }
 
     fn ping(&self) -> Result<(), StoreError> {
+        Ok(())
+    }
+
+    fn create_terrain(&self, meta: &str, file: &[u8]) -> Result<TerrainRecord, StoreError> {
+        let r = TerrainRecord { id: new_id(), meta: meta.into(), file_bytes: file.len() as u64, created_at: now_rfc3339() };
+        self.terrains().push((r.clone(), Arc::new(file.to_vec())));
+        Ok(r)
+    }
+
+    fn list_terrains(&self) -> Result<Vec<TerrainRecord>, StoreError> {
+        Ok(self.terrains().iter().map(|(r, _)| r.clone()).collect())
+    }
+
+    fn get_terrain(&self, id: &str) -> Result<Option<TerrainRecord>, StoreError> {
+        Ok(self.terrains().iter().find(|(r, _)| r.id == id).map(|(r, _)| r.clone()))
+    }
+
+    fn terrain_file(&self, id: &str) -> Result<Option<Vec<u8>>, StoreError> {
+        let file = self.terrains().iter().find(|(r, _)| r.id == id).map(|(_, f)| f.clone());
+        Ok(file.map(|f| f.as_ref().clone()))
+    }
+
+    fn delete_terrain(&self, id: &str) -> Result<(), StoreError> {
+        let mut all = self.terrains();
+        let i = all.iter().position(|(r, _)| r.id == id).ok_or(StoreError::NotFound)?;
+        all.remove(i);
         Ok(())
     }
 }

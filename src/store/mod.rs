@@ -1,9 +1,11 @@
-//! Profile persistence behind one trait, with an SQLite implementation (the
+//! Profile and terrain persistence behind one trait, with an SQLite implementation (the
 //! default, durable), a PostgreSQL one (replicas sharing one registry) and
 //! an in-memory one (tests, throwaway servers).
 //!
 //! The store keeps each profile's JSON body as text; it knows nothing of
-//! cameras. Every write bumps the record's `version`, which the HTTP layer
+//! cameras. Terrains are kept as their uploaded file beside the metadata
+//! the API answers with (JSON text), so replicas sharing a database share
+//! them too. Every write bumps the record's `version`, which the HTTP layer
 //! turns into an `ETag` and checks against `If-Match`.
 
 mod memory;
@@ -33,6 +35,19 @@ pub struct ProfileRecord {
     pub updated_at: String,
 }
 
+/// One stored terrain (without its file).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TerrainRecord {
+    /// Opaque identifier.
+    pub id: String,
+    /// What the API says of it, JSON text as stored.
+    pub meta: String,
+    /// The stored file's size.
+    pub file_bytes: u64,
+    /// RFC 3339 UTC creation time.
+    pub created_at: String,
+}
+
 /// Why a store call failed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum StoreError {
@@ -40,7 +55,7 @@ pub enum StoreError {
     #[error("a profile named {0:?} already exists")]
     DuplicateName(String),
     /// No profile with this id.
-    #[error("no profile with this id")]
+    #[error("no record with this id")]
     NotFound,
     /// `If-Match` named another version.
     #[error("the profile is at version {current}, not the one given")]
@@ -76,6 +91,16 @@ pub trait ProfileStore: Send + Sync + 'static {
     fn delete(&self, id: &str, if_match: Option<u64>) -> Result<(), StoreError>;
     /// Whether the store answers (readiness).
     fn ping(&self) -> Result<(), StoreError>;
+    /// Store a terrain's file and its metadata.
+    fn create_terrain(&self, meta: &str, file: &[u8]) -> Result<TerrainRecord, StoreError>;
+    /// Every terrain, oldest first, without the files.
+    fn list_terrains(&self) -> Result<Vec<TerrainRecord>, StoreError>;
+    /// One terrain's record, if it exists.
+    fn get_terrain(&self, id: &str) -> Result<Option<TerrainRecord>, StoreError>;
+    /// One terrain's file as uploaded, if it exists.
+    fn terrain_file(&self, id: &str) -> Result<Option<Vec<u8>>, StoreError>;
+    /// Delete a terrain.
+    fn delete_terrain(&self, id: &str) -> Result<(), StoreError>;
 }
 
 /// Open the store named by a database URL: `sqlite://PATH` (the parent
@@ -141,6 +166,29 @@ pub(crate) mod suite {
         assert!(at_once(&a.id).is_none_or(|r| r.is_none()));
         // The freed name can be taken again.
         store.create("a2", "{}").unwrap();
+        assert_eq!(store.list().unwrap().len(), 2);
+        terrains(store);
+    }
+
+    fn terrains(store: &dyn ProfileStore) {
+        assert!(store.list_terrains().unwrap().is_empty());
+        let file: Vec<u8> = (0..=255u8).cycle().take(70_000).collect();
+        let t = store.create_terrain(r#"{"size":[2,2]}"#, &file).unwrap();
+        assert_eq!((t.meta.as_str(), t.file_bytes), (r#"{"size":[2,2]}"#, 70_000));
+        let u = store.create_terrain("{}", b"II*\0").unwrap();
+        assert_ne!(t.id, u.id);
+        let ids: Vec<String> = store.list_terrains().unwrap().into_iter().map(|r| r.id).collect();
+        assert_eq!(ids, vec![t.id.clone(), u.id.clone()]);
+        assert_eq!(store.get_terrain(&t.id).unwrap(), Some(t.clone()));
+        assert_eq!(store.terrain_file(&t.id).unwrap(), Some(file));
+        assert_eq!(store.get_terrain("missing").unwrap(), None);
+        assert_eq!(store.terrain_file("missing").unwrap(), None);
+        store.delete_terrain(&t.id).unwrap();
+        assert_eq!(store.delete_terrain(&t.id), Err(StoreError::NotFound));
+        assert_eq!(store.get_terrain(&t.id).unwrap(), None);
+        assert_eq!(store.terrain_file(&t.id).unwrap(), None);
+        assert_eq!(store.list_terrains().unwrap(), vec![u]);
+        // Profiles are untouched by terrains.
         assert_eq!(store.list().unwrap().len(), 2);
     }
 }

@@ -6,7 +6,7 @@
 //! unreachable database answers `Unavailable` (503) instead of hanging, and
 //! the pool reconnects by itself when the database returns.
 
-use super::{ProfileRecord, ProfileStore, StoreError, new_id, now_rfc3339};
+use super::{ProfileRecord, ProfileStore, StoreError, TerrainRecord, new_id, now_rfc3339};
 use deadpool_postgres::{Manager, ManagerConfig, Pool, RecyclingMethod, Runtime};
 use std::time::Duration;
 use tokio_postgres::NoTls;
@@ -14,7 +14,8 @@ use tokio_postgres::error::SqlState;
 
 /// Schema migrations, versioned in `migrations/postgres/`, applied in order
 /// at start-up under an advisory lock (replicas may start together).
-const MIGRATIONS: &[(i32, &str)] = &[(1, include_str!("../../migrations/postgres/0001_profiles.sql"))];
+const MIGRATIONS: &[(i32, &str)] =
+    &[(1, include_str!("../../migrations/postgres/0001_profiles.sql")), (2, include_str!("../../migrations/postgres/0002_terrains.sql"))];
 
 /// How long one store call may take before it counts as an outage.
 const CALL_TIMEOUT: Duration = Duration::from_secs(3);
@@ -195,6 +196,57 @@ impl ProfileStore for PostgresStore {
             Ok(())
         })
     }
+
+    fn create_terrain(&self, meta: &str, file: &[u8]) -> Result<TerrainRecord, StoreError> {
+        let r = TerrainRecord { id: new_id(), meta: meta.into(), file_bytes: file.len() as u64, created_at: now_rfc3339() };
+        self.run(async {
+            let c = self.pool.get().await.map_err(unavailable)?;
+            c.execute(
+                "INSERT INTO terrains (id, meta, file, file_bytes, created_at) VALUES ($1, $2, $3, $4, $5)",
+                &[&r.id, &r.meta, &file, &(r.file_bytes as i64), &r.created_at],
+            )
+            .await
+            .map_err(unavailable)?;
+            Ok(r.clone())
+        })
+    }
+
+    fn list_terrains(&self) -> Result<Vec<TerrainRecord>, StoreError> {
+        self.run(async {
+            let c = self.pool.get().await.map_err(unavailable)?;
+            let rows = c.query("SELECT id, meta, file_bytes, created_at FROM terrains ORDER BY seq", &[]).await.map_err(unavailable)?;
+            Ok(rows.iter().map(terrain_record).collect())
+        })
+    }
+
+    fn get_terrain(&self, id: &str) -> Result<Option<TerrainRecord>, StoreError> {
+        self.run(async {
+            let c = self.pool.get().await.map_err(unavailable)?;
+            let row =
+                c.query_opt("SELECT id, meta, file_bytes, created_at FROM terrains WHERE id = $1", &[&id]).await.map_err(unavailable)?;
+            Ok(row.as_ref().map(terrain_record))
+        })
+    }
+
+    fn terrain_file(&self, id: &str) -> Result<Option<Vec<u8>>, StoreError> {
+        self.run(async {
+            let c = self.pool.get().await.map_err(unavailable)?;
+            let row = c.query_opt("SELECT file FROM terrains WHERE id = $1", &[&id]).await.map_err(unavailable)?;
+            Ok(row.map(|r| r.get(0)))
+        })
+    }
+
+    fn delete_terrain(&self, id: &str) -> Result<(), StoreError> {
+        self.run(async {
+            let c = self.pool.get().await.map_err(unavailable)?;
+            let n = c.execute("DELETE FROM terrains WHERE id = $1", &[&id]).await.map_err(unavailable)?;
+            if n == 0 { Err(StoreError::NotFound) } else { Ok(()) }
+        })
+    }
+}
+
+fn terrain_record(r: &tokio_postgres::Row) -> TerrainRecord {
+    TerrainRecord { id: r.get(0), meta: r.get(1), file_bytes: r.get::<_, i64>(2) as u64, created_at: r.get(3) }
 }
 
 /// A fresh, empty database on the server named by `STEPSTARE_TEST_POSTGRES`

@@ -1,7 +1,7 @@
 //! SQLite profile store: WAL journal with `synchronous = FULL`, so a write
 //! that was acknowledged survives `kill -9` and power loss.
 
-use super::{ProfileRecord, ProfileStore, StoreError, new_id, now_rfc3339};
+use super::{ProfileRecord, ProfileStore, StoreError, TerrainRecord, new_id, now_rfc3339};
 use rusqlite::{Connection, ErrorCode, OptionalExtension, params};
 use std::collections::HashMap;
 use std::path::Path;
@@ -9,7 +9,8 @@ use std::sync::Mutex;
 
 /// Schema migrations, applied in order; `PRAGMA user_version` records how
 /// many have run.
-const MIGRATIONS: &[&str] = &["CREATE TABLE profiles (
+const MIGRATIONS: &[&str] = &[
+    "CREATE TABLE profiles (
         id TEXT PRIMARY KEY,
         name TEXT NOT NULL UNIQUE,
         body TEXT NOT NULL,
@@ -17,7 +18,15 @@ const MIGRATIONS: &[&str] = &["CREATE TABLE profiles (
         created_at TEXT NOT NULL,
         updated_at TEXT NOT NULL
     );
-    CREATE INDEX profiles_created ON profiles (created_at, id);"];
+    CREATE INDEX profiles_created ON profiles (created_at, id);",
+    "CREATE TABLE terrains (
+        id TEXT PRIMARY KEY,
+        meta TEXT NOT NULL,
+        file BLOB NOT NULL,
+        file_bytes INTEGER NOT NULL,
+        created_at TEXT NOT NULL
+    );",
+];
 
 /// Profiles in one SQLite file. One connection behind a mutex: profile
 /// traffic is light, and SQLite serialises writers anyway.
@@ -205,6 +214,49 @@ impl ProfileStore for SqliteStore {
     fn ping(&self) -> Result<(), StoreError> {
         self.lock().conn.query_row("SELECT 1", [], |_| Ok(())).map_err(unavailable)
     }
+
+    fn create_terrain(&self, meta: &str, file: &[u8]) -> Result<TerrainRecord, StoreError> {
+        let r = TerrainRecord { id: new_id(), meta: meta.into(), file_bytes: file.len() as u64, created_at: now_rfc3339() };
+        self.lock()
+            .conn
+            .execute(
+                "INSERT INTO terrains (id, meta, file, file_bytes, created_at) VALUES (?1, ?2, ?3, ?4, ?5)",
+                params![r.id, r.meta, file, r.file_bytes as i64, r.created_at],
+            )
+            .map_err(unavailable)?;
+        Ok(r)
+    }
+
+    fn list_terrains(&self) -> Result<Vec<TerrainRecord>, StoreError> {
+        let db = self.lock();
+        let mut st = db
+            .conn
+            .prepare_cached("SELECT id, meta, file_bytes, created_at FROM terrains ORDER BY created_at, rowid")
+            .map_err(unavailable)?;
+        let rows = st.query_map([], terrain_row).map_err(unavailable)?;
+        rows.collect::<Result<_, _>>().map_err(unavailable)
+    }
+
+    fn get_terrain(&self, id: &str) -> Result<Option<TerrainRecord>, StoreError> {
+        let db = self.lock();
+        let mut st = db.conn.prepare_cached("SELECT id, meta, file_bytes, created_at FROM terrains WHERE id = ?1").map_err(unavailable)?;
+        st.query_row(params![id], terrain_row).optional().map_err(unavailable)
+    }
+
+    fn terrain_file(&self, id: &str) -> Result<Option<Vec<u8>>, StoreError> {
+        let db = self.lock();
+        let mut st = db.conn.prepare_cached("SELECT file FROM terrains WHERE id = ?1").map_err(unavailable)?;
+        st.query_row(params![id], |r| r.get(0)).optional().map_err(unavailable)
+    }
+
+    fn delete_terrain(&self, id: &str) -> Result<(), StoreError> {
+        let n = self.lock().conn.execute("DELETE FROM terrains WHERE id = ?1", params![id]).map_err(unavailable)?;
+        if n == 0 { Err(StoreError::NotFound) } else { Ok(()) }
+    }
+}
+
+fn terrain_row(r: &rusqlite::Row<'_>) -> rusqlite::Result<TerrainRecord> {
+    Ok(TerrainRecord { id: r.get(0)?, meta: r.get(1)?, file_bytes: r.get::<_, i64>(2)? as u64, created_at: r.get(3)? })
 }
 
 #[cfg(test)]

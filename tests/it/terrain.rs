@@ -221,3 +221,143 @@ fn what_is_not_a_geotiff() {
     let e = decode(plain.get_ref(), DemLimits::default()).unwrap_err();
     assert!(matches!(&e, GeoTiffError::Unsupported(m) if m.contains("no GeoTIFF keys")), "{e}");
 }
+
+/// `POST /v1/terrains` and friends on a real binary with a SQLite file:
+/// the answer agrees with `gdalinfo`, the file comes back byte for byte
+/// (and after a `kill -9` and a restart), a file over the JSON body limit
+/// is taken, writes need the token, and each refusal has its status.
+#[tokio::test]
+#[ignore = "needs GDAL's tools (apt-get install gdal-bin)"]
+async fn terrains_over_http() {
+    use reqwest::StatusCode;
+    use serde_json::Value;
+    let dir = scratch("http");
+    let small = translate(&dir.0, "small.tif", &["-ot", "Int16", "-co", "COMPRESS=LZW", "-co", "PREDICTOR=2"]);
+    let info = {
+        let out = Command::new("gdalinfo").args(["-json", dir.0.join("small.tif").to_str().unwrap()]).output().unwrap();
+        serde_json::from_slice::<Value>(&out.stdout).unwrap()
+    };
+    let db = format!("sqlite://{}", dir.0.join("store.db").display());
+    let token = [("STEPSTARE_API_TOKEN".to_string(), "t0ken".to_string())];
+    let (mut server, base) = crate::common::start_binary_env(&db, &["--max-terrain-mb", "8"], &token);
+    let client = reqwest::Client::new();
+    let upload = |body: Vec<u8>, media: &str| {
+        client.post(format!("{base}/v1/terrains")).bearer_auth("t0ken").header("content-type", media).body(body).send()
+    };
+
+    let r = upload(small.clone(), "image/tiff").await.unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED);
+    let location = r.headers()["location"].to_str().unwrap().to_string();
+    let t: Value = r.json().await.unwrap();
+    assert_eq!(location, format!("/v1/terrains/{}", t["id"].as_str().unwrap()));
+    // gdalinfo's geotransform: pixel edges; the samples sit half a pixel in.
+    let gt: Vec<f64> = info["geoTransform"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    let want = [gt[0] + gt[1] / 2.0, gt[3] + gt[5] * (ROWS as f64 - 0.5), gt[0] + gt[1] * (COLS as f64 - 0.5), gt[3] + gt[5] / 2.0];
+    for (got, want) in t["bounds_wgs84"].as_array().unwrap().iter().zip(want) {
+        assert!((got.as_f64().unwrap() - want).abs() < 1e-12, "{} vs {want:?}", t["bounds_wgs84"]);
+    }
+    assert_eq!(t["size"], serde_json::json!(info["size"]));
+    assert_eq!(t["nodata"].as_f64(), info["bands"][0]["noDataValue"].as_f64());
+    assert_eq!(t["height_range_m"], serde_json::json!([988.0, 1060.0]));
+    assert_eq!(t["file_bytes"], small.len());
+    let id = t["id"].as_str().unwrap().to_string();
+
+    // A file above the JSON body limit (2 MiB) but under --max-terrain-mb.
+    let big = translate(&dir.0, "big.tif", &["-ot", "Float32", "-outsize", "1000", "800", "-r", "bilinear"]);
+    assert!(big.len() > 3 << 20, "{}", big.len());
+    let r = upload(big, "image/tiff").await.unwrap();
+    assert_eq!(r.status(), StatusCode::CREATED, "{}", r.text().await.unwrap());
+
+    // Over --max-terrain-mb: refused from the header alone, and when the
+    // length is not given, once the limit is read.
+    let addr = base.trim_start_matches("http://").to_string();
+    for chunked in [false, true] {
+        let answer = over_the_limit(&addr, 9 << 20, chunked);
+        assert!(answer.starts_with("HTTP/1.1 413"), "{answer}");
+        assert!(answer.contains("--max-terrain-mb"), "{answer}");
+    }
+    // Not TIFF, not image/tiff, projected, no token.
+    let problem = |r: reqwest::Response| async move { (r.status(), r.json::<Value>().await.unwrap()) };
+    let (s, p) = problem(upload(b"GIF89a...".to_vec(), "image/tiff").await.unwrap()).await;
+    assert_eq!((s, p["errors"][0]["field"].as_str()), (StatusCode::UNPROCESSABLE_ENTITY, Some("body")), "{p}");
+    let (s, _) = problem(upload(small.clone(), "application/octet-stream").await.unwrap()).await;
+    assert_eq!(s, StatusCode::UNSUPPORTED_MEDIA_TYPE);
+    gdal("gdalwarp", &["-q", "-t_srs", "EPSG:32632", dir.0.join("small.tif").to_str().unwrap(), dir.0.join("utm.tif").to_str().unwrap()]);
+    let (s, p) = problem(upload(std::fs::read(dir.0.join("utm.tif")).unwrap(), "image/tiff").await.unwrap()).await;
+    assert_eq!(s, StatusCode::UNPROCESSABLE_ENTITY);
+    assert!(p["detail"].as_str().unwrap().contains("gdalwarp -t_srs EPSG:4326"), "{p}");
+    let r = client.post(format!("{base}/v1/terrains")).header("content-type", "image/tiff").body(small.clone()).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::UNAUTHORIZED);
+
+    // Read back, list, survive kill -9, delete.
+    let listed: Value = client.get(format!("{base}/v1/terrains")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(listed.as_array().map(Vec::len), Some(2));
+    assert_eq!(listed[0], t);
+    let one: Value = client.get(format!("{base}{location}")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(one, t);
+    server.kill().unwrap();
+    server.wait().unwrap();
+    let (mut server, base) = crate::common::start_binary_env(&db, &[], &token);
+    let r = client.get(format!("{base}{location}")).header("accept", "image/tiff").send().await.unwrap();
+    assert_eq!(r.headers()["content-type"], "image/tiff");
+    assert_eq!(r.bytes().await.unwrap().as_ref(), &small[..], "the file comes back as it went in");
+    let r = client.delete(format!("{base}{location}")).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::UNAUTHORIZED);
+    let r = client.delete(format!("{base}{location}")).bearer_auth("t0ken").send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::NO_CONTENT);
+    let r = client.get(format!("{base}/v1/terrains/{id}")).send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::NOT_FOUND);
+    let r = client.delete(format!("{base}/v1/terrains/{id}")).bearer_auth("t0ken").send().await.unwrap();
+    assert_eq!(r.status(), StatusCode::NOT_FOUND);
+    server.kill().unwrap();
+    let _ = server.wait();
+}
+
+/// POSTs `len` bytes to `/v1/terrains` over a raw connection (with a
+/// `Content-Length`, or chunked) and returns what the server answered. The
+/// body is written from another thread, whose write fails once the server
+/// has answered and closed: that is how an over-long upload ends.
+fn over_the_limit(addr: &str, len: usize, chunked: bool) -> String {
+    use std::io::{Read, Write};
+    let mut stream = std::net::TcpStream::connect(addr).unwrap();
+    stream.set_read_timeout(Some(std::time::Duration::from_secs(20))).unwrap();
+    let framing = if chunked { "transfer-encoding: chunked".to_string() } else { format!("content-length: {len}") };
+    write!(
+        stream,
+        "POST /v1/terrains HTTP/1.1\r\nhost: {addr}\r\ncontent-type: image/tiff\r\nauthorization: Bearer t0ken\r\n{framing}\r\n\r\n"
+    )
+    .unwrap();
+    let mut writer = stream.try_clone().unwrap();
+    let body = std::thread::spawn(move || {
+        let block = vec![0x49u8; 64 << 10];
+        let mut sent = 0;
+        while sent < len {
+            let ok = if chunked {
+                write!(writer, "{:x}\r\n", block.len()).and_then(|_| writer.write_all(&block)).and_then(|_| writer.write_all(b"\r\n"))
+            } else {
+                writer.write_all(&block)
+            };
+            if ok.is_err() {
+                return;
+            }
+            sent += block.len();
+        }
+        if chunked {
+            let _ = writer.write_all(b"0\r\n\r\n");
+        }
+    });
+    let mut answer = Vec::new();
+    let mut buf = [0u8; 4096];
+    while let Ok(n) = stream.read(&mut buf) {
+        if n == 0 {
+            break;
+        }
+        answer.extend_from_slice(&buf[..n]);
+        if answer.windows(4).any(|w| w == b"\r\n\r\n") && answer.ends_with(b"}") {
+            break;
+        }
+    }
+    let _ = stream.shutdown(std::net::Shutdown::Both);
+    let _ = body.join();
+    String::from_utf8_lossy(&answer).into_owned()
+}

@@ -7,7 +7,8 @@
  * adds is what the raw client leaves to each caller: problem+json errors
  * thrown as one typed error that names the fields, ETags kept beside the
  * profiles they version, the three answer formats of `POST /v1/plans`
- * narrowed apart, and the NDJSON batch read line by line as it arrives.
+ * narrowed apart, the NDJSON batch read line by line as it arrives, and
+ * terrain files uploaded from a `Blob` (a browser `File` is one).
  */
 import createClient, { type Client } from "openapi-fetch";
 import type { components, paths } from "./schema.js";
@@ -27,6 +28,7 @@ export type BatchLine = Schemas["BatchLine"];
 export type BatchResponse = Schemas["BatchResponse"];
 export type Problem = Schemas["Problem"];
 export type FieldError = Schemas["FieldError"];
+export type StoredTerrain = Schemas["StoredTerrain"];
 
 /** A stored profile and the `ETag` of that version. */
 export interface Versioned<T> {
@@ -165,6 +167,41 @@ export class Stepstare {
   async deleteProfile(id: string, ifMatch?: string, options: CallOptions = {}): Promise<void> {
     const header = ifMatch === undefined ? {} : { "If-Match": ifMatch };
     unwrap(await this.raw.DELETE("/v1/profiles/{id}", { params: { path: { id }, header }, ...options }));
+  }
+
+  /** Store a GeoTIFF terrain (EPSG:4326, one band of heights): a `File` or `Blob` in a browser, bytes anywhere. */
+  async uploadTerrain(file: Blob | ArrayBuffer | Uint8Array, options: CallOptions = {}): Promise<StoredTerrain> {
+    const answer = await this.raw.POST("/v1/terrains", {
+      // The file goes as it is, not through the JSON serialiser.
+      body: file as never,
+      bodySerializer: (b: unknown) => b as BodyInit,
+      headers: { "content-type": "image/tiff" },
+      ...options,
+    });
+    return unwrap(answer);
+  }
+
+  /** Every stored terrain. */
+  async listTerrains(options: CallOptions = {}): Promise<StoredTerrain[]> {
+    return unwrap(await this.raw.GET("/v1/terrains", { ...options }));
+  }
+
+  /** One stored terrain's description. */
+  async getTerrain(id: string, options: CallOptions = {}): Promise<StoredTerrain> {
+    const answer = unwrap(await this.raw.GET("/v1/terrains/{id}", { params: { path: { id } }, headers: { accept: "application/json" }, ...options }));
+    if (typeof answer !== "object") throw new Error("the service answered something other than a terrain's description");
+    return answer;
+  }
+
+  /** One stored terrain's file, as uploaded. */
+  async terrainFile(id: string, options: CallOptions = {}): Promise<Blob> {
+    const answer = await this.raw.GET("/v1/terrains/{id}", { params: { path: { id } }, headers: { accept: "image/tiff" }, parseAs: "blob", ...options });
+    return unwrap(answer) as Blob;
+  }
+
+  /** Delete a stored terrain. */
+  async deleteTerrain(id: string, options: CallOptions = {}): Promise<void> {
+    unwrap(await this.raw.DELETE("/v1/terrains/{id}", { params: { path: { id } }, ...options }));
   }
 
   /** A plan (the request's `format` is set to `json`). */

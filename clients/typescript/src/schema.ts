@@ -139,6 +139,51 @@ export interface paths {
         patch?: never;
         trace?: never;
     };
+    "/v1/terrains": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** List every stored terrain, oldest first. */
+        get: operations["list_terrains"];
+        put?: never;
+        /**
+         * Register a terrain: a GeoTIFF DEM in EPSG:4326.
+         * @description One band of Int16, UInt16, Int32, Float32 or Float64 heights, in strips
+         *     or tiles, uncompressed or LZW, DEFLATE or PackBits (predictor 1, 2 or 3),
+         *     with the GDAL_NODATA tag honoured. Anything else is a 422 that says what
+         *     was found and what to do.
+         */
+        post: operations["create_terrain"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/v1/terrains/{id}": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /**
+         * One stored terrain: its description, or with `Accept: image/tiff` the
+         *     file as it was uploaded.
+         */
+        get: operations["get_terrain"];
+        put?: never;
+        post?: never;
+        /** Delete a stored terrain. */
+        delete: operations["delete_terrain"];
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
 }
 export type webhooks = Record<string, never>;
 export interface components {
@@ -347,6 +392,11 @@ export interface components {
              */
             type: string;
         };
+        /**
+         * Format: binary
+         * @description A GeoTIFF file's bytes (for the OpenAPI document: binary, not a JSON array).
+         */
+        GeoTiffFile: string;
         /**
          * @description An RFC 7946 geometry, the kinds a plan uses. Rings are closed, outer
          *     rings counter-clockwise and holes clockwise.
@@ -898,6 +948,41 @@ export interface components {
             resolution_threshold_m?: number | null;
             /** @description Last write, RFC 3339 UTC. */
             updated_at: string;
+        };
+        /** @description A stored terrain as answered. */
+        StoredTerrain: components["schemas"]["TerrainInfo"] & {
+            /** @description Creation time, RFC 3339 UTC. */
+            created_at: string;
+            /**
+             * Format: int64
+             * @description The stored file's size, bytes.
+             */
+            file_bytes: number;
+            /** @description Opaque id. */
+            id: string;
+        };
+        /** @description What the service knows of a terrain before planning on it. */
+        TerrainInfo: {
+            /**
+             * @description `[west, south, east, north]` of the height samples, WGS84 degrees:
+             *     where the surface is defined (for a PixelIsArea file, half a pixel
+             *     inside its outer edges).
+             */
+            bounds_wgs84: number[];
+            /**
+             * @description `[lowest, highest]` height with data, metres on the file's datum;
+             *     absent when no sample has data.
+             */
+            height_range_m?: number[] | null;
+            /**
+             * Format: double
+             * @description The file's no-data value, if it names one.
+             */
+            nodata?: number | null;
+            /** @description Sample spacing `[dlon, dlat]`, degrees. */
+            resolution_deg: number[];
+            /** @description `[width, height]` in samples. */
+            size: number[];
         };
     };
     responses: never;
@@ -1558,6 +1643,215 @@ export interface operations {
             };
             /** @description Stale If-Match */
             412: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Store unreachable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    list_terrains: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description All terrains */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StoredTerrain"][];
+                };
+            };
+            /** @description Store unreachable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    create_terrain: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        /** @description The GeoTIFF file */
+        requestBody: {
+            content: {
+                "image/tiff": components["schemas"]["GeoTiffFile"];
+            };
+        };
+        responses: {
+            /** @description Stored; `Location` names it */
+            201: {
+                headers: {
+                    /** @description /v1/terrains/{id} */
+                    Location?: string;
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StoredTerrain"];
+                };
+            };
+            /** @description Malformed JSON or header */
+            400: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Token required */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Over `--max-terrain-mb`, more than 10^8 samples, or a decoded grid over `--terrain-cache-mb` */
+            413: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not `image/tiff` */
+            415: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Not a GeoTIFF DEM this service reads (the reason says what to do) */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Overloaded or store unreachable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Timed out */
+            504: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    get_terrain: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Terrain id */
+                id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description The terrain */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["StoredTerrain"];
+                    "image/tiff": components["schemas"]["GeoTiffFile"];
+                };
+            };
+            /** @description Unknown id */
+            404: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Store unreachable */
+            503: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+        };
+    };
+    delete_terrain: {
+        parameters: {
+            query?: never;
+            header?: never;
+            path: {
+                /** @description Terrain id */
+                id: string;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Deleted */
+            204: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content?: never;
+            };
+            /** @description Token required */
+            401: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/problem+json": components["schemas"]["Problem"];
+                };
+            };
+            /** @description Unknown id */
+            404: {
                 headers: {
                     [name: string]: unknown;
                 };

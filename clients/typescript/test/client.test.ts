@@ -184,6 +184,30 @@ describe("plans", () => {
   });
 });
 
+describe("terrains", () => {
+  test("a GeoTIFF goes up from a Blob, is described, comes back as it was, and goes", async () => {
+    const { readFile } = await import("node:fs/promises");
+    const bytes = await readFile(new URL("./fixtures/zermatt-4x3.tif", import.meta.url));
+    const stored = await api.uploadTerrain(new Blob([bytes], { type: "image/tiff" }));
+    // The grid of fixtures/zermatt-4x3.asc: samples at the 0.001° cells' centres.
+    assert.deepEqual(stored.size, [4, 3]);
+    const want = [7.7005, 46.0005, 7.7035, 46.0025];
+    stored.bounds_wgs84.forEach((v, i) => assert.ok(Math.abs(v - want[i]!) < 1e-9, `${stored.bounds_wgs84}`));
+    assert.deepEqual(stored.height_range_m, [1001, 1012]);
+    assert.equal(stored.nodata, -9999);
+    assert.equal(stored.file_bytes, bytes.length);
+    assert.deepEqual(await api.getTerrain(stored.id), stored);
+    assert.ok((await api.listTerrains()).some((t) => t.id === stored.id));
+    const back = new Uint8Array(await (await api.terrainFile(stored.id)).arrayBuffer());
+    assert.deepEqual(back, new Uint8Array(bytes));
+    const refused = await rejects(api.uploadTerrain(new TextEncoder().encode("not a tiff")));
+    assert.equal(refused.status, 422);
+    assert.deepEqual(refused.fields, ["body"]);
+    await api.deleteTerrain(stored.id);
+    assert.equal((await rejects(api.getTerrain(stored.id))).status, 404);
+  });
+});
+
 describe("batches", () => {
   const items: PlanRequest[] = [
     circle,

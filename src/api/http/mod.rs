@@ -16,6 +16,7 @@ mod profiles;
 mod server;
 mod state;
 mod telemetry;
+mod terrains;
 
 pub use batch::{BatchItem, BatchLine, BatchRequest, BatchResponse, MAX_LINE_BYTES, Order};
 pub use extract::{AcceptGeoJson, EntityTag, IfMatch, JsonBody, quality};
@@ -45,6 +46,12 @@ pub struct ServiceConfig {
     pub batch_in_flight: usize,
     /// Largest number of lines in one streamed (NDJSON) batch.
     pub max_batch_lines: usize,
+    /// Largest terrain file accepted, bytes (413 above).
+    pub max_terrain_bytes: usize,
+    /// Largest decoded terrain grid, bytes: an upload whose grid would
+    /// need more is refused (413), so that every stored terrain fits the
+    /// terrain cache.
+    pub terrain_cache_bytes: usize,
     /// Every request is answered within this (504 otherwise).
     pub request_timeout: Duration,
     /// Planning work gives up after this (504); below `request_timeout`.
@@ -58,7 +65,7 @@ pub struct ServiceConfig {
     pub expensive_threads: usize,
     /// Origins allowed by CORS (none by default).
     pub cors_origins: Vec<String>,
-    /// When set, profile writes need `Authorization: Bearer <token>`.
+    /// When set, profile and terrain writes need `Authorization: Bearer <token>`.
     pub api_token: Option<String>,
     /// Open connections and their timeouts.
     pub connections: Connections,
@@ -78,6 +85,8 @@ impl Default for ServiceConfig {
             max_batch: 100,
             batch_in_flight: BATCH_IN_FLIGHT_PER_THREAD * planner_threads,
             max_batch_lines: 1_000_000,
+            max_terrain_bytes: 64 << 20,
+            terrain_cache_bytes: 256 << 20,
             request_timeout: Duration::ZERO,
             plan_deadline: Duration::ZERO,
             max_in_flight: 256,
@@ -152,7 +161,11 @@ struct Routes {
 }
 
 fn routers() -> Routes {
-    let (api, mut doc) = OpenApiRouter::with_openapi(openapi::base()).merge(profiles::router()).merge(plans::router()).split_for_parts();
+    let (api, mut doc) = OpenApiRouter::with_openapi(openapi::base())
+        .merge(profiles::router())
+        .merge(terrains::router())
+        .merge(plans::router())
+        .split_for_parts();
     let (batch, batch_doc) = batch::router().split_for_parts();
     let (ops, ops_doc) = ops::router().split_for_parts();
     doc.merge(batch_doc);

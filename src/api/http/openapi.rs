@@ -15,6 +15,7 @@ Every error is application/problem+json (RFC 9457) with `errors[].field` naming 
     ),
     tags(
         (name = "profiles", description = "Registered cameras and gimbals"),
+        (name = "terrains", description = "Registered height models (GeoTIFF DEMs)"),
         (name = "plans", description = "Coverage and rotation paths"),
         (name = "operations", description = "Health and readiness")
     ),
