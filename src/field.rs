@@ -31,6 +31,8 @@ pub enum Field {
     Platform(PlatformField),
     /// The region of interest or a part of it.
     Roi(RoiField),
+    /// The ground the ROI lies on (a plane or a terrain).
+    Terrain,
 }
 
 /// A camera value.
@@ -74,6 +76,8 @@ pub enum PlatformField {
     Position,
     /// Ground velocity (metres per second).
     Velocity,
+    /// Height on the terrain's datum (metres), instead of above the ground.
+    AltitudeAmsl,
 }
 
 /// A ring of a polygon ROI: the outer ring or a hole of one part.

@@ -72,6 +72,8 @@ fn entry(f: &Field) -> (&'static str, Unit) {
         Field::Platform(P::Heading) => ("platform.heading_deg", DEGREES),
         Field::Platform(P::Position) => ("platform.position_m", METRES),
         Field::Platform(P::Velocity) => plain("platform.velocity_m_s"),
+        Field::Platform(P::AltitudeAmsl) => ("platform.altitude_amsl_m", METRES),
+        Field::Terrain => plain("terrain"),
         // The ROI's names depend on how the request gave it (`Names::roi`).
         Field::Roi(_) => ("roi", METRES),
     }
@@ -249,6 +251,8 @@ mod tests {
             Field::Platform(PlatformField::Heading),
             Field::Platform(PlatformField::Position),
             Field::Platform(PlatformField::Velocity),
+            Field::Platform(PlatformField::AltitudeAmsl),
+            Field::Terrain,
             Field::ROI,
             Field::Roi(RoiField::Center),
             Field::Roi(RoiField::Radius),
@@ -268,7 +272,7 @@ mod tests {
             assert!(req == body || req == format!("profile.{body}"), "{req} {body}");
         }
         assert_eq!(names[5], "profile.camera.focal_length_mm");
-        assert_eq!(names[26], "roi.polygons[2].holes_m[0][3]");
+        assert_eq!(names[28], "roi.polygons[2].holes_m[0][3]");
         let geo = Names::request(RoiForm::GeoJson { multi: true, feature: false });
         assert_eq!(geo.wire(&fields[26]), "roi.geometry.coordinates[2][1][3]");
         assert_eq!(Names::request(RoiForm::GeoJson { multi: false, feature: false }).wire(&fields[25]), "roi.geometry.coordinates[2]");

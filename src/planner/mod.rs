@@ -15,12 +15,14 @@ pub mod cost;
 pub mod moving;
 mod planned;
 mod request;
+pub mod terrain;
 pub mod validate;
 
 pub use crate::coverage::PlanError;
 pub use cost::{CHEAP_CELLS, CHEAP_VERTICES, Cost, QUICK_CELLS, QUICK_ESTIMATE_CELLS, QUICK_VERTICES, Quick, prepare_quick};
 pub use planned::{PathLength, Planned, StageTimes};
 pub use request::{Equipment, Limits, Request};
+pub use terrain::{Ground, OnTerrain, TerrainFacts};
 pub use validate::scene;
 
 use crate::budget::Budget;
@@ -41,6 +43,8 @@ pub struct Prepared {
     estimate: usize,
     /// The plan of a static `ahg` request, made by the estimate.
     ahg: Option<Coverage>,
+    /// The scene's terrain, when the ground is one.
+    terrain: Option<OnTerrain>,
     /// The time spent validating and estimating: the stages' clock stops
     /// while a prepared request waits for a lane.
     prepared_in: Duration,
@@ -63,7 +67,7 @@ fn lap(clock: &mut Instant) -> Duration {
 fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
-    let validate::Checked { timing, scene } = validate::request(req)?;
+    let validate::Checked { timing, scene, terrain } = validate::request(req)?;
     let mut limits = *limits;
     if let Some(seed) = req.seed {
         limits.coverage.pso.seed = seed;
@@ -80,6 +84,7 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
         limits,
         estimate: 0,
         ahg: None,
+        terrain,
         prepared_in,
     })
 }
@@ -123,6 +128,7 @@ impl Prepared {
                 timing: Some(timing),
                 schedule: Some(m.schedule),
                 velocity: Some(velocity),
+                terrain: None,
                 // Planning, ordering, aiming and checking are one loop: its
                 // path solving is the path's time, its coverage rates the
                 // rate's, the rest the coverage's.
@@ -155,6 +161,7 @@ impl Prepared {
             return Err(PlanError::Bug("a planned cell has no bounded footprint; please report this input"));
         }
         let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?;
+        let terrain = self.terrain.as_ref().map(|on| terrain::facts(on, self.scene.camera(), self.scene.platform().heading, &cov));
         let rate_time = lap(&mut clock);
         Ok(Planned {
             method: self.method,
@@ -169,6 +176,7 @@ impl Prepared {
             timing: self.timing,
             schedule,
             velocity: None,
+            terrain,
             times: StageTimes {
                 coverage: coverage_time,
                 path: path_time,

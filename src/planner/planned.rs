@@ -1,5 +1,6 @@
 //! What the planner gives: a plan's facts, which every renderer formats.
 
+use super::TerrainFacts;
 use crate::coverage::{Coverage, Method, Scene};
 use crate::geometry::Platform;
 use crate::path::{Path, PathCost, Schedule, Timing};
@@ -60,6 +61,10 @@ pub struct Planned {
     pub schedule: Option<Schedule>,
     /// The platform's ground velocity, m/s, when it moves.
     pub velocity: Option<[f64; 2]>,
+    /// On a terrain: where the stares meet it, what is hidden, the finest
+    /// detail. The scene is then the ROI's image on a plane below the
+    /// camera, and `footprints` and `coverage_rate` are on that plane.
+    pub terrain: Option<TerrainFacts>,
     /// How long each stage took.
     pub times: StageTimes,
 }

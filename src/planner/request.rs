@@ -1,6 +1,7 @@
 //! What the planner takes: a request in SI units, before validation, and
 //! the limits that are configuration.
 
+use super::terrain::Ground;
 use crate::coverage::{Method, PlanOptions};
 use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
 use crate::path::{PathCost, PathKind, TourOptions};
@@ -67,6 +68,11 @@ pub struct Request {
     pub path_cost: PathCost,
     /// Seed of `pso` and `fewest_cells`; their defaults when absent.
     pub seed: Option<u64>,
+    /// The ground the ROI lies on; the paper's plane at 0 by default.
+    pub ground: Ground,
+    /// The platform's height on the ground's datum, metres, instead of
+    /// `platform.altitude` (above the ground under it) when given.
+    pub altitude_amsl: Option<f64>,
 }
 
 impl Request {
@@ -81,6 +87,8 @@ impl Request {
             path: PathKind::None,
             path_cost: PathCost::Angle,
             seed: None,
+            ground: Ground::default(),
+            altitude_amsl: None,
         }
     }
 

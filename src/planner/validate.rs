@@ -206,6 +206,50 @@ pub fn scene(
 pub(super) struct Checked {
     pub timing: Option<Timing>,
     pub scene: Scene,
+    pub terrain: Option<super::OnTerrain>,
+}
+
+/// The scene of `req` on its ground: on a plane, today's scene with the
+/// altitude above the plane; on a terrain, the ROI's image
+/// ([`super::terrain::scene_on`]) after the values a terrain cannot
+/// change are checked.
+fn grounded_scene(req: &Request) -> Result<(Scene, Option<super::OnTerrain>), PlanError> {
+    let e = &req.equipment;
+    let amsl = Field::Platform(PlatformField::AltitudeAmsl);
+    if let Some(a) = req.altitude_amsl
+        && !(a.is_finite() && a.abs() <= MAX_COORDINATE_M)
+    {
+        return Err(Invalid::says(amsl, format!("must be a finite number within ±{MAX_COORDINATE_M:e} m")).into());
+    }
+    let camera_z = super::terrain::camera_height(req)?;
+    match &req.ground {
+        super::Ground::Flat { elevation } => {
+            if req.altitude_amsl.is_some() && camera_z <= *elevation {
+                return Err(Invalid::says(amsl, format!("the platform at {camera_z} m is not above the ground at {elevation} m")).into());
+            }
+            let platform = Platform { altitude: camera_z - elevation, ..req.platform };
+            Ok((scene(e.camera, platform, e.gimbal, e.resolution_threshold, &req.roi)?, None))
+        }
+        super::Ground::Terrain(surface) => {
+            // The altitude is checked as given (a placeholder when the
+            // height on the datum is); the terrain sets the rest.
+            let given = Platform { altitude: if req.altitude_amsl.is_some() { 1.0 } else { req.platform.altitude }, ..req.platform };
+            let mut errs = check_optics(&e.camera, &e.gimbal, e.resolution_threshold);
+            check_platform(&given, &mut errs);
+            let roi = match validate_roi(&req.roi) {
+                Ok(r) => Some(r),
+                Err(v) => {
+                    errs.extend(v);
+                    None
+                }
+            };
+            let Some(roi) = roi.filter(|_| errs.is_empty()) else {
+                return Err(PlanError::Invalid(errs));
+            };
+            let (scene, on) = super::terrain::scene_on(req, surface, &roi, camera_z)?;
+            Ok((scene, Some(on)))
+        }
+    }
 }
 
 /// Every check of `req`, in the order a person fixes them: the seed, the
@@ -232,8 +276,23 @@ pub(super) fn request(req: &Request) -> Result<Checked, PlanError> {
             return Err(Invalid::says(field, format!("{} plans for a platform that holds still; use \"ahg\"", req.method.name())).into());
         }
     }
-    let e = &req.equipment;
-    let scene = scene(e.camera, req.platform, e.gimbal, e.resolution_threshold, &req.roi)?;
+    if matches!(req.ground, super::Ground::Terrain(_)) {
+        if req.moves() {
+            return Err(Invalid::says(
+                Field::Platform(PlatformField::Velocity),
+                "plans on a terrain are for a platform that holds still (for now): leave velocity_m_s out",
+            )
+            .into());
+        }
+        if !matches!(req.method, Method::Ahg | Method::FewestCells) {
+            return Err(Invalid::says(
+                Field::Terrain,
+                format!("{} plans on flat ground only; use \"ahg\" or \"fewest_cells\" on a terrain", req.method.name()),
+            )
+            .into());
+        }
+    }
+    let (scene, terrain) = grounded_scene(req)?;
     if req.method == Method::Pso && req.path == PathKind::Boustrophedon {
         return Err(Invalid::says(
             Field::Path,
@@ -241,5 +300,5 @@ pub(super) fn request(req: &Request) -> Result<Checked, PlanError> {
         )
         .into());
     }
-    Ok(Checked { timing, scene })
+    Ok(Checked { timing, scene, terrain })
 }

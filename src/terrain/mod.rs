@@ -8,8 +8,12 @@
 //! planar triangles; a sample with no data leaves its cells undefined.
 
 pub mod geotiff;
+pub mod seen;
+pub mod surface;
 
 pub use geotiff::{DemLimits, GeoTiffError, decode};
+pub use seen::{Seen, SeenError, seen};
+pub use surface::{MapFrame, Surface, SurfaceError};
 
 /// A digital elevation model on a regular WGS84 grid, north-up.
 #[derive(Debug, Clone, PartialEq)]

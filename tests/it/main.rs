@@ -31,5 +31,6 @@ mod regions;
 mod schedule;
 mod stream;
 mod terrain;
+mod terrain_plan;
 mod validation;
 mod wire;

@@ -88,6 +88,8 @@ pub fn convert(req: &PlanRequest, profile: &Profile, accepted: Option<OutputForm
         path: req.path,
         path_cost: req.path_cost.unwrap_or_default().into(),
         seed: req.seed,
+        ground: planner::Ground::default(),
+        altitude_amsl: None,
     };
     let output = Output {
         format,

@@ -1,0 +1,266 @@
+//! Planning on the ground a request names (docs/geometry.md, "Terrain"): a
+//! plane at some elevation, or a terrain surface. On a terrain the ROI is
+//! planned as the camera sees it ([`crate::terrain::seen`]): its image on
+//! a plane below the camera is a polygon region that the region planners
+//! cover exactly, and whatever covers the image covers the terrain. The
+//! answer then says where each stare meets the terrain, which share of the
+//! ROI is hidden behind it, and the finest detail it resolves.
+
+use super::Request;
+use crate::coverage::{Coverage, PlanError, Scene};
+use crate::field::{Field, Invalid, PlatformField};
+use crate::geometry::{Camera, LocalPlane, Orientation, Platform, Roi, RoiShape, circumscribed, roi_polygon};
+use crate::terrain::{MapFrame, Seen, SeenError, Surface, seen};
+use geo::{Coord, MapCoords, MultiPolygon};
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+/// Vertices of the circumscribed polygon that stands for a circle ROI on
+/// a terrain (each of its edges is then split at every grid line it
+/// crosses).
+pub const TERRAIN_CIRCLE_SEGMENTS: usize = 128;
+
+/// Most sample points of the occlusion estimate.
+pub const OCCLUSION_SAMPLES: usize = 16_384;
+
+/// How far below the surface a line of sight must pass for its point to be
+/// hidden, metres (docs/geometry.md).
+pub const HIDDEN_BELOW_M: f64 = 0.5;
+
+/// Points sampled on each side of a footprint on the terrain.
+pub const FOOTPRINT_SIDE_POINTS: usize = 8;
+
+/// The ground a request's ROI lies on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ground {
+    /// A horizontal plane `elevation` metres up (the paper's ground at 0).
+    Flat {
+        /// Height of the plane on the datum of `altitude_amsl`, metres.
+        elevation: f64,
+    },
+    /// A terrain surface; world metres are its ENU frame.
+    Terrain(Arc<Surface>),
+}
+
+impl Default for Ground {
+    fn default() -> Self {
+        Ground::Flat { elevation: 0.0 }
+    }
+}
+
+/// A request's scene on a terrain, with what the answer needs of it.
+#[derive(Debug, Clone)]
+pub struct OnTerrain {
+    /// The surface.
+    pub surface: Arc<Surface>,
+    /// The camera in ENU metres at time 0.
+    pub camera: [f64; 3],
+    /// The ROI's image and its extremes.
+    pub seen: Seen,
+    /// The ROI in the surface's map coordinates.
+    pub roi_map: MultiPolygon<f64>,
+}
+
+/// What a plan on a terrain adds to its answer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TerrainFacts {
+    /// The camera in ENU metres.
+    pub camera: [f64; 3],
+    /// Share of the ROI's map area hidden from the camera, estimated on a
+    /// lattice of [`TerrainFacts::samples`] points.
+    pub occluded_fraction: f64,
+    /// Lattice points of the estimate inside the ROI.
+    pub samples: usize,
+    /// Largest line-of-sight ground sample distance over the ROI, metres.
+    pub max_gsd: f64,
+    /// Where each cell's line of sight meets the terrain (ENU), `None`
+    /// when it leaves the grid first.
+    pub aims: Vec<Option<[f64; 3]>>,
+    /// Each cell's footprint on the terrain (ENU), its sides sampled.
+    pub footprints: Vec<Vec<[f64; 3]>>,
+    /// Whether part of the ROI faces away from the camera.
+    pub folds: bool,
+}
+
+/// The camera's height in the ground's frame: `amsl` when given, else the
+/// platform's altitude above the ground under it.
+pub(super) fn camera_height(req: &Request) -> Result<f64, PlanError> {
+    let p = &req.platform;
+    let above = |ground: f64| req.altitude_amsl.unwrap_or(ground + p.altitude);
+    match &req.ground {
+        Ground::Flat { elevation } => {
+            if !elevation.is_finite() || elevation.abs() > 1e5 {
+                return Err(Invalid::says(Field::Terrain, "elevation_m must be a finite number within ±100 km").into());
+            }
+            Ok(above(*elevation))
+        }
+        Ground::Terrain(s) => {
+            if req.altitude_amsl.is_some() {
+                return Ok(above(0.0));
+            }
+            let nadir = map_point(s, p.position);
+            match s.height_at(nadir) {
+                Some(h) => Ok(h + p.altitude),
+                None => Err(Invalid::says(
+                    Field::Platform(PlatformField::Altitude),
+                    "the terrain has no height under the platform to count the altitude from: give altitude_amsl_m instead",
+                )
+                .into()),
+            }
+        }
+    }
+}
+
+/// The map point of world point `p` on `s`.
+fn map_point(s: &Surface, p: [f64; 2]) -> [f64; 2] {
+    match s.frame() {
+        MapFrame::Local => p,
+        MapFrame::Geodetic { origin_deg } => LocalPlane::new(origin_deg).map_or(p, |plane| plane.to_wgs84(p)),
+    }
+}
+
+/// The ROI in `s`'s map coordinates: outer rings counter-clockwise, holes
+/// clockwise, a circle as its circumscribed polygon.
+fn roi_on(s: &Surface, roi: &Roi) -> MultiPolygon<f64> {
+    let mp = match roi {
+        Roi::Circle { center, radius } => {
+            MultiPolygon(vec![crate::geometry::ring(circumscribed(*center, *radius, TERRAIN_CIRCLE_SEGMENTS))])
+        }
+        _ => roi_polygon(roi),
+    };
+    match s.frame() {
+        MapFrame::Local => mp,
+        MapFrame::Geodetic { origin_deg } => match LocalPlane::new(origin_deg) {
+            Ok(plane) => mp.map_coords(|c| {
+                let [x, y] = plane.to_wgs84([c.x, c.y]);
+                Coord { x, y }
+            }),
+            Err(_) => mp,
+        },
+    }
+}
+
+/// The scene of `req` on the surface `s`: the platform above the ROI's
+/// image plane, the image as the ROI, checked against the resolution
+/// threshold by true slant range.
+pub(super) fn scene_on(req: &Request, s: &Arc<Surface>, roi: &Roi, camera_z: f64) -> Result<(Scene, OnTerrain), PlanError> {
+    let p = &req.platform;
+    let camera = [p.position[0], p.position[1], camera_z];
+    let roi_map = roi_on(s, roi);
+    let seen = seen(s, &roi_map, camera).map_err(|e| match e {
+        SeenError::CameraBelow { .. } => {
+            let field = if req.altitude_amsl.is_some() { PlatformField::AltitudeAmsl } else { PlatformField::Altitude };
+            Invalid::says(Field::Platform(field), format!("the platform must be above the ROI's terrain: {e}"))
+        }
+        SeenError::OffSurface { .. } => Invalid::says(Field::ROI, format!("{e}; the ROI must lie on samples with data")),
+    })?;
+    let e = &req.equipment;
+    if let Some(t) = e.resolution_threshold {
+        let gsd = seen.max_range * e.camera.pixel_size / e.camera.focal_length;
+        if gsd > t * (1.0 + 1e-12) {
+            return Err(Invalid::says(
+                Field::ROI,
+                format!(
+                    "part of the ROI's terrain is {:.1} m from the camera, where the ground sample distance is {gsd:.3} m, above the threshold of {t} m",
+                    seen.max_range
+                ),
+            )
+            .into());
+        }
+    }
+    let shape = RoiShape::MultiPolygon { polygons: seen.parts.clone() };
+    let virtual_platform = Platform { altitude: camera_z - seen.plane_z, ..*p };
+    let scene = super::validate::scene(e.camera, virtual_platform, e.gimbal, None, &shape).map_err(|err| match err {
+        PlanError::Invalid(errs) => {
+            // The image is ours: a refusal of it is the ROI's (beyond the
+            // gimbal's reach), said of the ROI as a whole.
+            PlanError::Invalid(errs.into_iter().map(|i| Invalid { field: Field::ROI, ..i }).collect())
+        }
+        other => other,
+    })?;
+    Ok((scene, OnTerrain { surface: Arc::clone(s), camera, seen, roi_map }))
+}
+
+/// A direction of the camera frame, turned by `o`, in ENU for `heading`.
+fn enu_direction(o: Orientation, heading: f64, d: Vector3<f64>) -> [f64; 3] {
+    let b = o.rotation() * d;
+    let (s, c) = heading.sin_cos();
+    // X_b = (sin ψ, cos ψ, 0), Y_b = (cos ψ, −sin ψ, 0), Z_b = (0, 0, −1).
+    [b.x * s + b.y * c, b.x * c - b.y * s, -b.z]
+}
+
+/// Where the ray from `camera` along `dir` meets the terrain, else the
+/// image plane.
+fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, [f64; 3]) {
+    let c = on.camera;
+    let range = 4.0 * on.seen.max_range + (c[2] - on.surface.height_range()[0]).abs();
+    let hit = on.surface.ray_hit(c, dir, range).map(|(m, h)| on.surface.lift(m, h));
+    let t = (c[2] - on.seen.plane_z) / -dir[2];
+    (hit, hit.unwrap_or([c[0] + t * dir[0], c[1] + t * dir[1], on.seen.plane_z]))
+}
+
+/// The answer's facts of `cov` planned on `on` with `camera`.
+pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverage) -> TerrainFacts {
+    let mut aims = Vec::with_capacity(cov.cells.len());
+    let mut footprints = Vec::with_capacity(cov.cells.len());
+    let corners = camera.sensor_corners();
+    for cell in &cov.cells {
+        let o = cell.orientation;
+        aims.push(on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0))).0);
+        let mut ring = Vec::with_capacity(4 * FOOTPRINT_SIDE_POINTS);
+        for k in 0..4 {
+            let (a, b) = (corners[k], corners[(k + 1) % 4]);
+            for i in 0..FOOTPRINT_SIDE_POINTS {
+                let d = a + (b - a) * (i as f64 / FOOTPRINT_SIDE_POINTS as f64);
+                ring.push(on_terrain(on, enu_direction(o, heading, d)).1);
+            }
+        }
+        footprints.push(ring);
+    }
+    let (occluded_fraction, samples) = occlusion(on);
+    TerrainFacts {
+        camera: on.camera,
+        occluded_fraction,
+        samples,
+        max_gsd: on.seen.max_range * camera.pixel_size / camera.focal_length,
+        aims,
+        footprints,
+        folds: on.seen.folds,
+    }
+}
+
+/// The hidden share of the ROI's map area: the points of a regular lattice
+/// (at most [`OCCLUSION_SAMPLES`] over the ROI's bounding box, no coarser
+/// than needed for a third of the grid spacing when that fits) whose line
+/// of sight passes more than [`HIDDEN_BELOW_M`] below the surface.
+fn occlusion(on: &OnTerrain) -> (f64, usize) {
+    use geo::{BoundingRect, Contains};
+    let s = &on.surface;
+    let Some(bb) = on.roi_map.bounding_rect() else { return (0.0, 0) };
+    let (w, h) = (bb.width(), bb.height());
+    let fine = s.spacing()[0].min(s.spacing()[1]) / 3.0;
+    let step = fine.max((w * h / OCCLUSION_SAMPLES as f64).sqrt());
+    // The highest surface point between the camera and the ROI bounds
+    // where a line of sight can pass under it.
+    let nadir = on.camera;
+    let (nadir_map, _) = s.unlift([nadir[0], nadir[1], 0.0]);
+    let lo = s.grid_coords([bb.min().x.min(nadir_map[0]), bb.min().y.min(nadir_map[1])]);
+    let hi = s.grid_coords([bb.max().x.max(nadir_map[0]), bb.max().y.max(nadir_map[1])]);
+    let top = s.nodes(lo, hi).map(|(_, h)| h).fold(f64::NEG_INFINITY, f64::max) + 1.0;
+    let (nx, ny) = ((w / step).ceil().max(1.0) as usize, (h / step).ceil().max(1.0) as usize);
+    let (mut inside, mut hidden) = (0usize, 0usize);
+    for j in 0..ny {
+        for i in 0..nx {
+            let m = [bb.min().x + (i as f64 + 0.5) * w / nx as f64, bb.min().y + (j as f64 + 0.5) * h / ny as f64];
+            if !on.roi_map.contains(&Coord { x: m[0], y: m[1] }) {
+                continue;
+            }
+            let Some(z) = s.height_at(m) else { continue };
+            inside += 1;
+            if s.deepest_below(on.camera, m, z, top) > HIDDEN_BELOW_M {
+                hidden += 1;
+            }
+        }
+    }
+    (if inside == 0 { 0.0 } else { hidden as f64 / inside as f64 }, inside)
+}
