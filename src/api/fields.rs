@@ -274,10 +274,10 @@ mod tests {
         assert_eq!(names[5], "profile.camera.focal_length_mm");
         assert_eq!(names[28], "roi.polygons[2].holes_m[0][3]");
         let geo = Names::request(RoiForm::GeoJson { multi: true, feature: false });
-        assert_eq!(geo.wire(&fields[26]), "roi.geometry.coordinates[2][1][3]");
-        assert_eq!(Names::request(RoiForm::GeoJson { multi: false, feature: false }).wire(&fields[25]), "roi.geometry.coordinates[2]");
+        assert_eq!(geo.wire(&fields[28]), "roi.geometry.coordinates[2][1][3]");
+        assert_eq!(Names::request(RoiForm::GeoJson { multi: false, feature: false }).wire(&fields[27]), "roi.geometry.coordinates[2]");
         let feature = Names::request(RoiForm::GeoJson { multi: false, feature: true });
-        assert_eq!(feature.wire(&fields[25]), "roi.geometry.geometry.coordinates[2]");
+        assert_eq!(feature.wire(&fields[27]), "roi.geometry.geometry.coordinates[2]");
     }
 
     /// Quantities are written in the field's wire unit.

@@ -76,6 +76,11 @@ pub struct TerrainFacts {
     /// Where each cell's line of sight meets the terrain (ENU), `None`
     /// when it leaves the grid first.
     pub aims: Vec<Option<[f64; 3]>>,
+    /// The same points in the surface's map coordinates with their heights
+    /// (`[lon, lat, h]` on a DEM).
+    pub aims_map: Vec<Option<[f64; 3]>>,
+    /// Whether map coordinates are longitude and latitude.
+    pub geodetic: bool,
     /// Each cell's footprint on the terrain (ENU), its sides sampled.
     pub footprints: Vec<Vec<[f64; 3]>>,
     /// Whether part of the ROI faces away from the camera.
@@ -189,30 +194,34 @@ fn enu_direction(o: Orientation, heading: f64, d: Vector3<f64>) -> [f64; 3] {
     [b.x * s + b.y * c, b.x * c - b.y * s, -b.z]
 }
 
-/// Where the ray from `camera` along `dir` meets the terrain, else the
-/// image plane.
-fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, [f64; 3]) {
+/// Where the ray from `camera` along `dir` meets the terrain (map point
+/// and height, ENU), else `None` and its point on the image plane.
+fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, Option<[f64; 3]>, [f64; 3]) {
     let c = on.camera;
     let range = 4.0 * on.seen.max_range + (c[2] - on.surface.height_range()[0]).abs();
-    let hit = on.surface.ray_hit(c, dir, range).map(|(m, h)| on.surface.lift(m, h));
+    let hit = on.surface.ray_hit(c, dir, range);
+    let enu = hit.map(|(m, h)| on.surface.lift(m, h));
     let t = (c[2] - on.seen.plane_z) / -dir[2];
-    (hit, hit.unwrap_or([c[0] + t * dir[0], c[1] + t * dir[1], on.seen.plane_z]))
+    (hit.map(|(m, h)| [m[0], m[1], h]), enu, enu.unwrap_or([c[0] + t * dir[0], c[1] + t * dir[1], on.seen.plane_z]))
 }
 
 /// The answer's facts of `cov` planned on `on` with `camera`.
 pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverage) -> TerrainFacts {
     let mut aims = Vec::with_capacity(cov.cells.len());
+    let mut aims_map = Vec::with_capacity(cov.cells.len());
     let mut footprints = Vec::with_capacity(cov.cells.len());
     let corners = camera.sensor_corners();
     for cell in &cov.cells {
         let o = cell.orientation;
-        aims.push(on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0))).0);
+        let (map, enu, _) = on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0)));
+        aims.push(enu);
+        aims_map.push(map);
         let mut ring = Vec::with_capacity(4 * FOOTPRINT_SIDE_POINTS);
         for k in 0..4 {
             let (a, b) = (corners[k], corners[(k + 1) % 4]);
             for i in 0..FOOTPRINT_SIDE_POINTS {
                 let d = a + (b - a) * (i as f64 / FOOTPRINT_SIDE_POINTS as f64);
-                ring.push(on_terrain(on, enu_direction(o, heading, d)).1);
+                ring.push(on_terrain(on, enu_direction(o, heading, d)).2);
             }
         }
         footprints.push(ring);
@@ -224,6 +233,8 @@ pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverag
         samples,
         max_gsd: on.seen.max_range * camera.pixel_size / camera.focal_length,
         aims,
+        aims_map,
+        geodetic: matches!(on.surface.frame(), MapFrame::Geodetic { .. }),
         footprints,
         folds: on.seen.folds,
     }

@@ -13,7 +13,7 @@ pub mod surface;
 
 pub use geotiff::{DemLimits, GeoTiffError, decode};
 pub use seen::{Seen, SeenError, seen};
-pub use surface::{MapFrame, Surface, SurfaceError};
+pub use surface::{HeightGrid, MapFrame, Surface, SurfaceError};
 
 /// A digital elevation model on a regular WGS84 grid, north-up.
 #[derive(Debug, Clone, PartialEq)]

@@ -5,6 +5,7 @@
 
 use super::Dem;
 use map_3d::{Ellipsoid, enu2geodetic, geodetic2enu};
+use std::sync::Arc;
 
 /// Mean earth radius for the chord's sag below a geodetic line, metres.
 const EARTH_RADIUS_M: f64 = 6_371_000.0;
@@ -24,9 +25,10 @@ pub enum MapFrame {
 
 /// A height field on a regular grid, rows from south to north, each grid
 /// cell split along its south-west to north-east diagonal into two planar
-/// triangles. A `NaN` sample leaves its cells undefined.
+/// triangles. A `NaN` sample leaves its cells undefined. Shared between
+/// requests (a decoded DEM is cached as one).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Surface {
+pub struct HeightGrid {
     /// Map coordinates of the south-west sample.
     origin: [f64; 2],
     /// Sample spacing in map units, both > 0.
@@ -37,10 +39,15 @@ pub struct Surface {
     ny: usize,
     /// Heights, metres, row by row from the south.
     heights: Vec<f32>,
-    /// Where map coordinates are in ENU.
-    frame: MapFrame,
     /// Lowest and highest sample with data.
     range: [f64; 2],
+}
+
+/// A height grid placed in the platform's ENU frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Surface {
+    grid: Arc<HeightGrid>,
+    frame: MapFrame,
 }
 
 /// Why a surface cannot be made from a grid.
@@ -60,10 +67,10 @@ pub enum SurfaceError {
     Empty,
 }
 
-impl Surface {
-    /// A surface of `heights` (rows from south to north) at `origin`,
-    /// `spacing` in map units apart.
-    pub fn new(origin: [f64; 2], spacing: [f64; 2], rows: &[Vec<f64>], frame: MapFrame) -> Result<Self, SurfaceError> {
+impl HeightGrid {
+    /// A grid of `rows` (south to north, each west to east) from `origin`,
+    /// `spacing` map units apart; a non-finite height has no data.
+    pub fn new(origin: [f64; 2], spacing: [f64; 2], rows: &[Vec<f64>]) -> Result<Self, SurfaceError> {
         let ny = rows.len();
         let nx = rows.first().map_or(0, Vec::len);
         if nx < 2 || ny < 2 {
@@ -73,27 +80,20 @@ impl Surface {
             return Err(SurfaceError::Ragged(j, r.len(), nx));
         }
         let heights = rows.iter().flatten().map(|&h| if h.is_finite() { h as f32 } else { f32::NAN }).collect();
-        Self::from_parts(origin, spacing, nx, ny, heights, frame)
+        Self::from_parts(origin, spacing, nx, ny, heights)
     }
 
-    /// The surface of a DEM, placed in the ENU frame at `origin_deg`.
-    pub fn from_dem(dem: &Dem, origin_deg: [f64; 2]) -> Result<Self, SurfaceError> {
+    /// The grid of a DEM, in longitude and latitude.
+    pub fn from_dem(dem: &Dem) -> Result<Self, SurfaceError> {
         let [west, south, _, _] = dem.bounds_deg();
         let mut heights = Vec::with_capacity(dem.heights.len());
         for row in dem.heights.chunks(dem.width.max(1)).rev() {
             heights.extend_from_slice(row);
         }
-        Self::from_parts([west, south], dem.spacing_deg, dem.width, dem.height, heights, MapFrame::Geodetic { origin_deg })
+        Self::from_parts([west, south], dem.spacing_deg, dem.width, dem.height, heights)
     }
 
-    fn from_parts(
-        origin: [f64; 2],
-        spacing: [f64; 2],
-        nx: usize,
-        ny: usize,
-        heights: Vec<f32>,
-        frame: MapFrame,
-    ) -> Result<Self, SurfaceError> {
+    fn from_parts(origin: [f64; 2], spacing: [f64; 2], nx: usize, ny: usize, heights: Vec<f32>) -> Result<Self, SurfaceError> {
         if nx < 2 || ny < 2 {
             return Err(SurfaceError::TooSmall);
         }
@@ -106,7 +106,25 @@ impl Surface {
             range = Some(range.map_or([h, h], |[lo, hi]| [lo.min(h), hi.max(h)]));
         }
         let range = range.ok_or(SurfaceError::Empty)?;
-        Ok(Surface { origin, spacing, nx, ny, heights, frame, range })
+        Ok(HeightGrid { origin, spacing, nx, ny, heights, range })
+    }
+
+    /// Bytes the heights hold.
+    pub fn bytes(&self) -> usize {
+        self.heights.len() * std::mem::size_of::<f32>()
+    }
+
+    /// `[west, south, east, north]` of the samples, map units.
+    pub fn bounds(&self) -> [f64; 4] {
+        let [x0, y0] = self.origin;
+        [x0, y0, x0 + (self.nx - 1) as f64 * self.spacing[0], y0 + (self.ny - 1) as f64 * self.spacing[1]]
+    }
+}
+
+impl Surface {
+    /// `grid` placed in ENU by `frame`.
+    pub fn new(grid: Arc<HeightGrid>, frame: MapFrame) -> Self {
+        Surface { grid, frame }
     }
 
     /// How map coordinates are placed in ENU.
@@ -116,44 +134,43 @@ impl Surface {
 
     /// Lowest and highest height with data, metres.
     pub fn height_range(&self) -> [f64; 2] {
-        self.range
+        self.grid.range
     }
 
     /// Sample spacing in map units.
     pub fn spacing(&self) -> [f64; 2] {
-        self.spacing
+        self.grid.spacing
     }
 
     /// `[west, south, east, north]` of the samples, map units.
     pub fn bounds(&self) -> [f64; 4] {
-        let [x0, y0] = self.origin;
-        [x0, y0, x0 + (self.nx - 1) as f64 * self.spacing[0], y0 + (self.ny - 1) as f64 * self.spacing[1]]
+        self.grid.bounds()
     }
 
     /// The sample spacing in metres on the ground, roughly (the smaller axis).
     pub fn spacing_m(&self) -> f64 {
         match self.frame {
-            MapFrame::Local => self.spacing[0].min(self.spacing[1]),
+            MapFrame::Local => self.grid.spacing[0].min(self.grid.spacing[1]),
             MapFrame::Geodetic { .. } => {
-                let lat = (self.origin[1] + self.bounds()[3]) / 2.0;
+                let lat = (self.grid.origin[1] + self.bounds()[3]) / 2.0;
                 let m = EARTH_RADIUS_M * std::f64::consts::PI / 180.0;
-                (self.spacing[0] * m * lat.to_radians().cos()).min(self.spacing[1] * m)
+                (self.grid.spacing[0] * m * lat.to_radians().cos()).min(self.grid.spacing[1] * m)
             }
         }
     }
 
     fn sample(&self, i: usize, j: usize) -> f64 {
-        f64::from(self.heights[j * self.nx + i])
+        f64::from(self.grid.heights[j * self.grid.nx + i])
     }
 
     /// Grid coordinates (fractional column and row) of a map point.
     pub fn grid_coords(&self, p: [f64; 2]) -> [f64; 2] {
-        [(p[0] - self.origin[0]) / self.spacing[0], (p[1] - self.origin[1]) / self.spacing[1]]
+        [(p[0] - self.grid.origin[0]) / self.grid.spacing[0], (p[1] - self.grid.origin[1]) / self.grid.spacing[1]]
     }
 
     /// The map point at grid coordinates `g`.
     pub fn map_point(&self, g: [f64; 2]) -> [f64; 2] {
-        [self.origin[0] + g[0] * self.spacing[0], self.origin[1] + g[1] * self.spacing[1]]
+        [self.grid.origin[0] + g[0] * self.grid.spacing[0], self.grid.origin[1] + g[1] * self.grid.spacing[1]]
     }
 
     /// The surface's height at map point `p`, on its triangle; `None`
@@ -166,11 +183,11 @@ impl Surface {
     pub fn height_at_grid(&self, [u, v]: [f64; 2]) -> Option<f64> {
         // A point on the last row or column belongs to the cell before it.
         let tol = 1e-9;
-        if !(u >= -tol && v >= -tol && u <= (self.nx - 1) as f64 + tol && v <= (self.ny - 1) as f64 + tol) {
+        if !(u >= -tol && v >= -tol && u <= (self.grid.nx - 1) as f64 + tol && v <= (self.grid.ny - 1) as f64 + tol) {
             return None;
         }
-        let i = (u.floor().max(0.0) as usize).min(self.nx - 2);
-        let j = (v.floor().max(0.0) as usize).min(self.ny - 2);
+        let i = (u.floor().max(0.0) as usize).min(self.grid.nx - 2);
+        let j = (v.floor().max(0.0) as usize).min(self.grid.ny - 2);
         let (fu, fv) = ((u - i as f64).clamp(0.0, 1.0), (v - j as f64).clamp(0.0, 1.0));
         let (h00, h11) = (self.sample(i, j), self.sample(i + 1, j + 1));
         let h = if fu >= fv {
@@ -246,8 +263,8 @@ impl Surface {
     /// with their heights; undefined cells left out.
     pub fn triangles(&self, lo: [f64; 2], hi: [f64; 2]) -> impl Iterator<Item = [([f64; 2], f64); 3]> + '_ {
         let clamp = |x: f64, n: usize| (x.max(0.0) as usize).min(n - 2);
-        let (i0, i1) = (clamp(lo[0].floor(), self.nx), clamp(hi[0].floor(), self.nx));
-        let (j0, j1) = (clamp(lo[1].floor(), self.ny), clamp(hi[1].floor(), self.ny));
+        let (i0, i1) = (clamp(lo[0].floor(), self.grid.nx), clamp(hi[0].floor(), self.grid.nx));
+        let (j0, j1) = (clamp(lo[1].floor(), self.grid.ny), clamp(hi[1].floor(), self.grid.ny));
         (j0..=j1).flat_map(move |j| (i0..=i1).map(move |i| (i, j))).flat_map(move |(i, j)| {
             let c = |di: usize, dj: usize| ([(i + di) as f64, (j + dj) as f64], self.sample(i + di, j + dj));
             let (p00, p10, p11, p01) = (c(0, 0), c(1, 0), c(1, 1), c(0, 1));
@@ -258,8 +275,8 @@ impl Surface {
     /// The grid nodes with data inside `[lo, hi]` (grid coordinates), as
     /// map points with their heights.
     pub fn nodes(&self, lo: [f64; 2], hi: [f64; 2]) -> impl Iterator<Item = ([f64; 2], f64)> + '_ {
-        let (i0, i1) = ((lo[0].ceil().max(0.0)) as usize, (hi[0].floor().min((self.nx - 1) as f64)).max(-1.0));
-        let (j0, j1) = ((lo[1].ceil().max(0.0)) as usize, (hi[1].floor().min((self.ny - 1) as f64)).max(-1.0));
+        let (i0, i1) = ((lo[0].ceil().max(0.0)) as usize, (hi[0].floor().min((self.grid.nx - 1) as f64)).max(-1.0));
+        let (j0, j1) = ((lo[1].ceil().max(0.0)) as usize, (hi[1].floor().min((self.grid.ny - 1) as f64)).max(-1.0));
         let (i1, j1) = (i1 as i64, j1 as i64);
         (j0 as i64..=j1).flat_map(move |j| (i0 as i64..=i1).map(move |i| (i as usize, j as usize))).filter_map(move |(i, j)| {
             let h = self.sample(i, j);
@@ -289,7 +306,7 @@ impl Surface {
     /// The first surface point on the ray from `from` along `dir` (ENU),
     /// within `max_range` metres: its map point and height.
     pub fn ray_hit(&self, from: [f64; 3], dir: [f64; 3], max_range: f64) -> Option<([f64; 2], f64)> {
-        let [lo, hi] = self.range;
+        let [lo, hi] = self.grid.range;
         let norm = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
         if !(dir[2] < 0.0 && norm > 0.0) {
             return None;

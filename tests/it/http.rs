@@ -152,7 +152,7 @@ async fn every_error_class_is_a_problem() {
     assert_eq!(problem(app.post("/v1/plans", &positional).await, 422).await["errors"][0]["field"], "profile.camera");
     let mut no_alt = plan_inline(circle());
     no_alt["platform"] = json!({"heading_deg": 3});
-    assert_eq!(problem(app.post("/v1/plans", &no_alt).await, 422).await["errors"][0]["field"], "platform");
+    assert_eq!(problem(app.post("/v1/plans", &no_alt).await, 422).await["errors"][0]["field"], "platform.altitude_m");
     // 422 too many cells.
     let huge = plan_inline(json!({"type": "circle", "center_m": [0.0, 0.0], "radius_m": 5000.0}));
     let v = problem(app.post("/v1/plans", &huge).await, 422).await;

@@ -10,7 +10,7 @@ use stepstare::budget::Budget;
 use stepstare::coverage::Method;
 use stepstare::geometry::{Platform, RoiShape};
 use stepstare::planner::{Equipment, Ground, Limits, Planned, Request, plan};
-use stepstare::terrain::{MapFrame, Surface};
+use stepstare::terrain::{HeightGrid, MapFrame, Surface};
 
 /// A grid in local metres: `f` sampled at `spacing` over `[x0, x0 + w] ×
 /// [y0, y0 + h]`.
@@ -28,7 +28,7 @@ impl Grid {
     }
 
     fn surface(&self) -> Arc<Surface> {
-        Arc::new(Surface::new(self.origin, [self.spacing; 2], &self.rows, MapFrame::Local).unwrap())
+        Arc::new(Surface::new(Arc::new(HeightGrid::new(self.origin, [self.spacing; 2], &self.rows).unwrap()), MapFrame::Local))
     }
 
     /// The height on the two triangles of the cell under `(x, y)`, split
@@ -61,7 +61,7 @@ impl Grid {
 
 /// Whether the direction from the camera `c` to `p` lies in the frustum of
 /// `(pitch, roll)` for `heading`, within `tol` radians.
-fn in_frustum(eq: &Equipment, heading: f64, pitch: f64, roll: f64, c: [f64; 3], p: [f64; 3], tol: f64) -> bool {
+pub(crate) fn in_frustum(eq: &Equipment, heading: f64, pitch: f64, roll: f64, c: [f64; 3], p: [f64; 3], tol: f64) -> bool {
     let (s, co) = heading.sin_cos();
     let (dx, dy, dz) = (p[0] - c[0], p[1] - c[1], p[2] - c[2]);
     // Body frame: forward, right, down.

@@ -254,8 +254,26 @@ export interface components {
         };
         /** @description One cell of an answer. */
         CellDto: {
+            /**
+             * @description On a terrain: where the line of sight meets it, `[x, y, z]` world
+             *     metres (z up, on the terrain's datum); absent when it leaves the
+             *     terrain's grid first.
+             */
+            aim_m?: number[] | null;
+            /**
+             * @description The same point as `[lon, lat, h]` (WGS84 degrees, height on the
+             *     datum), for a geodetic platform.
+             */
+            aim_wgs84?: number[] | null;
             /** @description Ground footprint corners `[[x, y]; 4]`, counter-clockwise, world metres. */
             footprint_m?: number[][] | null;
+            /**
+             * @description On a terrain, with `include_footprints`: the footprint on the
+             *     terrain, `[x, y, z]` world metres, each side sampled at 8 points
+             *     (counter-clockwise from the first corner); a point whose ray leaves
+             *     the grid is on the plane of the ROI's lowest point.
+             */
+            footprint_terrain_m?: number[][] | null;
             /** @description Position in `cells`, referenced by the path's `order`. */
             index: number;
             /**
@@ -458,7 +476,8 @@ export interface components {
             cell_count_optimal?: boolean | null;
             /**
              * Format: double
-             * @description Covered fraction of the ROI by exact clipping.
+             * @description Covered fraction of the ROI by exact clipping (on a terrain: of the
+             *     ROI as the camera sees it, its image on a plane below the camera).
              */
             coverage_rate: number;
             /**
@@ -472,6 +491,19 @@ export interface components {
              *     microseconds.
              */
             coverage_time_us: number;
+            /**
+             * Format: double
+             * @description On a terrain: the largest line-of-sight ground sample distance over
+             *     the ROI, metres (slant range × pixel / focal length).
+             */
+            max_gsd_m?: number | null;
+            /**
+             * Format: double
+             * @description On a terrain: the share of the ROI's map area hidden from the
+             *     platform (its line of sight passes more than 0.5 m below the
+             *     surface), estimated on a lattice of at most 16384 points.
+             */
+            occluded_fraction?: number | null;
             /**
              * Format: double
              * @description Path length in degrees, when a path was asked for.
@@ -654,6 +686,7 @@ export interface components {
              * @example 7
              */
             seed?: number | null;
+            terrain?: components["schemas"]["TerrainDto"] | null;
         };
         /** @description `POST /v1/plans` answer. */
         PlanResponse: {
@@ -672,10 +705,20 @@ export interface components {
         PlatformDto: {
             /**
              * Format: double
-             * @description Height above the ground, metres.
+             * @description Height on the ground's datum, metres: for a DEM, its own (mean sea
+             *     level for SRTM or Copernicus GLO-30); for a flat ground or a grid,
+             *     the datum of their `elevation_m` or `heights_m`. Instead of
+             *     `altitude_m`.
+             * @example 5400
+             */
+            altitude_amsl_m?: number | null;
+            /**
+             * Format: double
+             * @description Height above the ground, metres (on a terrain: above the terrain
+             *     under the platform at time 0). Give this or `altitude_amsl_m`.
              * @example 5000
              */
-            altitude_m: number;
+            altitude_m?: number | null;
             /**
              * Format: double
              * @description Heading, degrees clockwise from north; default 0.
@@ -960,6 +1003,30 @@ export interface components {
             file_bytes: number;
             /** @description Opaque id. */
             id: string;
+        };
+        /** @description The ground the ROI lies on (docs/geometry.md, "Terrain"). */
+        TerrainDto: {
+            /**
+             * Format: double
+             * @description Height of the plane, metres; default 0.
+             */
+            elevation_m?: number;
+            /** @enum {string} */
+            type: "flat";
+        } | {
+            /** @description The stored terrain's id. */
+            terrain_id: string;
+            /** @enum {string} */
+            type: "dem";
+        } | {
+            /** @description Heights, metres, `heights_m[row][column]`. */
+            heights_m: (number | null)[][];
+            /** @description `[x, y]` of the south-west sample, world metres. */
+            origin_m: number[];
+            /** @description `[dx, dy]` between samples, metres, both > 0. */
+            spacing_m: number[];
+            /** @enum {string} */
+            type: "grid";
         };
         /** @description What the service knows of a terrain before planning on it. */
         TerrainInfo: {

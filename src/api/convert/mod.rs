@@ -7,11 +7,16 @@
 
 mod geojson;
 
-use super::dto::{CameraDto, OutputFormat, PlanRequest, PlatformDto, Pointing, Profile, RoiDto};
+use super::dto::{CameraDto, OutputFormat, PlanRequest, PlatformDto, Pointing, Profile, RoiDto, TerrainDto};
 use super::error::ApiError;
 use super::fields::{Names, RoiForm};
 use crate::geometry::{Camera, GimbalLimits, LocalPlane, Platform, PolygonShape, RoiShape};
-use crate::planner::{self, Equipment};
+use crate::planner::{self, Equipment, Ground};
+use crate::terrain::{HeightGrid, MapFrame, Surface};
+use std::sync::Arc;
+
+/// Most samples of an inline terrain grid.
+pub const MAX_GRID_SAMPLES: usize = 1_000_000;
 
 /// What an answer looks like: its format and what it carries.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,13 +77,33 @@ pub fn needs_wgs84(format: OutputFormat) -> ApiError {
 
 /// `req` with `profile` in the planner's terms; `accepted` is the format
 /// the client's `Accept` header asks for, when the body does not say.
+/// A request on a stored DEM needs [`convert_on`].
 pub fn convert(req: &PlanRequest, profile: &Profile, accepted: Option<OutputFormat>) -> Result<Converted, ApiError> {
+    convert_on(req, profile, accepted, None)
+}
+
+/// [`convert`] with the decoded grid of the request's `terrain_id`, which
+/// the caller looked up.
+pub fn convert_on(
+    req: &PlanRequest,
+    profile: &Profile,
+    accepted: Option<OutputFormat>,
+    dem: Option<Arc<HeightGrid>>,
+) -> Result<Converted, ApiError> {
     let format = req.format.or(accepted).unwrap_or(OutputFormat::Json);
     if format != OutputFormat::Json && req.platform.position_wgs84.is_none() {
         return Err(needs_wgs84(format));
     }
     let plane = plane(&req.platform)?;
     let roi = roi(&req.roi, plane.as_ref())?;
+    let ground = ground(req, dem)?;
+    if matches!(ground, Ground::Terrain(_)) && format != OutputFormat::Json {
+        return Err(ApiError::invalid(
+            "format",
+            "plans on a terrain are answered as JSON only (for now): GeoJSON and QGroundControl answers with heights are not built yet",
+        ));
+    }
+    let altitude_amsl = altitude(&req.platform)?;
     let request = planner::Request {
         equipment: equipment(profile),
         platform: platform(&req.platform),
@@ -88,8 +113,8 @@ pub fn convert(req: &PlanRequest, profile: &Profile, accepted: Option<OutputForm
         path: req.path,
         path_cost: req.path_cost.unwrap_or_default().into(),
         seed: req.seed,
-        ground: planner::Ground::default(),
-        altitude_amsl: None,
+        ground,
+        altitude_amsl,
     };
     let output = Output {
         format,
@@ -128,9 +153,73 @@ pub fn equipment(p: &Profile) -> Equipment {
 }
 
 /// The platform in SI units (a geodetic platform sits at the origin of its
-/// own tangent plane).
+/// own tangent plane). Without `altitude_m` (the height is then on the
+/// datum) the altitude is a placeholder the planner does not read.
 fn platform(p: &PlatformDto) -> Platform {
-    Platform { position: p.position_m.unwrap_or_default(), altitude: p.altitude_m, heading: p.heading_deg.to_radians() }
+    Platform { position: p.position_m.unwrap_or_default(), altitude: p.altitude_m.unwrap_or(1.0), heading: p.heading_deg.to_radians() }
+}
+
+/// The platform's height on the datum, when it gives that instead of
+/// `altitude_m`; exactly one of the two.
+fn altitude(p: &PlatformDto) -> Result<Option<f64>, ApiError> {
+    match (p.altitude_m, p.altitude_amsl_m) {
+        (Some(_), Some(_)) => Err(ApiError::invalid(
+            "platform.altitude_amsl_m",
+            "give either altitude_m (above the ground) or altitude_amsl_m (on the datum), not both",
+        )),
+        (None, None) => Err(ApiError::invalid(
+            "platform.altitude_m",
+            "give the platform's altitude_m (above the ground) or altitude_amsl_m (on the ground's datum)",
+        )),
+        (_, amsl) => Ok(amsl),
+    }
+}
+
+/// The ground of `req`: a plane, the stored DEM `dem` placed at the
+/// platform's nadir, or an inline grid in world metres.
+fn ground(req: &PlanRequest, dem: Option<Arc<HeightGrid>>) -> Result<Ground, ApiError> {
+    match &req.terrain {
+        None => Ok(Ground::default()),
+        Some(TerrainDto::Flat { elevation_m }) => Ok(Ground::Flat { elevation: *elevation_m }),
+        Some(TerrainDto::Dem { .. }) => {
+            let Some(origin_deg) = req.platform.position_wgs84 else {
+                return Err(ApiError::invalid(
+                    "platform.position_wgs84",
+                    "a DEM is in longitude and latitude: give the platform's position as position_wgs84",
+                ));
+            };
+            let Some(grid) = dem else {
+                return Err(ApiError::invalid(
+                    "terrain.terrain_id",
+                    "a stored terrain is planned on by the service: POST the request to /v1/plans",
+                ));
+            };
+            Ok(Ground::Terrain(Arc::new(Surface::new(grid, MapFrame::Geodetic { origin_deg }))))
+        }
+        Some(TerrainDto::Grid { origin_m, spacing_m, heights_m }) => {
+            let samples: usize = heights_m.iter().map(Vec::len).sum();
+            if samples > MAX_GRID_SAMPLES {
+                return Err(ApiError::invalid(
+                    "terrain.heights_m",
+                    format!("{samples} samples; at most {MAX_GRID_SAMPLES} (register a larger model as a DEM with POST /v1/terrains)"),
+                ));
+            }
+            if !(spacing_m.iter().all(|s| s.is_finite() && *s > 0.0)) {
+                return Err(ApiError::invalid("terrain.spacing_m", "both spacings must be finite and > 0"));
+            }
+            if !origin_m.iter().all(|v| v.is_finite()) {
+                return Err(ApiError::invalid("terrain.origin_m", "coordinates must be finite numbers"));
+            }
+            let rows: Vec<Vec<f64>> = heights_m.iter().map(|r| r.iter().map(|h| h.unwrap_or(f64::NAN)).collect()).collect();
+            if let Some((j, i)) =
+                rows.iter().enumerate().find_map(|(j, r)| r.iter().position(|h| h.is_finite() && h.abs() > 1e5).map(|i| (j, i)))
+            {
+                return Err(ApiError::invalid(format!("terrain.heights_m[{j}][{i}]"), "heights must lie within ±100 km"));
+            }
+            let grid = HeightGrid::new(*origin_m, *spacing_m, &rows).map_err(|e| ApiError::invalid("terrain.heights_m", e.to_string()))?;
+            Ok(Ground::Terrain(Arc::new(Surface::new(Arc::new(grid), MapFrame::Local))))
+        }
+    }
 }
 
 /// The tangent plane of a geodetic platform, `None` for a metric one.

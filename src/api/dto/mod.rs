@@ -12,7 +12,7 @@ pub use geojson::{FeatureCollectionType, FeatureProperties, FeatureType, Geometr
 pub use mission::{PlanAnswer, PlanJsonAnswer, QgcGeoFence, QgcItem, QgcMission, QgcPlanFile, QgcRallyPoints};
 pub use profile::{CameraDto, GimbalDto, Profile};
 pub use request::{
-    GeoJsonPolygon, MissionOptions, OutputFormat, PathCost, PathKind, PlanRequest, PlatformDto, Pointing, PolygonDto, RoiDto,
+    GeoJsonPolygon, MissionOptions, OutputFormat, PathCost, PathKind, PlanRequest, PlatformDto, Pointing, PolygonDto, RoiDto, TerrainDto,
     method_schema, path_kind_schema,
 };
 pub use response::{CellDto, MetricsDto, PathDto, PlanResponse};

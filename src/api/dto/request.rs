@@ -12,9 +12,18 @@ use utoipa::openapi::schema::{ObjectBuilder, Schema, SchemaType, Type};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlatformDto {
-    /// Height above the ground, metres.
+    /// Height above the ground, metres (on a terrain: above the terrain
+    /// under the platform at time 0). Give this or `altitude_amsl_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(exclusive_minimum = 0.0, example = 5000.0)]
-    pub altitude_m: f64,
+    pub altitude_m: Option<f64>,
+    /// Height on the ground's datum, metres: for a DEM, its own (mean sea
+    /// level for SRTM or Copernicus GLO-30); for a flat ground or a grid,
+    /// the datum of their `elevation_m` or `heights_m`. Instead of
+    /// `altitude_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(example = 5400.0)]
+    pub altitude_amsl_m: Option<f64>,
     /// Heading, degrees clockwise from north; default 0.
     #[serde(default)]
     pub heading_deg: f64,
@@ -36,6 +45,39 @@ pub struct PlatformDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2, example = json!([60.0, 0.0]))]
     pub velocity_m_s: Option<[f64; 2]>,
+}
+
+/// The ground the ROI lies on (docs/geometry.md, "Terrain").
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TerrainDto {
+    /// A horizontal plane at `elevation_m` (the default: today's ground at 0).
+    Flat {
+        /// Height of the plane, metres; default 0.
+        #[serde(default)]
+        elevation_m: f64,
+    },
+    /// A GeoTIFF DEM stored with `POST /v1/terrains`; needs
+    /// `platform.position_wgs84`. ROI edges run straight in longitude and
+    /// latitude.
+    Dem {
+        /// The stored terrain's id.
+        terrain_id: String,
+    },
+    /// A height grid in world metres: samples `spacing_m` apart from the
+    /// south-west one at `origin_m`, rows from south to north, each from
+    /// west to east; `null` where there is no data. At most 10^6 samples.
+    Grid {
+        /// `[x, y]` of the south-west sample, world metres.
+        #[schema(min_items = 2, max_items = 2)]
+        origin_m: [f64; 2],
+        /// `[dx, dy]` between samples, metres, both > 0.
+        #[schema(min_items = 2, max_items = 2)]
+        spacing_m: [f64; 2],
+        /// Heights, metres, `heights_m[row][column]`.
+        #[schema(value_type = Vec<Vec<Option<f64>>>)]
+        heights_m: Vec<Vec<Option<f64>>>,
+    },
 }
 
 /// Region of interest in world metres.
@@ -191,6 +233,10 @@ pub struct PlanRequest {
     pub platform: PlatformDto,
     /// The region to cover.
     pub roi: RoiDto,
+    /// The ground under the ROI; default a plane at 0. Plans on a `dem` or
+    /// a `grid` use `ahg` or `fewest_cells` and a platform that holds still.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainDto>,
     /// Coverage method; default `ahg`.
     #[serde(default = "default_method")]
     #[schema(schema_with = method_schema)]

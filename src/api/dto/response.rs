@@ -25,6 +25,23 @@ pub struct CellDto {
     /// Where the platform's nadir is at `time_s`, world metres (with a timing model).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub platform_m: Option<[f64; 2]>,
+    /// On a terrain: where the line of sight meets it, `[x, y, z]` world
+    /// metres (z up, on the terrain's datum); absent when it leaves the
+    /// terrain's grid first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 3, max_items = 3)]
+    pub aim_m: Option<[f64; 3]>,
+    /// The same point as `[lon, lat, h]` (WGS84 degrees, height on the
+    /// datum), for a geodetic platform.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 3, max_items = 3)]
+    pub aim_wgs84: Option<[f64; 3]>,
+    /// On a terrain, with `include_footprints`: the footprint on the
+    /// terrain, `[x, y, z]` world metres, each side sampled at 8 points
+    /// (counter-clockwise from the first corner); a point whose ray leaves
+    /// the grid is on the plane of the ROI's lowest point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub footprint_terrain_m: Option<Vec<[f64; 3]>>,
 }
 
 /// The rotation path of an answer.
@@ -65,8 +82,18 @@ pub struct PathDto {
 pub struct MetricsDto {
     /// Number of cells (stares).
     pub cell_count: usize,
-    /// Covered fraction of the ROI by exact clipping.
+    /// Covered fraction of the ROI by exact clipping (on a terrain: of the
+    /// ROI as the camera sees it, its image on a plane below the camera).
     pub coverage_rate: f64,
+    /// On a terrain: the share of the ROI's map area hidden from the
+    /// platform (its line of sight passes more than 0.5 m below the
+    /// surface), estimated on a lattice of at most 16384 points.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub occluded_fraction: Option<f64>,
+    /// On a terrain: the largest line-of-sight ground sample distance over
+    /// the ROI, metres (slant range × pixel / focal length).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_gsd_m: Option<f64>,
     /// A proven lower bound on the cell count of any plan that covers the
     /// ROI completely (`fewest_cells`; absent where it was not computed).
     #[serde(default, skip_serializing_if = "Option::is_none")]

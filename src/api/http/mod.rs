@@ -7,6 +7,7 @@
 mod batch;
 mod docs;
 mod extract;
+mod grids;
 mod middleware;
 mod openapi;
 mod ops;

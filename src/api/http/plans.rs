@@ -4,8 +4,8 @@ use super::extract::{AcceptGeoJson, JsonBody};
 use super::profiles::load;
 use super::state::{AppState, Lane, Queue};
 use crate::api::Names;
-use crate::api::convert::{Converted, ProfileSource, convert, profile_source};
-use crate::api::dto::{OutputFormat, PlanFeatureCollection, PlanJsonAnswer, PlanRequest};
+use crate::api::convert::{Converted, ProfileSource, convert_on, profile_source};
+use crate::api::dto::{OutputFormat, PlanFeatureCollection, PlanJsonAnswer, PlanRequest, TerrainDto};
 use crate::api::error::{ApiError, Problem};
 use crate::api::render::{Rendered, render, svg};
 use crate::budget::Budget;
@@ -21,11 +21,17 @@ pub fn router() -> OpenApiRouter<AppState> {
     OpenApiRouter::new().routes(routes!(create_plan)).routes(routes!(create_plan_svg))
 }
 
-/// `req` with its profile, inline or stored, in the planner's terms.
+/// `req` with its profile, inline or stored, and its stored terrain, in
+/// the planner's terms.
 pub(super) async fn converted(state: &AppState, req: &PlanRequest, accepted: Option<OutputFormat>) -> Result<Converted, ApiError> {
-    match profile_source(req)? {
-        ProfileSource::Inline(p) => convert(req, p, accepted),
-        ProfileSource::Stored(id) => convert(req, &load(state, id, "profile_id").await?.profile(), accepted),
+    let source = profile_source(req)?;
+    let dem = match &req.terrain {
+        Some(TerrainDto::Dem { terrain_id }) if req.platform.position_wgs84.is_some() => Some(super::grids::grid(state, terrain_id).await?),
+        _ => None,
+    };
+    match source {
+        ProfileSource::Inline(p) => convert_on(req, p, accepted, dem),
+        ProfileSource::Stored(id) => convert_on(req, &load(state, id, "profile_id").await?.profile(), accepted, dem),
     }
 }
 

@@ -41,6 +41,8 @@ pub struct AppState {
     expensive: Arc<Semaphore>,
     pub(super) metrics: Arc<Metrics>,
     stopping: Arc<AtomicBool>,
+    /// Decoded terrain grids.
+    pub(super) grids: Arc<super::grids::GridCache>,
 }
 
 impl AppState {
@@ -49,7 +51,8 @@ impl AppState {
         let interactive = Arc::new(Semaphore::new(cfg.planner_threads.max(1)));
         let expensive = Arc::new(Semaphore::new(cfg.expensive_threads.max(1)));
         let stopping = Arc::new(AtomicBool::new(false));
-        AppState { store, cfg: Arc::new(cfg), interactive, expensive, metrics: Arc::new(Metrics::default()), stopping }
+        let grids = Arc::default();
+        AppState { store, cfg: Arc::new(cfg), interactive, expensive, metrics: Arc::new(Metrics::default()), stopping, grids }
     }
 
     /// From now on `/readyz` answers 503, so that load balancers stop

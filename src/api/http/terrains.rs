@@ -1,6 +1,7 @@
 //! `/v1/terrains`: registered height models (GeoTIFF DEMs), stored with
-//! the profiles so that replicas share them. Planning on them is not there
-//! yet; this is the resource.
+//! the profiles so that replicas share them; plans name them as
+//! `{"terrain": {"type": "dem", "terrain_id": …}}` (`grids.rs` keeps their
+//! decoded grids).
 
 use super::extract::WriteToken;
 use super::state::AppState;
@@ -206,5 +207,6 @@ async fn get_terrain(State(state): State<AppState>, Path(id): Path<String>, head
 async fn delete_terrain(State(state): State<AppState>, Path(id): Path<String>, _: WriteToken) -> Result<Response, ApiError> {
     let key = id.clone();
     state.store(move |s| s.delete_terrain(&key)).await.map_err(missing(&id))?;
+    state.grids.remove(&id);
     Ok(StatusCode::NO_CONTENT.into_response())
 }

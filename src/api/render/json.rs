@@ -31,6 +31,8 @@ pub fn metrics(p: &Planned) -> Result<MetricsDto, ApiError> {
         total_time_us: micros(p.times.total),
         scan_time_s: p.schedule.as_ref().map(|s| finite("scan time", s.scan_time)).transpose()?,
         revisit_s: p.schedule.as_ref().and_then(|s| s.revisit).map(|v| finite("revisit", v)).transpose()?,
+        occluded_fraction: p.terrain.as_ref().map(|t| t.occluded_fraction),
+        max_gsd_m: p.terrain.as_ref().map(|t| t.max_gsd).map(|v| finite("largest GSD", v)).transpose()?,
     })
 }
 
@@ -62,11 +64,27 @@ pub fn response(p: &Planned, out: &Output) -> Result<PlanResponse, ApiError> {
             pitch_deg,
             roll_deg,
             zone: c.zone,
-            footprint_m: out.include_footprints.then_some(*fp),
+            footprint_m: out.include_footprints.then_some(*fp).filter(|_| p.terrain.is_none()),
             time_s,
             platform_m: time_s.map(|_| p.platform_at(index).position),
+            aim_m: p.terrain.as_ref().and_then(|t| t.aims[index]),
+            aim_wgs84: p.terrain.as_ref().and_then(|t| aim_wgs84(t, index, out)),
+            footprint_terrain_m: p.terrain.as_ref().filter(|_| out.include_footprints).map(|t| t.footprints[index].clone()),
         });
     }
     let metrics = metrics(p)?;
     Ok(PlanResponse { method: p.method, cells, path: path(p, metrics.path_length_deg)?, metrics })
+}
+
+/// Cell `i`'s aim point as `[lon, lat, h]`: a DEM's own coordinates, or a
+/// grid's point through the platform's tangent plane.
+fn aim_wgs84(t: &crate::planner::TerrainFacts, i: usize, out: &Output) -> Option<[f64; 3]> {
+    if t.geodetic {
+        return t.aims_map[i];
+    }
+    let plane = out.plane.as_ref()?;
+    t.aims[i].map(|a| {
+        let [lon, lat] = plane.to_wgs84([a[0], a[1]]);
+        [lon, lat, a[2]]
+    })
 }

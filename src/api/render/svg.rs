@@ -22,6 +22,9 @@ fn nice(target: f64) -> f64 {
 
 /// Render `planned` as an SVG document.
 pub fn render(planned: &Planned) -> Result<String, ApiError> {
+    if planned.terrain.is_some() {
+        return Err(ApiError::invalid("terrain", "the SVG picture shows plans on flat ground only (for now): ask POST /v1/plans for JSON"));
+    }
     let m = metrics(planned)?;
     let scene = &planned.scene;
     let platform = scene.platform();
