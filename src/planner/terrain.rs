@@ -8,7 +8,7 @@
 
 use super::Request;
 use crate::coverage::{Coverage, PlanError, Scene};
-use crate::field::{Field, Invalid, PlatformField};
+use crate::field::{Field, Invalid, PlatformField, RoiField};
 use crate::geometry::{Camera, LocalPlane, Orientation, Platform, Roi, RoiShape, circumscribed, roi_polygon};
 use crate::terrain::{MapFrame, Seen, SeenError, Surface, seen};
 use geo::{Coord, MapCoords, MultiPolygon};
@@ -21,7 +21,7 @@ use std::sync::Arc;
 pub const TERRAIN_CIRCLE_SEGMENTS: usize = 128;
 
 /// Most sample points of the occlusion estimate.
-pub const OCCLUSION_SAMPLES: usize = 16_384;
+pub const OCCLUSION_SAMPLES: usize = 8_192;
 
 /// How far below the surface a line of sight must pass for its point to be
 /// hidden, metres (docs/geometry.md).
@@ -175,7 +175,21 @@ pub(super) fn scene_on(req: &Request, s: &Arc<Surface>, roi: &Roi, camera_z: f64
     }
     let shape = RoiShape::MultiPolygon { polygons: seen.parts.clone() };
     let virtual_platform = Platform { altitude: camera_z - seen.plane_z, ..*p };
-    let scene = super::validate::scene(e.camera, virtual_platform, e.gimbal, None, &shape).map_err(|err| match err {
+    let checked = |shape: &RoiShape| super::validate::scene(e.camera, virtual_platform, e.gimbal, None, shape);
+    let scene = match checked(&shape) {
+        // Should the image's rings not pass the region checks (rings that
+        // touch along an edge, say), its convex hull stands in: it covers
+        // the image, at the price of more cells.
+        Err(PlanError::Invalid(errs)) if errs.iter().any(|i| matches!(i.field, Field::Roi(r) if r != RoiField::Whole)) => {
+            let pts: Vec<geo::Coord<f64>> = seen.parts.iter().flat_map(|p| &p.vertices).map(|v| geo::Coord { x: v[0], y: v[1] }).collect();
+            let hull = geo::ConvexHull::convex_hull(&geo::MultiPoint::from(pts.into_iter().map(geo::Point::from).collect::<Vec<_>>()));
+            let mut vertices: Vec<[f64; 2]> = hull.exterior().0.iter().map(|c| [c.x, c.y]).collect();
+            vertices.pop();
+            checked(&RoiShape::Polygon { vertices, holes: vec![] })
+        }
+        other => other,
+    };
+    let scene = scene.map_err(|err| match err {
         PlanError::Invalid(errs) => {
             // The image is ours: a refusal of it is the ROI's (beyond the
             // gimbal's reach), said of the ROI as a whole.
@@ -241,15 +255,15 @@ pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverag
 }
 
 /// The hidden share of the ROI's map area: the points of a regular lattice
-/// (at most [`OCCLUSION_SAMPLES`] over the ROI's bounding box, no coarser
-/// than needed for a third of the grid spacing when that fits) whose line
+/// (at most [`OCCLUSION_SAMPLES`] over the ROI's bounding box, no finer
+/// than half the grid spacing) whose line
 /// of sight passes more than [`HIDDEN_BELOW_M`] below the surface.
 fn occlusion(on: &OnTerrain) -> (f64, usize) {
     use geo::{BoundingRect, Contains};
     let s = &on.surface;
     let Some(bb) = on.roi_map.bounding_rect() else { return (0.0, 0) };
     let (w, h) = (bb.width(), bb.height());
-    let fine = s.spacing()[0].min(s.spacing()[1]) / 3.0;
+    let fine = s.spacing()[0].min(s.spacing()[1]) / 2.0;
     let step = fine.max((w * h / OCCLUSION_SAMPLES as f64).sqrt());
     // The highest surface point between the camera and the ROI bounds
     // where a line of sight can pass under it.
@@ -268,7 +282,7 @@ fn occlusion(on: &OnTerrain) -> (f64, usize) {
             }
             let Some(z) = s.height_at(m) else { continue };
             inside += 1;
-            if s.deepest_below(on.camera, m, z, top) > HIDDEN_BELOW_M {
+            if s.passes_below(on.camera, m, z, top, HIDDEN_BELOW_M) {
                 hidden += 1;
             }
         }

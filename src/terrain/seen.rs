@@ -193,12 +193,21 @@ pub fn seen(surface: &Surface, roi: &MultiPolygon<f64>, camera: [f64; 3]) -> Res
         all.extend(image_of(lift_all(&averted)?));
         all.simplify_shape(FillRule::NonZero)
     };
+    // Slivers the boolean engine leaves where images meet have no area to
+    // cover; the region checks refuse them (a hole dropped only grows the
+    // region).
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in shapes.iter().flatten().flatten() {
+        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+        hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+    }
+    let sliver = 1e-9 * ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2));
     let parts = shapes
         .into_iter()
-        .filter(|s| !s.is_empty())
+        .filter(|s| s.first().is_some_and(|outer| signed_area(outer).abs() > sliver))
         .map(|mut s| {
             let vertices = s.remove(0);
-            PolygonShape { vertices, holes: s }
+            PolygonShape { vertices, holes: s.into_iter().filter(|h| signed_area(h).abs() > sliver).collect() }
         })
         .collect();
     Ok(Seen { parts, plane_z, top_z: hi_z, max_range: far, folds, boundary_vertices })

@@ -234,28 +234,49 @@ impl Surface {
     /// segment `a → b` crosses a grid line or a cell's diagonal: between
     /// two of them the segment lies on one triangle.
     pub fn crossings(&self, a: [f64; 2], b: [f64; 2]) -> Vec<f64> {
-        let (ga, gb) = (self.grid_coords(a), self.grid_coords(b));
-        let mut ts = vec![0.0, 1.0];
-        let mut add = |from: f64, to: f64| {
-            if (to - from).abs() < 1e-15 {
-                return;
-            }
-            let (lo, hi) = (from.min(to), from.max(to));
-            let mut k = lo.ceil();
-            while k <= hi {
-                let t = (k - from) / (to - from);
-                if t > 0.0 && t < 1.0 {
-                    ts.push(t);
-                }
-                k += 1.0;
-            }
-        };
-        add(ga[0], gb[0]);
-        add(ga[1], gb[1]);
-        add(ga[0] - ga[1], gb[0] - gb[1]);
-        ts.sort_by(f64::total_cmp);
-        ts.dedup_by(|x, y| (*x - *y).abs() < 1e-12);
+        let mut ts = Vec::new();
+        self.each_crossing(a, b, |t| {
+            ts.push(t);
+            true
+        });
         ts
+    }
+
+    /// [`Surface::crossings`] one at a time, in order, until `visit`
+    /// returns `false`: the three families of lines (columns, rows,
+    /// diagonals) each cross the segment at evenly spaced parameters, merged
+    /// here without sorting.
+    pub fn each_crossing(&self, a: [f64; 2], b: [f64; 2], mut visit: impl FnMut(f64) -> bool) {
+        let (ga, gb) = (self.grid_coords(a), self.grid_coords(b));
+        // Per family: the next parameter and the step between crossings.
+        let family = |from: f64, to: f64| -> (f64, f64) {
+            let d = to - from;
+            if d.abs() < 1e-15 {
+                return (f64::INFINITY, f64::INFINITY);
+            }
+            let next = if d > 0.0 { from.floor() + 1.0 } else { from.ceil() - 1.0 };
+            ((next - from) / d, 1.0 / d.abs())
+        };
+        let mut fam = [family(ga[0], gb[0]), family(ga[1], gb[1]), family(ga[0] - ga[1], gb[0] - gb[1])];
+        if !visit(0.0) {
+            return;
+        }
+        let mut last = 0.0;
+        loop {
+            let k = (0..3).min_by(|&x, &y| fam[x].0.total_cmp(&fam[y].0)).unwrap_or(0);
+            let t = fam[k].0;
+            if t >= 1.0 {
+                break;
+            }
+            fam[k].0 += fam[k].1;
+            if t - last > 1e-12 {
+                last = t;
+                if !visit(t) {
+                    return;
+                }
+            }
+        }
+        visit(1.0);
     }
 
     /// The triangles of the cells whose grid coordinates overlap `[u0, v0]
@@ -284,23 +305,21 @@ impl Surface {
         })
     }
 
-    /// How far the open segment from the ENU point `from` to the surface
-    /// point (map `p`, height `h`) passes below the surface at most, metres
-    /// (≤ 0 when it stays above). `top` is a height no surface point
+    /// Whether the open segment from the ENU point `from` to the surface
+    /// point (map `p`, height `h`) passes more than `depth` metres below
+    /// the surface. `top` is a height no surface point on the way
     /// exceeds: only below it can the segment pass under the surface.
-    pub fn deepest_below(&self, from: [f64; 3], p: [f64; 2], h: f64, top: f64) -> f64 {
+    pub fn passes_below(&self, from: [f64; 3], p: [f64; 2], h: f64, top: f64, depth: f64) -> bool {
         let to = self.lift(p, h);
         let s0 = if from[2] > top { ((from[2] - top) / (from[2] - to[2])).clamp(0.0, 1.0) } else { 0.0 };
         let start = lerp3(from, to, s0);
-        let mut deepest = f64::NEG_INFINITY;
+        let mut below = false;
         self.march(start, to, |w, _, gap| {
             // The end is the point itself, where the gap is 0.
-            if w < 1.0 - 1e-9 {
-                deepest = deepest.max(gap);
-            }
-            true
+            below = w < 1.0 - 1e-9 && gap > depth;
+            !below
         });
-        deepest.max(0.0)
+        below
     }
 
     /// The first surface point on the ray from `from` along `dir` (ENU),
@@ -352,14 +371,12 @@ impl Surface {
             MapFrame::Local => 0.0,
             MapFrame::Geodetic { .. } => ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)) / (2.0 * EARTH_RADIUS_M),
         };
-        for w in self.crossings(ma, mb) {
+        self.each_crossing(ma, mb, |w| {
             let m = [ma[0] + w * (mb[0] - ma[0]), ma[1] + w * (mb[1] - ma[1])];
             let seg = ha + w * (hb - ha) - w * (1.0 - w) * sag;
             let gap = self.height_at(m).map_or(f64::NAN, |h| h - seg);
-            if !visit(w, m, gap) {
-                return;
-            }
-        }
+            visit(w, m, gap)
+        });
     }
 }
 

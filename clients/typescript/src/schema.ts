@@ -501,7 +501,7 @@ export interface components {
              * Format: double
              * @description On a terrain: the share of the ROI's map area hidden from the
              *     platform (its line of sight passes more than 0.5 m below the
-             *     surface), estimated on a lattice of at most 16384 points.
+             *     surface), estimated on a lattice of at most 8192 points.
              */
             occluded_fraction?: number | null;
             /**

@@ -87,7 +87,7 @@ pub struct MetricsDto {
     pub coverage_rate: f64,
     /// On a terrain: the share of the ROI's map area hidden from the
     /// platform (its line of sight passes more than 0.5 m below the
-    /// surface), estimated on a lattice of at most 16384 points.
+    /// surface), estimated on a lattice of at most 8192 points.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub occluded_fraction: Option<f64>,
     /// On a terrain: the largest line-of-sight ground sample distance over

@@ -1,0 +1,142 @@
+//! Plans on a terrain (issue "Real ground"): a synthetic 25 m DEM in
+//! longitude and latitude (15 km square at 46° N, rolling hills and a
+//! ridge, 260 m of relief and more), ROIs of 1 and 2 km across, 1.5 and 3
+//! km off nadir, from 2.5, 4 and 6 km above the datum (12 cases). Each
+//! case is one criterion benchmark of the whole plan (AHG and a tour);
+//! afterwards a table gives per case the cells on the terrain, the cells
+//! of the flat plan at the ROI's mean height (the paper's ground), the
+//! hidden share, and criterion's median, then the median and the largest
+//! of the medians.
+
+use criterion::{BenchmarkId, Criterion};
+use std::hint::black_box;
+use std::sync::Arc;
+use std::time::Duration;
+use stepstare::budget::Budget;
+use stepstare::geometry::{Camera, Platform, Roi, RoiShape};
+use stepstare::path::PathKind;
+use stepstare::planner::{Equipment, Ground, Limits, Request, plan};
+use stepstare::terrain::{HeightGrid, MapFrame, Surface};
+
+const LAT0: f64 = 46.0;
+const LON0: f64 = 7.5;
+const SPACING_M: f64 = 25.0;
+const SAMPLES: usize = 601;
+
+fn heights(x: f64, y: f64) -> f64 {
+    let ridge = 180.0 * (-((x - 0.3 * y - 2600.0) / 150.0).powi(2)).exp();
+    800.0 + 130.0 * (x / 900.0).sin() * (y / 650.0).cos() + 50.0 * ((x - 0.6 * y) / 260.0).sin() + ridge
+}
+
+/// The DEM: samples 25 m apart around (LON0, LAT0), the platform's nadir.
+fn dem() -> Arc<HeightGrid> {
+    let dlat = SPACING_M / 111_132.0;
+    let dlon = SPACING_M / (111_320.0 * LAT0.to_radians().cos());
+    let half = (SAMPLES / 2) as f64;
+    let rows: Vec<Vec<f64>> = (0..SAMPLES)
+        .map(|j| (0..SAMPLES).map(|i| heights((i as f64 - half) * SPACING_M, (j as f64 - half) * SPACING_M)).collect())
+        .collect();
+    Arc::new(HeightGrid::new([LON0 - half * dlon, LAT0 - half * dlat], [dlon, dlat], &rows).unwrap())
+}
+
+struct Case {
+    name: String,
+    terrain: Request,
+    flat: Request,
+}
+
+fn cases(grid: &Arc<HeightGrid>) -> Vec<Case> {
+    let surface = Arc::new(Surface::new(Arc::clone(grid), MapFrame::Geodetic { origin_deg: [LON0, LAT0] }));
+    let mut out = Vec::new();
+    for amsl in [2500.0, 4000.0, 6000.0] {
+        for off in [1500.0, 3000.0] {
+            for side in [1000.0, 2000.0] {
+                // North-east of nadir, the square's near corner `off` away.
+                let a = 40f64.to_radians();
+                let c = [(off + side / 2.0) * a.sin(), (off + side / 2.0) * a.cos()];
+                let h = side / 2.0;
+                let roi = RoiShape::Polygon {
+                    vertices: vec![[c[0] - h, c[1] - h], [c[0] + h, c[1] - h], [c[0] + h, c[1] + h], [c[0] - h, c[1] + h]],
+                    holes: vec![],
+                };
+                let platform = Platform { position: [0.0, 0.0], altitude: 1.0, heading: 20f64.to_radians() };
+                let equipment = Equipment::camera(Camera::table1());
+                let terrain = Request {
+                    path: PathKind::Tour,
+                    ground: Ground::Terrain(Arc::clone(&surface)),
+                    altitude_amsl: Some(amsl),
+                    ..Request::new(equipment, platform, roi.clone())
+                };
+                // The flat plan: the plane at the mean height under the ROI.
+                let mean = {
+                    let n = 20;
+                    let mut sum = 0.0;
+                    for j in 0..n {
+                        for i in 0..n {
+                            sum += heights(c[0] - h + side * (i as f64 + 0.5) / n as f64, c[1] - h + side * (j as f64 + 0.5) / n as f64);
+                        }
+                    }
+                    sum / (n * n) as f64
+                };
+                let flat = Request { ground: Ground::Flat { elevation: mean }, ..terrain.clone() };
+                out.push(Case { name: format!("{}km_{}km_off_{}m", side / 1000.0, off / 1000.0, amsl), terrain, flat });
+            }
+        }
+    }
+    out
+}
+
+fn main() {
+    let mut c = Criterion::default().configure_from_args().sample_size(20).warm_up_time(Duration::from_millis(300));
+    let (limits, budget) = (Limits::default(), Budget::unlimited());
+    let grid = dem();
+    let cases = cases(&grid);
+    let mut g = c.benchmark_group("terrain");
+    g.measurement_time(Duration::from_secs(2));
+    for case in &cases {
+        g.bench_with_input(BenchmarkId::new("plan", &case.name), &case.terrain, |b, req| {
+            b.iter(|| black_box(plan(black_box(req), &limits, &budget).expect("plans")))
+        });
+    }
+    g.finish();
+    c.final_summary();
+    let dir = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| std::path::PathBuf::from("target"), Into::into).join("criterion");
+    let median = |name: &str| -> Option<f64> {
+        let path = dir.join("terrain/plan").join(name).join("new/estimates.json");
+        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+        v["median"]["point_estimate"].as_f64()
+    };
+    println!(
+        "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | boundary vertices | median ms |\n|---|---|---|---|---|---|---|"
+    );
+    let (mut medians, mut ratios) = (Vec::new(), Vec::new());
+    for case in &cases {
+        let t = plan(&case.terrain, &limits, &budget).expect("plans");
+        let f = plan(&case.flat, &limits, &budget).expect("plans");
+        let facts = t.terrain.as_ref().expect("terrain facts");
+        let ratio = t.coverage.cells.len() as f64 / f.coverage.cells.len() as f64;
+        ratios.push(ratio);
+        let m = median(&case.name);
+        if let Some(m) = m {
+            medians.push(m / 1e6);
+        }
+        let vertices: usize = match t.scene.roi() {
+            Roi::Polygon { vertices } => vertices.len(),
+            Roi::Region(r) => r.rings().map(|ring| ring.len()).sum(),
+            Roi::Circle { .. } => 0,
+        };
+        println!(
+            "| {} | {} | {} | {ratio:.3} | {:.4} | {vertices} | {} |",
+            case.name,
+            t.coverage.cells.len(),
+            f.coverage.cells.len(),
+            facts.occluded_fraction,
+            m.map_or("–".into(), |m| format!("{:.2}", m / 1e6))
+        );
+    }
+    medians.sort_by(f64::total_cmp);
+    let mean_ratio = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    if let (Some(mid), Some(max)) = (medians.get(medians.len() / 2), medians.last()) {
+        println!("\nmedian of the cases' medians {mid:.2} ms, largest {max:.2} ms; cells on terrain / flat: mean {mean_ratio:.3}");
+    }
+}
