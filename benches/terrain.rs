@@ -5,15 +5,17 @@
 //! case is one criterion benchmark of the whole plan (AHG and a tour);
 //! afterwards a table gives per case the cells on the terrain, the cells
 //! of the flat plan at the ROI's mean height (the paper's ground), the
-//! hidden share, and criterion's median, then the median and the largest
-//! of the medians.
+//! hidden share, the share of the visible ROI that the flat plan's stares
+//! see when flown over the terrain (sampled every 12.5 m), and criterion's
+//! median, then the median and the largest of the medians.
 
 use criterion::{BenchmarkId, Criterion};
 use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Duration;
 use stepstare::budget::Budget;
-use stepstare::geometry::{Camera, Platform, Roi, RoiShape};
+use stepstare::coverage::Cell;
+use stepstare::geometry::{Camera, LocalPlane, Platform, Roi, RoiShape};
 use stepstare::path::PathKind;
 use stepstare::planner::{Equipment, Ground, Limits, Request, plan};
 use stepstare::terrain::{HeightGrid, MapFrame, Surface};
@@ -41,6 +43,8 @@ fn dem() -> Arc<HeightGrid> {
 
 struct Case {
     name: String,
+    centre: [f64; 2],
+    side: f64,
     terrain: Request,
     flat: Request,
 }
@@ -79,7 +83,7 @@ fn cases(grid: &Arc<HeightGrid>) -> Vec<Case> {
                     sum / (n * n) as f64
                 };
                 let flat = Request { ground: Ground::Flat { elevation: mean }, ..terrain.clone() };
-                out.push(Case { name: format!("{}km_{}km_off_{}m", side / 1000.0, off / 1000.0, amsl), terrain, flat });
+                out.push(Case { name: format!("{}km_{}km_off_{}m", side / 1000.0, off / 1000.0, amsl), centre: c, side, terrain, flat });
             }
         }
     }
@@ -107,8 +111,10 @@ fn main() {
         v["median"]["point_estimate"].as_f64()
     };
     println!(
-        "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | boundary vertices | median ms |\n|---|---|---|---|---|---|---|"
+        "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | flat plan sees of the visible ROI | terrain plan sees | boundary vertices | median ms |\n|---|---|---|---|---|---|---|---|---|"
     );
+    let surface = Surface::new(Arc::clone(&grid), MapFrame::Geodetic { origin_deg: [LON0, LAT0] });
+    let (mut worst_flat, mut flat_sum) = (1.0f64, 0.0);
     let (mut medians, mut ratios) = (Vec::new(), Vec::new());
     for case in &cases {
         let t = plan(&case.terrain, &limits, &budget).expect("plans");
@@ -120,17 +126,24 @@ fn main() {
         if let Some(m) = m {
             medians.push(m / 1e6);
         }
+        let camera = facts.camera;
+        let seen_by = |cells: &[Cell]| seen_share(&surface, case, camera, &case.terrain, cells);
+        let (flat_sees, terrain_sees) = (seen_by(&f.coverage.cells), seen_by(&t.coverage.cells));
+        worst_flat = worst_flat.min(flat_sees);
+        flat_sum += flat_sees;
         let vertices: usize = match t.scene.roi() {
             Roi::Polygon { vertices } => vertices.len(),
             Roi::Region(r) => r.rings().map(|ring| ring.len()).sum(),
             Roi::Circle { .. } => 0,
         };
         println!(
-            "| {} | {} | {} | {ratio:.3} | {:.4} | {vertices} | {} |",
+            "| {} | {} | {} | {ratio:.3} | {:.4} | {:.4} | {:.4} | {vertices} | {} |",
             case.name,
             t.coverage.cells.len(),
             f.coverage.cells.len(),
             facts.occluded_fraction,
+            flat_sees,
+            terrain_sees,
             m.map_or("–".into(), |m| format!("{:.2}", m / 1e6))
         );
     }
@@ -139,4 +152,58 @@ fn main() {
     if let (Some(mid), Some(max)) = (medians.get(medians.len() / 2), medians.last()) {
         println!("\nmedian of the cases' medians {mid:.2} ms, largest {max:.2} ms; cells on terrain / flat: mean {mean_ratio:.3}");
     }
+    println!(
+        "flat plans flown over the terrain see {:.4} of the visible ROI on average, {worst_flat:.4} at worst",
+        flat_sum / cases.len() as f64
+    );
+}
+
+/// The share of the case's visible ROI points (every 12.5 m) whose line
+/// of sight from `camera` lies in the frustum of one of `cells`.
+fn seen_share(surface: &Surface, case: &Case, camera: [f64; 3], req: &Request, cells: &[Cell]) -> f64 {
+    let plane = LocalPlane::new([LON0, LAT0]).expect("origin");
+    let top = surface.height_range()[1] + 1.0;
+    let heading = req.platform.heading;
+    let (s, c) = heading.sin_cos();
+    let cam = &req.equipment.camera;
+    // Each cell's four side-plane normals (body frame), pointing inwards.
+    let frusta: Vec<[[f64; 3]; 4]> = cells
+        .iter()
+        .map(|cell| {
+            let r = cell.orientation.rotation();
+            let k = cam.sensor_corners().map(|v| r * v);
+            let axis = r * nalgebra::Vector3::new(0.0, 0.0, 1.0);
+            std::array::from_fn(|i| {
+                let n = k[i].cross(&k[(i + 1) % 4]);
+                let n = if n.dot(&axis) < 0.0 { -n } else { n };
+                [n.x, n.y, n.z]
+            })
+        })
+        .collect();
+    let step = 12.5;
+    let n = (case.side / step) as usize;
+    let (mut visible, mut seen) = (0usize, 0usize);
+    for j in 0..n {
+        for i in 0..n {
+            let p =
+                [case.centre[0] - case.side / 2.0 + (i as f64 + 0.5) * step, case.centre[1] - case.side / 2.0 + (j as f64 + 0.5) * step];
+            let m = plane.to_wgs84(p);
+            let Some(h) = surface.height_at(m) else { continue };
+            if surface.passes_below(camera, m, h, top, 0.5) {
+                continue;
+            }
+            visible += 1;
+            let q = surface.lift(m, h);
+            let (dx, dy, dz) = (q[0] - camera[0], q[1] - camera[1], q[2] - camera[2]);
+            let b = [dx * s + dy * c, dx * c - dy * s, -dz];
+            let norm = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+            if frusta.iter().any(|f| {
+                f.iter()
+                    .all(|n| (n[0] * b[0] + n[1] * b[1] + n[2] * b[2]) / ((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() * norm) >= -1e-5)
+            }) {
+                seen += 1;
+            }
+        }
+    }
+    seen as f64 / visible.max(1) as f64
 }
