@@ -1,6 +1,6 @@
 //! Planning on the ground a request names (docs/geometry.md, "Terrain"): a
 //! plane at some elevation, or a terrain surface. On a terrain the ROI is
-//! planned as the camera sees it ([`crate::terrain::seen`]): its image on
+//! planned as the camera sees it ([`mod@crate::terrain::seen`]): its image on
 //! a plane below the camera is a polygon region that the region planners
 //! cover exactly, and whatever covers the image covers the terrain. The
 //! answer then says where each stare meets the terrain, which share of the
