@@ -15,16 +15,16 @@ COPY Cargo.toml Cargo.lock rustfmt.toml ./
 # The workspace's other member (the load test) must be present for cargo to
 # read the workspace; `cargo build` builds only the root package.
 COPY load/Cargo.toml ./load/Cargo.toml
-# Dummy targets with the manifest's names let `cargo build` compile and cache
+# Dummy targets with the manifest's names (every [[bench]] read from it, so
+# a new bench needs no change here) let `cargo build` compile and cache
 # every dependency before the real sources are copied in.
 RUN mkdir -p src benches load/src \
  && echo 'fn main() {}' > src/main.rs \
  && echo 'fn main() {}' > load/src/main.rs \
  && echo '' > src/lib.rs \
- && echo 'fn main() {}' > benches/coverage.rs \
- && echo 'fn main() {}' > benches/paths.rs \
- && echo 'fn main() {}' > benches/e2e.rs \
- && echo 'fn main() {}' > benches/big.rs \
+ && for b in $(awk '/^\[\[bench\]\]/ { bench = 1; next } bench && /^name/ { gsub(/"/, "", $3); print $3; bench = 0 }' Cargo.toml); do \
+      echo 'fn main() {}' > "benches/$b.rs"; \
+    done \
  && cargo build --release --locked \
  && rm -rf src benches load/src
 COPY src ./src
