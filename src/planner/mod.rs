@@ -12,6 +12,7 @@
 //! thread ([`cost`]); [`moving`] plans for a platform that moves.
 
 pub mod cost;
+pub mod hidden;
 pub mod moving;
 mod planned;
 mod request;

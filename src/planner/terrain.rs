@@ -20,13 +20,6 @@ use std::sync::Arc;
 /// crosses).
 pub const TERRAIN_CIRCLE_SEGMENTS: usize = 128;
 
-/// Most sample points of the occlusion estimate.
-pub const OCCLUSION_SAMPLES: usize = 8_192;
-
-/// How far below the surface a line of sight must pass for its point to be
-/// hidden, metres (docs/geometry.md).
-pub const HIDDEN_BELOW_M: f64 = 0.5;
-
 /// Points sampled on each side of a footprint on the terrain.
 pub const FOOTPRINT_SIDE_POINTS: usize = 8;
 
@@ -83,6 +76,17 @@ pub struct TerrainFacts {
     pub geodetic: bool,
     /// Each cell's footprint on the terrain (ENU), its sides sampled.
     pub footprints: Vec<Vec<[f64; 3]>>,
+    /// The same rings in the surface's map coordinates with heights.
+    pub footprints_map: Vec<Vec<[f64; 3]>>,
+    /// A point on each cell's line of sight in map coordinates with its
+    /// height: the aim point, or where the sight leaving the grid crosses
+    /// the image plane (a gimbal pointed at either looks the same way).
+    pub sights_map: Vec<[f64; 3]>,
+    /// The terrain's height under the platform, when the grid has one.
+    pub nadir_ground: Option<f64>,
+    /// The hidden parts of the ROI in map coordinates, at the resolution
+    /// of the occlusion estimate ([`super::hidden`]).
+    pub hidden: MultiPolygon<f64>,
     /// Whether part of the ROI faces away from the camera.
     pub folds: bool,
 }
@@ -221,15 +225,21 @@ fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, Option<[f64; 
 
 /// The answer's facts of `cov` planned on `on` with `camera`.
 pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverage) -> TerrainFacts {
-    let mut aims = Vec::with_capacity(cov.cells.len());
-    let mut aims_map = Vec::with_capacity(cov.cells.len());
-    let mut footprints = Vec::with_capacity(cov.cells.len());
+    let n = cov.cells.len();
+    let (mut aims, mut aims_map, mut sights_map) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut footprints, mut footprints_map) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let s = &on.surface;
+    let to_map = |q: [f64; 3]| {
+        let (m, h) = s.unlift(q);
+        [m[0], m[1], h]
+    };
     let corners = camera.sensor_corners();
     for cell in &cov.cells {
         let o = cell.orientation;
-        let (map, enu, _) = on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0)));
+        let (map, enu, sight) = on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0)));
         aims.push(enu);
         aims_map.push(map);
+        sights_map.push(map.unwrap_or_else(|| to_map(sight)));
         let mut ring = Vec::with_capacity(4 * FOOTPRINT_SIDE_POINTS);
         for k in 0..4 {
             let (a, b) = (corners[k], corners[(k + 1) % 4]);
@@ -238,54 +248,24 @@ pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverag
                 ring.push(on_terrain(on, enu_direction(o, heading, d)).2);
             }
         }
+        footprints_map.push(ring.iter().map(|&q| to_map(q)).collect());
         footprints.push(ring);
     }
-    let (occluded_fraction, samples) = occlusion(on);
+    let hidden = super::hidden::hidden(on);
+    let (nadir_map, _) = s.unlift([on.camera[0], on.camera[1], 0.0]);
     TerrainFacts {
         camera: on.camera,
-        occluded_fraction,
-        samples,
+        occluded_fraction: hidden.fraction,
+        samples: hidden.samples,
         max_gsd: on.seen.max_range * camera.pixel_size / camera.focal_length,
         aims,
         aims_map,
-        geodetic: matches!(on.surface.frame(), MapFrame::Geodetic { .. }),
+        geodetic: matches!(s.frame(), MapFrame::Geodetic { .. }),
         footprints,
+        footprints_map,
+        sights_map,
+        nadir_ground: s.height_at(nadir_map),
+        hidden: hidden.parts,
         folds: on.seen.folds,
     }
-}
-
-/// The hidden share of the ROI's map area: the points of a regular lattice
-/// (at most [`OCCLUSION_SAMPLES`] over the ROI's bounding box, no finer
-/// than half the grid spacing) whose line
-/// of sight passes more than [`HIDDEN_BELOW_M`] below the surface.
-fn occlusion(on: &OnTerrain) -> (f64, usize) {
-    use geo::{BoundingRect, Contains};
-    let s = &on.surface;
-    let Some(bb) = on.roi_map.bounding_rect() else { return (0.0, 0) };
-    let (w, h) = (bb.width(), bb.height());
-    let fine = s.spacing()[0].min(s.spacing()[1]) / 2.0;
-    let step = fine.max((w * h / OCCLUSION_SAMPLES as f64).sqrt());
-    // The highest surface point between the camera and the ROI bounds
-    // where a line of sight can pass under it.
-    let nadir = on.camera;
-    let (nadir_map, _) = s.unlift([nadir[0], nadir[1], 0.0]);
-    let lo = s.grid_coords([bb.min().x.min(nadir_map[0]), bb.min().y.min(nadir_map[1])]);
-    let hi = s.grid_coords([bb.max().x.max(nadir_map[0]), bb.max().y.max(nadir_map[1])]);
-    let top = s.nodes(lo, hi).map(|(_, h)| h).fold(f64::NEG_INFINITY, f64::max) + 1.0;
-    let (nx, ny) = ((w / step).ceil().max(1.0) as usize, (h / step).ceil().max(1.0) as usize);
-    let (mut inside, mut hidden) = (0usize, 0usize);
-    for j in 0..ny {
-        for i in 0..nx {
-            let m = [bb.min().x + (i as f64 + 0.5) * w / nx as f64, bb.min().y + (j as f64 + 0.5) * h / ny as f64];
-            if !on.roi_map.contains(&Coord { x: m[0], y: m[1] }) {
-                continue;
-            }
-            let Some(z) = s.height_at(m) else { continue };
-            inside += 1;
-            if s.passes_below(on.camera, m, z, top, HIDDEN_BELOW_M) {
-                hidden += 1;
-            }
-        }
-    }
-    (if inside == 0 { 0.0 } else { hidden as f64 / inside as f64 }, inside)
 }

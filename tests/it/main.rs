@@ -31,6 +31,7 @@ mod regions;
 mod schedule;
 mod stream;
 mod terrain;
+mod terrain_answers;
 mod terrain_dem;
 mod terrain_plan;
 mod validation;

@@ -202,6 +202,29 @@ async fn plans_on_the_jacksboro_dem_cover_every_visible_point() {
     assert!((occluded - marched).abs() < 0.02, "occluded_fraction {occluded} vs {marched} by ray march");
     eprintln!("jacksboro: {} cells, occluded {occluded:.4} (march {marched:.4}), {seen} visible points checked", cells.len());
 
+    // The GeoJSON answer: footprints sampled on the DEM's own surface, the
+    // hidden parts last; the mission points at each aim point's height.
+    let r = plan(request(&roi, json!({"format": "geojson"}), &id)).await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    let fc: Value = r.json().await.unwrap();
+    let features = fc["features"].as_array().unwrap();
+    assert_eq!(features.last().unwrap()["properties"]["role"], "occluded");
+    for f in &features[1..=cells.len()] {
+        for p in f["geometry"]["coordinates"][0].as_array().unwrap() {
+            let (lon, lat, h) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap(), p[2].as_f64().unwrap());
+            assert!((h - dem.height(lon, lat)).abs() < 1e-2, "footprint point {p} is off the ground ({})", dem.height(lon, lat));
+        }
+    }
+    let r = plan(request(&roi, json!({"format": "qgc_plan"}), &id)).await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK);
+    let mission: Value = r.json().await.unwrap();
+    let aims: Vec<f64> = cells.iter().map(|c| c["aim_wgs84"][2].as_f64().unwrap()).collect();
+    for item in mission["mission"]["items"].as_array().unwrap().iter().filter(|i| i["command"] == 195) {
+        assert_eq!(item["frame"], 0);
+        let h = item["params"][6].as_f64().unwrap();
+        assert!(aims.iter().any(|&a| (a - h).abs() < 1e-9), "ROI location at {h} m, no aim's height");
+    }
+
     // Refusals, each on its field.
     let problem = |v: Value, status: StatusCode, field: &str| {
         let plan = &plan;
@@ -229,7 +252,6 @@ async fn plans_on_the_jacksboro_dem_cover_every_visible_point() {
     let off = [[-84.5, 36.5], [-84.45, 36.5], [-84.45, 36.55]];
     problem(request(&off, json!({}), &id), StatusCode::UNPROCESSABLE_ENTITY, "roi").await;
     problem(request(&roi, json!({"method": "pso"}), &id), StatusCode::UNPROCESSABLE_ENTITY, "terrain").await;
-    problem(request(&roi, json!({"format": "geojson"}), &id), StatusCode::UNPROCESSABLE_ENTITY, "format").await;
     problem(request(&roi, json!({}), "no-such-terrain"), StatusCode::NOT_FOUND, "terrain.terrain_id").await;
     let mut metric = request(&roi, json!({}), &id);
     metric["platform"] = json!({"altitude_amsl_m": 3000.0, "position_m": [0.0, 0.0]});

@@ -14,14 +14,14 @@ use stepstare::terrain::{HeightGrid, MapFrame, Surface};
 
 /// A grid in local metres: `f` sampled at `spacing` over `[x0, x0 + w] ×
 /// [y0, y0 + h]`.
-struct Grid {
-    origin: [f64; 2],
-    spacing: f64,
-    rows: Vec<Vec<f64>>,
+pub(crate) struct Grid {
+    pub(crate) origin: [f64; 2],
+    pub(crate) spacing: f64,
+    pub(crate) rows: Vec<Vec<f64>>,
 }
 
 impl Grid {
-    fn new(origin: [f64; 2], size: [f64; 2], spacing: f64, f: impl Fn(f64, f64) -> f64) -> Grid {
+    pub(crate) fn new(origin: [f64; 2], size: [f64; 2], spacing: f64, f: impl Fn(f64, f64) -> f64) -> Grid {
         let (nx, ny) = ((size[0] / spacing) as usize + 1, (size[1] / spacing) as usize + 1);
         let rows = (0..ny).map(|j| (0..nx).map(|i| f(origin[0] + i as f64 * spacing, origin[1] + j as f64 * spacing)).collect()).collect();
         Grid { origin, spacing, rows }
@@ -33,7 +33,7 @@ impl Grid {
 
     /// The height on the two triangles of the cell under `(x, y)`, split
     /// south-west to north-east.
-    fn height(&self, x: f64, y: f64) -> f64 {
+    pub(crate) fn height(&self, x: f64, y: f64) -> f64 {
         let u = (x - self.origin[0]) / self.spacing;
         let v = (y - self.origin[1]) / self.spacing;
         let (i, j) = ((u.floor() as usize).min(self.rows[0].len() - 2), (v.floor() as usize).min(self.rows.len() - 2));
@@ -48,7 +48,7 @@ impl Grid {
 
     /// Whether the segment from `c` to the surface point over `(x, y)`
     /// passes more than 0.5 m below the surface, marched every 0.5 m.
-    fn hidden(&self, c: [f64; 3], p: [f64; 3]) -> bool {
+    pub(crate) fn hidden(&self, c: [f64; 3], p: [f64; 3]) -> bool {
         let len = (p[0] - c[0]).hypot(p[1] - c[1]);
         let steps = (len / 0.5).ceil() as usize;
         (1..steps).any(|k| {
@@ -99,11 +99,11 @@ fn ridge_request(grid: &Grid, roi: RoiShape, method: Method) -> Request {
 
 /// A ridge 300 m high across the line of sight, steeper on its far side
 /// than the line of sight: it hides a band of the ROI behind it.
-fn ridge(x: f64, y: f64) -> f64 {
+pub(crate) fn ridge(x: f64, y: f64) -> f64 {
     100.0 + 300.0 * (-((x - 1800.0) / 80.0).powi(2)).exp() + 20.0 * (y / 300.0).sin()
 }
 
-fn square() -> RoiShape {
+pub(crate) fn square() -> RoiShape {
     RoiShape::Polygon { vertices: vec![[1200.0, -600.0], [2800.0, -600.0], [2800.0, 900.0], [1200.0, 900.0]], holes: vec![] }
 }
 
@@ -155,6 +155,13 @@ fn a_ridge_hides_part_of_the_roi_and_every_visible_point_is_covered() {
         let hidden = 1.0 - visible as f64 / points.len() as f64;
         assert!(hidden > 0.02, "the ridge hides a band: {hidden}");
         assert!((facts.occluded_fraction - hidden).abs() < 0.01, "occluded {} vs {hidden} by ray march", facts.occluded_fraction);
+        // The hidden parts hold the marched hidden points and leave out the
+        // visible ones, but for the lattice's squares along their edges.
+        let in_parts = |p: &[f64; 3]| geo::Contains::contains(&facts.hidden, &geo::Point::new(p[0], p[1]));
+        let agree = points.iter().filter(|(p, visible)| in_parts(p) != *visible).count() as f64 / points.len() as f64;
+        assert!(agree > 0.98, "the hidden parts agree with the ray march on {agree} of the points");
+        let share = geo::Area::unsigned_area(&facts.hidden) / (1600.0 * 1500.0);
+        assert!((share - facts.occluded_fraction).abs() < 0.005, "hidden parts {share} of the ROI vs {}", facts.occluded_fraction);
         assert!(planned.coverage_rate >= 1.0 - 1e-9, "{}", planned.coverage_rate);
         // Aim points lie on the surface (kept as f32 heights) and on the
         // boresight, and nothing on the boresight before them is ground.

@@ -368,7 +368,13 @@ export interface components {
         } | {
             /**
              * Format: double
-             * @description Altitude above the ground, metres.
+             * @description On a terrain, the camera's height on the terrain's datum, metres.
+             */
+            altitude_amsl_m?: number | null;
+            /**
+             * Format: double
+             * @description Altitude above the ground, metres (on a terrain, above the
+             *     surface under the platform).
              */
             altitude_m: number;
             /**
@@ -378,6 +384,21 @@ export interface components {
             heading_deg: number;
             /** @enum {string} */
             kind: "nadir";
+        } | {
+            /**
+             * Format: double
+             * @description The hidden share of the ROI's map area (`metrics.occluded_fraction`).
+             */
+            fraction: number;
+            /** @enum {string} */
+            kind: "occluded";
+            /**
+             * @description Always `occluded`
+             * @enum {string}
+             */
+            role: "occluded";
+            /** @description Lattice points of the estimate inside the ROI. */
+            samples: number;
         };
         /**
          * @description The one value of a Feature's `type`.
@@ -417,10 +438,11 @@ export interface components {
         GeoTiffFile: string;
         /**
          * @description An RFC 7946 geometry, the kinds a plan uses. Rings are closed, outer
-         *     rings counter-clockwise and holes clockwise.
+         *     rings counter-clockwise and holes clockwise; positions have a third
+         *     number, the height, on a terrain.
          */
         Geometry: {
-            /** @description `[lon, lat]`. */
+            /** @description `[lon, lat]` (or `[lon, lat, h]`). */
             coordinates: number[];
             /** @enum {string} */
             type: "Point";
@@ -610,7 +632,8 @@ export interface components {
         PlanFeatureCollection: {
             /**
              * @description The ROI first, then one footprint per cell in cell order, then the
-             *     path, the platform's track (a moving platform) and the nadir point.
+             *     path, the platform's track (a moving platform), the nadir point and,
+             *     on a terrain, the hidden parts of the ROI.
              */
             features: components["schemas"]["PlanFeature"][];
             /** @description The plan's metrics (a foreign member, RFC 7946 6.1). */

@@ -97,12 +97,6 @@ pub fn convert_on(
     let plane = plane(&req.platform)?;
     let roi = roi(&req.roi, plane.as_ref())?;
     let ground = ground(req, dem)?;
-    if matches!(ground, Ground::Terrain(_)) && format != OutputFormat::Json {
-        return Err(ApiError::invalid(
-            "format",
-            "plans on a terrain are answered as JSON only (for now): GeoJSON and QGroundControl answers with heights are not built yet",
-        ));
-    }
     let altitude_amsl = altitude(&req.platform)?;
     let request = planner::Request {
         equipment: equipment(profile),

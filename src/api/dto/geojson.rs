@@ -7,9 +7,10 @@ use super::{PathKind, path_kind_schema};
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
 
-/// `[lon, lat]`, WGS84 degrees (spelt out in the fields below: the
-/// schema derive reads arrays, not aliases).
-pub type Position = [f64; 2];
+/// `[lon, lat]`, WGS84 degrees, or `[lon, lat, h]` with the height in
+/// metres on a terrain's datum (spelt out in the fields below: the schema
+/// derive reads vectors, not aliases).
+pub type Position = Vec<f64>;
 
 /// The one value of a FeatureCollection's `type`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
@@ -35,7 +36,8 @@ pub struct PlanFeatureCollection {
     #[serde(rename = "type")]
     pub kind: FeatureCollectionType,
     /// The ROI first, then one footprint per cell in cell order, then the
-    /// path, the platform's track (a moving platform) and the nadir point.
+    /// path, the platform's track (a moving platform), the nadir point and,
+    /// on a terrain, the hidden parts of the ROI.
     pub features: Vec<PlanFeature>,
     /// The plan's metrics (a foreign member, RFC 7946 6.1).
     pub metrics: MetricsDto,
@@ -69,7 +71,8 @@ pub enum FeatureProperties {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         center: Option<[f64; 2]>,
     },
-    /// One stare's ground footprint (a `Polygon`).
+    /// One stare's ground footprint (a `Polygon`; on a terrain its sides
+    /// are sampled where they meet the surface, with heights).
     Footprint {
         /// The cell's index in the plan.
         index: usize,
@@ -87,7 +90,8 @@ pub enum FeatureProperties {
         time_s: Option<f64>,
     },
     /// The path through the footprint centres in visiting order (a
-    /// `LineString`; a closed tour ends where it starts).
+    /// `LineString`; a closed tour ends where it starts). On a terrain it
+    /// runs through the aim points, with heights.
     Path {
         /// `boustrophedon` or `tour`.
         #[schema(schema_with = path_kind_schema)]
@@ -111,34 +115,65 @@ pub enum FeatureProperties {
     Nadir {
         /// Heading, degrees clockwise from north.
         heading_deg: f64,
-        /// Altitude above the ground, metres.
+        /// Altitude above the ground, metres (on a terrain, above the
+        /// surface under the platform).
         altitude_m: f64,
+        /// On a terrain, the camera's height on the terrain's datum, metres.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        altitude_amsl_m: Option<f64>,
+    },
+    /// On a terrain, the parts of the ROI hidden from the camera behind the
+    /// surface (a `MultiPolygon`, empty when none is): the squares of the
+    /// occlusion estimate's lattice whose points are hidden, clipped to
+    /// the ROI.
+    Occluded {
+        /// Always `occluded`.
+        #[schema(schema_with = occluded_role_schema)]
+        role: OccludedRole,
+        /// The hidden share of the ROI's map area (`metrics.occluded_fraction`).
+        fraction: f64,
+        /// Lattice points of the estimate inside the ROI.
+        samples: usize,
     },
 }
 
+/// The one value of an occluded feature's `role`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OccludedRole {
+    /// Hidden behind the terrain.
+    #[default]
+    Occluded,
+}
+
+fn occluded_role_schema() -> utoipa::openapi::RefOr<utoipa::openapi::Schema> {
+    super::request::enum_schema(&["occluded"], "Always `occluded`")
+}
+
 /// An RFC 7946 geometry, the kinds a plan uses. Rings are closed, outer
-/// rings counter-clockwise and holes clockwise.
+/// rings counter-clockwise and holes clockwise; positions have a third
+/// number, the height, on a terrain.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
 #[serde(tag = "type")]
 pub enum Geometry {
     /// One position.
     Point {
-        /// `[lon, lat]`.
-        coordinates: [f64; 2],
+        /// `[lon, lat]` (or `[lon, lat, h]`).
+        coordinates: Vec<f64>,
     },
     /// A line through two or more positions.
     LineString {
         /// The positions in order.
-        coordinates: Vec<[f64; 2]>,
+        coordinates: Vec<Vec<f64>>,
     },
     /// An outer ring and its holes.
     Polygon {
         /// The outer ring, then the holes.
-        coordinates: Vec<Vec<[f64; 2]>>,
+        coordinates: Vec<Vec<Vec<f64>>>,
     },
     /// Several polygons.
     MultiPolygon {
         /// Each polygon's rings.
-        coordinates: Vec<Vec<Vec<[f64; 2]>>>,
+        coordinates: Vec<Vec<Vec<Vec<f64>>>>,
     },
 }

@@ -8,7 +8,9 @@ mod profile;
 mod request;
 mod response;
 
-pub use geojson::{FeatureCollectionType, FeatureProperties, FeatureType, Geometry, PlanFeature, PlanFeatureCollection, Position};
+pub use geojson::{
+    FeatureCollectionType, FeatureProperties, FeatureType, Geometry, OccludedRole, PlanFeature, PlanFeatureCollection, Position,
+};
 pub use mission::{PlanAnswer, PlanJsonAnswer, QgcGeoFence, QgcItem, QgcMission, QgcPlanFile, QgcRallyPoints};
 pub use profile::{CameraDto, GimbalDto, Profile};
 pub use request::{

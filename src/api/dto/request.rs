@@ -187,7 +187,7 @@ impl RoiDto {
 
 pub use crate::path::PathKind;
 
-fn enum_schema(names: &[&str], description: &str) -> RefOr<Schema> {
+pub(crate) fn enum_schema(names: &[&str], description: &str) -> RefOr<Schema> {
     ObjectBuilder::new()
         .schema_type(SchemaType::Type(Type::String))
         .enum_values(Some(names.iter().copied()))

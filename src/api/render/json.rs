@@ -76,15 +76,7 @@ pub fn response(p: &Planned, out: &Output) -> Result<PlanResponse, ApiError> {
     Ok(PlanResponse { method: p.method, cells, path: path(p, metrics.path_length_deg)?, metrics })
 }
 
-/// Cell `i`'s aim point as `[lon, lat, h]`: a DEM's own coordinates, or a
-/// grid's point through the platform's tangent plane.
+/// Cell `i`'s aim point as `[lon, lat, h]`.
 fn aim_wgs84(t: &crate::planner::TerrainFacts, i: usize, out: &Output) -> Option<[f64; 3]> {
-    if t.geodetic {
-        return t.aims_map[i];
-    }
-    let plane = out.plane.as_ref()?;
-    t.aims[i].map(|a| {
-        let [lon, lat] = plane.to_wgs84([a[0], a[1]]);
-        [lon, lat, a[2]]
-    })
+    t.aims_map[i].and_then(|m| super::terrain_wgs84(t, out, m))
 }

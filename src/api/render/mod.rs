@@ -55,3 +55,14 @@ pub(crate) fn finite(what: &str, v: f64) -> Result<f64, ApiError> {
         Err(ApiError::Internal(format!("the planner produced a non-finite {what}; please report this input")))
     }
 }
+
+/// A terrain plan's map point with height as `[lon, lat, h]`: a DEM's own
+/// coordinates, or a grid's point through the platform's tangent plane
+/// (`None` without a geodetic platform).
+pub(crate) fn terrain_wgs84(t: &crate::planner::TerrainFacts, out: &Output, m: [f64; 3]) -> Option<[f64; 3]> {
+    if t.geodetic {
+        return Some(m);
+    }
+    let [lon, lat] = out.plane.as_ref()?.to_wgs84([m[0], m[1]]);
+    Some([lon, lat, m[2]])
+}

@@ -18,8 +18,16 @@
 //! MAVLink mount Euler angles (see [`mount_angles`]). Only a roll/pitch
 //! gimbal reproduces our footprints exactly: a pan/tilt gimbal pointed at
 //! the same ground point sees the image turned about the line of sight.
+//!
+//! On a terrain the positions are absolute: frame 0 (`MAV_FRAME_GLOBAL`),
+//! the waypoint at the camera's height and each `DO_SET_ROI_LOCATION` at
+//! its aim point's height on the terrain's datum (for a stare whose line of
+//! sight leaves the grid, a point on that line), and the planned home on
+//! the surface under the platform. A DEM's heights are taken as above mean
+//! sea level, as the autopilot reads frame 0; an inline grid's are on
+//! whatever datum the caller gave.
 
-use super::{ApiError, Planned};
+use super::{ApiError, Planned, terrain_wgs84};
 use crate::api::convert::{Output, needs_wgs84};
 use crate::api::dto::{OutputFormat, Pointing, QgcGeoFence, QgcItem, QgcMission, QgcPlanFile, QgcRallyPoints};
 use crate::geometry::mount_angles;
@@ -34,6 +42,8 @@ mod cmd {
     pub const IMAGE_START_CAPTURE: u32 = 2000;
 }
 
+/// `MAV_FRAME_GLOBAL`: latitude, longitude, altitude above mean sea level.
+const FRAME_GLOBAL: u32 = 0;
 /// `MAV_FRAME_MISSION`: the item has no position.
 const FRAME_MISSION: u32 = 2;
 /// `MAV_FRAME_GLOBAL_RELATIVE_ALT`: latitude, longitude, altitude above home.
@@ -50,7 +60,12 @@ fn item(id: usize, command: u32, frame: u32, params: [Option<f64>; 7]) -> QgcIte
 pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiError> {
     let Some(plane) = out.plane.as_ref() else { return Err(needs_wgs84(OutputFormat::QgcPlan)) };
     let platform = *planned.scene.platform();
-    let h = platform.altitude;
+    let terrain = planned.terrain.as_ref();
+    // Heights relative to home on flat ground, absolute on a terrain.
+    let (frame, h, home_h) = match terrain {
+        Some(t) => (FRAME_GLOBAL, t.camera[2], t.nadir_ground.unwrap_or(t.camera[2] - platform.altitude)),
+        None => (FRAME_RELATIVE_ALT, platform.altitude, 0.0),
+    };
     let latlon = |p: [f64; 2]| {
         let g = plane.to_wgs84(p);
         (g[1], g[0])
@@ -62,7 +77,7 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
         items.push(item(items.len() + 1, command, frame, params));
     };
     let (lat0, lon0) = latlon(platform.position);
-    push(cmd::NAV_WAYPOINT, FRAME_RELATIVE_ALT, [Some(0.0), Some(0.0), Some(0.0), None, Some(lat0), Some(lon0), Some(h)]);
+    push(cmd::NAV_WAYPOINT, frame, [Some(0.0), Some(0.0), Some(0.0), None, Some(lat0), Some(lon0), Some(h)]);
     let schedule = planned.schedule.as_ref();
     let exposure = planned.timing.map_or(0.0, |t| t.exposure);
     let start_of = |i: usize| schedule.map(|s| s.time[i] - exposure / 2.0);
@@ -74,15 +89,21 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
         let o = planned.coverage.cells[i].orientation;
         match out.pointing {
             Pointing::RoiLocation => {
-                let ground = planned
-                    .platform_at(i)
-                    .ground_point(o)
-                    .ok_or_else(|| ApiError::Internal("a cell's line of sight misses the ground".into()))?;
-                let (lat, lon) = latlon(ground);
+                let missed = || ApiError::Internal("a cell's line of sight misses the ground".into());
+                let (lat, lon, alt) = match terrain {
+                    Some(t) => {
+                        let [lon, lat, h] = t.sights_map.get(i).and_then(|&m| terrain_wgs84(t, out, m)).ok_or_else(missed)?;
+                        (lat, lon, h)
+                    }
+                    None => {
+                        let (lat, lon) = latlon(planned.platform_at(i).ground_point(o).ok_or_else(missed)?);
+                        (lat, lon, 0.0)
+                    }
+                };
                 push(
                     cmd::DO_SET_ROI_LOCATION,
-                    FRAME_RELATIVE_ALT,
-                    [Some(0.0), None, None, None, Some(finite(lat)?), Some(finite(lon)?), Some(0.0)],
+                    frame,
+                    [Some(0.0), None, None, None, Some(finite(lat)?), Some(finite(lon)?), Some(finite(alt)?)],
                 );
             }
             Pointing::MountControl => {
@@ -107,11 +128,7 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
         // Fly the track the plan assumed: on to where the scan ends.
         cruise = v[0].hypot(v[1]);
         let (lat, lon) = latlon(end);
-        push(
-            cmd::NAV_WAYPOINT,
-            FRAME_RELATIVE_ALT,
-            [Some(0.0), Some(0.0), Some(0.0), None, Some(finite(lat)?), Some(finite(lon)?), Some(h)],
-        );
+        push(cmd::NAV_WAYPOINT, frame, [Some(0.0), Some(0.0), Some(0.0), None, Some(finite(lat)?), Some(finite(lon)?), Some(h)]);
     }
     push(cmd::DO_SET_ROI_NONE, FRAME_MISSION, [Some(0.0), None, None, None, None, None, None]);
     Ok(QgcPlanFile {
@@ -124,7 +141,7 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
             vehicle_type: 1,
             cruise_speed: cruise,
             hover_speed: 5.0,
-            planned_home_position: [lat0, lon0, 0.0],
+            planned_home_position: [lat0, lon0, finite(home_h)?],
             items,
         },
         geo_fence: QgcGeoFence { version: 2, circles: Vec::new(), polygons: Vec::new() },
