@@ -20,6 +20,17 @@ fn request(velocity: [f64; 2], pointing: &str) -> Value {
            "path": "tour", "format": "qgc_plan", "mission": {"pointing": pointing}})
 }
 
+/// A still platform 3000 m above the datum over an inline grid of hills
+/// (heights 150–350 m), exported with absolute heights.
+fn on_hills() -> Value {
+    let rows: Vec<Vec<f64>> =
+        (0..41).map(|j| (0..41).map(|i| 250.0 + 100.0 * (i as f64 / 6.0).sin() * (j as f64 / 5.0).cos()).collect()).collect();
+    let mut req = request([0.0, 0.0], "roi_location");
+    req["platform"] = json!({"altitude_amsl_m": 3000.0, "heading_deg": 20.0, "position_wgs84": [7.75, 46.0]});
+    req["terrain"] = json!({"type": "grid", "origin_m": [-500.0, -1500.0], "spacing_m": [75.0, 75.0], "heights_m": rows});
+    req
+}
+
 /// `(file, the plan answer of the same request)`.
 fn export(req: &Value) -> (Value, PlanResponse) {
     let (planned, out) = plan_body(req).unwrap();
@@ -129,9 +140,11 @@ async fn the_service_answers_a_plan_file_and_refuses_without_wgs84() {
 #[test]
 #[ignore = "needs python3 with mavsdk and pymavlink (pip install mavsdk pymavlink; .ci/run installs them)"]
 fn mavsdk_imports_the_exported_file() {
-    for (velocity, pointing) in [([0.0, 0.0], "roi_location"), ([20.5, 56.4], "mount_control")] {
-        let (file, _) = export(&request(velocity, pointing));
-        let path = std::env::temp_dir().join(format!("stepstare-{}-{pointing}.plan", std::process::id()));
+    let cases =
+        [("still", request([0.0, 0.0], "roi_location")), ("moving", request([20.5, 56.4], "mount_control")), ("terrain", on_hills())];
+    for (name, req) in cases {
+        let (file, _) = export(&req);
+        let path = std::env::temp_dir().join(format!("stepstare-{}-{name}.plan", std::process::id()));
         std::fs::write(&path, file.to_string()).unwrap();
         let port = std::net::UdpSocket::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
         let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/mavsdk/import_plan.py");
@@ -143,6 +156,8 @@ fn mavsdk_imports_the_exported_file() {
         let got: Value = serde_json::from_str(line).unwrap();
         let theirs: Vec<u64> = got["items"].as_array().unwrap().iter().map(|i| i["command"].as_u64().unwrap()).collect();
         let ours: Vec<u64> = file["mission"]["items"].as_array().unwrap().iter().map(|i| i["command"].as_u64().unwrap()).collect();
-        assert_eq!(theirs, ours, "{pointing}");
+        assert_eq!(theirs, ours, "{name}");
+        let frames = |items: &Value| -> Vec<u64> { items.as_array().unwrap().iter().map(|i| i["frame"].as_u64().unwrap()).collect() };
+        assert_eq!(frames(&got["items"]), frames(&file["mission"]["items"]), "{name}: the frames survive the import");
     }
 }
