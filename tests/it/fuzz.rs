@@ -3,8 +3,8 @@
 //! points as the service and the CLI. Every one must end in a plan whose
 //! numbers are all finite and whose coverage is what it claims, or in a
 //! 4xx problem (a 504 only for the searching baselines and moving
-//! platforms); never a panic or
-//! a 500.
+//! platforms); never a panic or a 500. A quarter of the requests stand on
+//! a terrain: a flat plane at a height, a small height grid, or a DEM.
 //!
 //! CI runs the default number of cases; locally, for a long run:
 //! `PROPTEST_CASES=1000000 cargo test --release --test it fuzz::`.
@@ -155,6 +155,20 @@ const METHODS: [&str; 16] = [
 ];
 const PATHS: [&str; 7] = ["none", "boustrophedon", "tour", "tour", "none", "tour", "circle"];
 
+/// A plan request's ground: a flat plane at some height, or a small height
+/// grid (rows of 2–9 samples, some without data, spacings from hostile to
+/// kilometres) placed where the ROIs are, or a stored DEM.
+fn terrain() -> impl Strategy<Value = Value> {
+    let height = prop_oneof![12 => num(-100.0, 2500.0).prop_map(|h| json!(h)), 1 => Just(Value::Null)];
+    let rows = (2usize..10, 2usize..10).prop_flat_map(move |(nx, ny)| prop::collection::vec(prop::collection::vec(height.clone(), nx), ny));
+    prop_oneof![
+        1 => num(-500.0, 4000.0).prop_map(|z| json!({"type": "flat", "elevation_m": z})),
+        4 => (pair(-8000.0, -2000.0), num(1.0, 1500.0), num(1.0, 1500.0), rows)
+            .prop_map(|(o, dx, dy, rows)| json!({"type": "grid", "origin_m": o, "spacing_m": [dx, dy], "heights_m": rows})),
+        1 => Just(json!({"type": "dem", "terrain_id": "nope"})),
+    ]
+}
+
 fn request() -> impl Strategy<Value = Value> {
     let seed = prop_oneof![4 => (0..i64::MAX).prop_map(|s| s as u64), 1 => any::<u64>()];
     let wgs84 = prop_oneof![4 => (-179.0..179.0f64, -80.0..80.0f64).prop_map(|(a, b)| json!([a, b])), 1 => pair(-400.0, 400.0)];
@@ -163,8 +177,9 @@ fn request() -> impl Strategy<Value = Value> {
         2 => pair(-3000.0, 3000.0).prop_map(|p| Some(("position_m", p))),
         1 => wgs84.prop_map(|p| Some(("position_wgs84", p))),
     ];
-    (profile(), num(100.0, 20000.0), num(-360.0, 360.0), position, roi(), 0usize..METHODS.len(), 0usize..PATHS.len(), any::<bool>(), seed, 0u8..16)
-        .prop_map(|(prof, alt, heading, pos, roi, m, p, fp, seed, extra)| {
+    let parts = (profile(), num(100.0, 20000.0), num(-360.0, 360.0), position, roi(), 0usize..METHODS.len(), 0usize..PATHS.len());
+    (parts, any::<bool>(), seed, 0u8..16, terrain(), 0u8..4)
+        .prop_map(|((prof, alt, heading, pos, roi, m, p), fp, seed, extra, terrain, altitude)| {
             let mut platform = json!({"altitude_m": alt, "heading_deg": heading});
             if let Some((key, pos)) = pos {
                 platform[key] = pos;
@@ -188,6 +203,31 @@ fn request() -> impl Strategy<Value = Value> {
                 5 => v["profile_id"] = json!("x"),
                 6 => v["roi"] = json!([1, 2, 3]),
                 7 => v["platform"]["altitude_m"] = json!("high"),
+                8 | 10 | 11 | 15 => {
+                    // Mostly one height, above the datum or the ground,
+                    // sometimes both or neither (a 422 on a terrain).
+                    let a = v["platform"].as_object_mut().unwrap();
+                    match altitude {
+                        0 | 1 => {
+                            a.remove("altitude_m");
+                            a.insert("altitude_amsl_m".into(), json!(alt));
+                        }
+                        2 => {
+                            a.insert("altitude_amsl_m".into(), json!(alt));
+                        }
+                        _ if extra == 15 => {
+                            a.remove("altitude_m");
+                        }
+                        _ => {}
+                    }
+                    v["terrain"] = terrain;
+                    if extra == 11
+                        && let Some(last) = v["terrain"]["heights_m"].as_array_mut().and_then(|r| r.last_mut()).and_then(Value::as_array_mut)
+                    {
+                        // Rows of unequal length.
+                        last.pop();
+                    }
+                }
                 _ => {}
             }
             v
@@ -218,6 +258,8 @@ fn limits() -> Limits {
 /// Outcomes so far: plans, problems by status class (printed every 10 000 cases).
 static PLANS: AtomicUsize = AtomicUsize::new(0);
 static PROBLEMS: AtomicUsize = AtomicUsize::new(0);
+/// Plans made on a terrain grid (printed with the others).
+static TERRAIN_PLANS: AtomicUsize = AtomicUsize::new(0);
 
 fn tally(plan: bool) {
     let (p, q) = if plan {
@@ -226,7 +268,7 @@ fn tally(plan: bool) {
         (PLANS.load(Ordering::Relaxed), PROBLEMS.fetch_add(1, Ordering::Relaxed) + 1)
     };
     if (p + q).is_multiple_of(10_000) {
-        eprintln!("{} requests: {p} plans, {q} problems", p + q);
+        eprintln!("{} requests: {p} plans ({} on a terrain), {q} problems", p + q, TERRAIN_PLANS.load(Ordering::Relaxed));
     }
 }
 
@@ -248,6 +290,13 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             prop_assert!(all_finite(&v, format == stepstare::api::dto::OutputFormat::QgcPlan), "a non-finite number in {body:?}");
             prop_assert!((0.0..=1.0).contains(&planned.coverage_rate));
             prop_assert_eq!(planned.footprints.len(), planned.coverage.cells.len());
+            if let Some(t) = &planned.terrain {
+                prop_assert!((0.0..=1.0).contains(&t.occluded_fraction), "occluded {}", t.occluded_fraction);
+                prop_assert_eq!(t.aims.len(), planned.coverage.cells.len());
+                prop_assert_eq!(t.footprints_map.len(), planned.coverage.cells.len());
+                prop_assert!(t.max_gsd.is_finite() && t.max_gsd > 0.0, "max_gsd {}", t.max_gsd);
+                TERRAIN_PLANS.fetch_add(1, Ordering::Relaxed);
+            }
             if let Some(p) = &planned.path {
                 let mut order = p.order.clone();
                 order.sort_unstable();

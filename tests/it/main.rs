@@ -34,5 +34,6 @@ mod terrain;
 mod terrain_answers;
 mod terrain_dem;
 mod terrain_plan;
+mod terrain_props;
 mod validation;
 mod wire;

@@ -27,7 +27,7 @@ impl Grid {
         Grid { origin, spacing, rows }
     }
 
-    fn surface(&self) -> Arc<Surface> {
+    pub(crate) fn surface(&self) -> Arc<Surface> {
         Arc::new(Surface::new(Arc::new(HeightGrid::new(self.origin, [self.spacing; 2], &self.rows).unwrap()), MapFrame::Local))
     }
 
