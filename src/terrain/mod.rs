@@ -7,6 +7,7 @@
 //! four samples split along its south-west to north-east diagonal into two
 //! planar triangles; a sample with no data leaves its cells undefined.
 
+mod enu;
 pub mod geotiff;
 pub mod seen;
 pub mod surface;

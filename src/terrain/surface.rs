@@ -4,7 +4,7 @@
 //! frame of the platform (docs/geometry.md, "Terrain").
 
 use super::Dem;
-use map_3d::{Ellipsoid, enu2geodetic, geodetic2enu};
+use super::enu::EnuFrame;
 use std::sync::Arc;
 
 /// Mean earth radius for the chord's sag below a geodetic line, metres.
@@ -48,6 +48,8 @@ pub struct HeightGrid {
 pub struct Surface {
     grid: Arc<HeightGrid>,
     frame: MapFrame,
+    /// The ENU frame of a geodetic map.
+    enu: Option<EnuFrame>,
 }
 
 /// Why a surface cannot be made from a grid.
@@ -124,7 +126,11 @@ impl HeightGrid {
 impl Surface {
     /// `grid` placed in ENU by `frame`.
     pub fn new(grid: Arc<HeightGrid>, frame: MapFrame) -> Self {
-        Surface { grid, frame }
+        let enu = match frame {
+            MapFrame::Local => None,
+            MapFrame::Geodetic { origin_deg } => Some(EnuFrame::new(origin_deg)),
+        };
+        Surface { grid, frame, enu }
     }
 
     /// How map coordinates are placed in ENU.
@@ -204,24 +210,17 @@ impl Surface {
 
     /// The ENU position of the map point `p` at height `h`.
     pub fn lift(&self, p: [f64; 2], h: f64) -> [f64; 3] {
-        match self.frame {
-            MapFrame::Local => [p[0], p[1], h],
-            MapFrame::Geodetic { origin_deg: [lon0, lat0] } => {
-                let (e, n, u) =
-                    geodetic2enu(p[1].to_radians(), p[0].to_radians(), h, lat0.to_radians(), lon0.to_radians(), 0.0, Ellipsoid::WGS84);
-                [e, n, u]
-            }
+        match &self.enu {
+            None => [p[0], p[1], h],
+            Some(f) => f.enu_of(p, h),
         }
     }
 
     /// The map point and height of the ENU position `q`.
     pub fn unlift(&self, q: [f64; 3]) -> ([f64; 2], f64) {
-        match self.frame {
-            MapFrame::Local => ([q[0], q[1]], q[2]),
-            MapFrame::Geodetic { origin_deg: [lon0, lat0] } => {
-                let (lat, lon, h) = enu2geodetic(q[0], q[1], q[2], lat0.to_radians(), lon0.to_radians(), 0.0, Ellipsoid::WGS84);
-                ([lon.to_degrees(), lat.to_degrees()], h)
-            }
+        match &self.enu {
+            None => ([q[0], q[1]], q[2]),
+            Some(f) => f.geodetic_of(q),
         }
     }
 
@@ -314,7 +313,8 @@ impl Surface {
         let s0 = if from[2] > top { ((from[2] - top) / (from[2] - to[2])).clamp(0.0, 1.0) } else { 0.0 };
         let start = lerp3(from, to, s0);
         let mut below = false;
-        self.march(start, to, |w, _, gap| {
+        // The end's map point is known: one conversion fewer per point.
+        self.march_between((start, self.unlift(start)), (to, (p, h)), |w, _, gap| {
             // The end is the point itself, where the gap is 0.
             below = w < 1.0 - 1e-9 && gap > depth;
             !below
@@ -363,8 +363,17 @@ impl Surface {
     /// (`w` the fraction along it, `gap` the surface's height above the
     /// segment there; `NaN` off the surface) until it returns `false`.
     /// Between two crossings both are straight, so their gap is linear.
-    fn march(&self, a: [f64; 3], b: [f64; 3], mut visit: impl FnMut(f64, [f64; 2], f64) -> bool) {
-        let ((ma, ha), (mb, hb)) = (self.unlift(a), self.unlift(b));
+    fn march(&self, a: [f64; 3], b: [f64; 3], visit: impl FnMut(f64, [f64; 2], f64) -> bool) {
+        self.march_between((a, self.unlift(a)), (b, self.unlift(b)), visit);
+    }
+
+    /// [`Surface::march`] with the ends' map points and heights given.
+    fn march_between(
+        &self,
+        (a, (ma, ha)): ([f64; 3], ([f64; 2], f64)),
+        (b, (mb, hb)): ([f64; 3], ([f64; 2], f64)),
+        mut visit: impl FnMut(f64, [f64; 2], f64) -> bool,
+    ) {
         // A straight ENU chord runs below the geodetic line over the same
         // ground by w(1 − w) L² / 2R.
         let sag = match self.frame {
