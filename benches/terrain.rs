@@ -1,7 +1,8 @@
 //! Plans on a terrain (issue "Real ground"): a synthetic 25 m DEM in
 //! longitude and latitude (15 km square at 46° N, rolling hills and a
-//! ridge, 260 m of relief and more), ROIs of 1 and 2 km across, 1.5 and 3
-//! km off nadir, from 2.5, 4 and 6 km above the datum (12 cases). Each
+//! ridge, 260 m of relief and more), the 12 cases of the reproduction's
+//! terrain table (`stepstare::experiment::terrain::cases`: ROIs of 1 and 2
+//! km across, 1.5 and 3 km off nadir, from 2.5, 4 and 6 km above the datum). Each
 //! case is one criterion benchmark of the whole plan (AHG and a tour);
 //! afterwards a table gives per case the cells on the terrain, the cells
 //! of the flat plan at the ROI's mean height (the paper's ground), the
@@ -15,10 +16,10 @@ use std::sync::Arc;
 use std::time::Duration;
 use stepstare::budget::Budget;
 use stepstare::coverage::Cell;
-use stepstare::geometry::{Camera, LocalPlane, Platform, Roi, RoiShape};
-use stepstare::path::PathKind;
-use stepstare::planner::{Equipment, Ground, Limits, Request, plan};
-use stepstare::terrain::{HeightGrid, MapFrame, Surface};
+use stepstare::experiment::terrain::{cases, seen_share};
+use stepstare::geometry::Roi;
+use stepstare::planner::{Limits, plan};
+use stepstare::terrain::HeightGrid;
 
 const LAT0: f64 = 46.0;
 const LON0: f64 = 7.5;
@@ -41,60 +42,11 @@ fn dem() -> Arc<HeightGrid> {
     Arc::new(HeightGrid::new([LON0 - half * dlon, LAT0 - half * dlat], [dlon, dlat], &rows).unwrap())
 }
 
-struct Case {
-    name: String,
-    centre: [f64; 2],
-    side: f64,
-    terrain: Request,
-    flat: Request,
-}
-
-fn cases(grid: &Arc<HeightGrid>) -> Vec<Case> {
-    let surface = Arc::new(Surface::new(Arc::clone(grid), MapFrame::Geodetic { origin_deg: [LON0, LAT0] }));
-    let mut out = Vec::new();
-    for amsl in [2500.0, 4000.0, 6000.0] {
-        for off in [1500.0, 3000.0] {
-            for side in [1000.0, 2000.0] {
-                // North-east of nadir, the square's near corner `off` away.
-                let a = 40f64.to_radians();
-                let c = [(off + side / 2.0) * a.sin(), (off + side / 2.0) * a.cos()];
-                let h = side / 2.0;
-                let roi = RoiShape::Polygon {
-                    vertices: vec![[c[0] - h, c[1] - h], [c[0] + h, c[1] - h], [c[0] + h, c[1] + h], [c[0] - h, c[1] + h]],
-                    holes: vec![],
-                };
-                let platform = Platform { position: [0.0, 0.0], altitude: 1.0, heading: 20f64.to_radians() };
-                let equipment = Equipment::camera(Camera::table1());
-                let terrain = Request {
-                    path: PathKind::Tour,
-                    ground: Ground::Terrain(Arc::clone(&surface)),
-                    altitude_amsl: Some(amsl),
-                    ..Request::new(equipment, platform, roi.clone())
-                };
-                // The flat plan: the plane at the mean height under the ROI.
-                let mean = {
-                    let n = 20;
-                    let mut sum = 0.0;
-                    for j in 0..n {
-                        for i in 0..n {
-                            sum += heights(c[0] - h + side * (i as f64 + 0.5) / n as f64, c[1] - h + side * (j as f64 + 0.5) / n as f64);
-                        }
-                    }
-                    sum / (n * n) as f64
-                };
-                let flat = Request { ground: Ground::Flat { elevation: mean }, ..terrain.clone() };
-                out.push(Case { name: format!("{}km_{}km_off_{}m", side / 1000.0, off / 1000.0, amsl), centre: c, side, terrain, flat });
-            }
-        }
-    }
-    out
-}
-
 fn main() {
     let mut c = Criterion::default().configure_from_args().sample_size(20).warm_up_time(Duration::from_millis(300));
     let (limits, budget) = (Limits::default(), Budget::unlimited());
     let grid = dem();
-    let cases = cases(&grid);
+    let cases = cases(&grid, [LON0, LAT0]).expect("the cases lie on the DEM");
     let mut g = c.benchmark_group("terrain");
     g.measurement_time(Duration::from_secs(2));
     for case in &cases {
@@ -113,7 +65,6 @@ fn main() {
     println!(
         "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | flat plan sees of the visible ROI | terrain plan sees | boundary vertices | median ms |\n|---|---|---|---|---|---|---|---|---|"
     );
-    let surface = Surface::new(Arc::clone(&grid), MapFrame::Geodetic { origin_deg: [LON0, LAT0] });
     let (mut worst_flat, mut flat_sum) = (1.0f64, 0.0);
     let (mut medians, mut ratios) = (Vec::new(), Vec::new());
     for case in &cases {
@@ -127,7 +78,7 @@ fn main() {
             medians.push(m / 1e6);
         }
         let camera = facts.camera;
-        let seen_by = |cells: &[Cell]| seen_share(&surface, case, camera, &case.terrain, cells);
+        let seen_by = |cells: &[Cell]| seen_share(case, camera, cells, 12.5);
         let (flat_sees, terrain_sees) = (seen_by(&f.coverage.cells), seen_by(&t.coverage.cells));
         worst_flat = worst_flat.min(flat_sees);
         flat_sum += flat_sees;
@@ -156,54 +107,4 @@ fn main() {
         "flat plans flown over the terrain see {:.4} of the visible ROI on average, {worst_flat:.4} at worst",
         flat_sum / cases.len() as f64
     );
-}
-
-/// The share of the case's visible ROI points (every 12.5 m) whose line
-/// of sight from `camera` lies in the frustum of one of `cells`.
-fn seen_share(surface: &Surface, case: &Case, camera: [f64; 3], req: &Request, cells: &[Cell]) -> f64 {
-    let plane = LocalPlane::new([LON0, LAT0]).expect("origin");
-    let top = surface.height_range()[1] + 1.0;
-    let heading = req.platform.heading;
-    let (s, c) = heading.sin_cos();
-    let cam = &req.equipment.camera;
-    // Each cell's four side-plane normals (body frame), pointing inwards.
-    let frusta: Vec<[[f64; 3]; 4]> = cells
-        .iter()
-        .map(|cell| {
-            let r = cell.orientation.rotation();
-            let k = cam.sensor_corners().map(|v| r * v);
-            let axis = r * nalgebra::Vector3::new(0.0, 0.0, 1.0);
-            std::array::from_fn(|i| {
-                let n = k[i].cross(&k[(i + 1) % 4]);
-                let n = if n.dot(&axis) < 0.0 { -n } else { n };
-                [n.x, n.y, n.z]
-            })
-        })
-        .collect();
-    let step = 12.5;
-    let n = (case.side / step) as usize;
-    let (mut visible, mut seen) = (0usize, 0usize);
-    for j in 0..n {
-        for i in 0..n {
-            let p =
-                [case.centre[0] - case.side / 2.0 + (i as f64 + 0.5) * step, case.centre[1] - case.side / 2.0 + (j as f64 + 0.5) * step];
-            let m = plane.to_wgs84(p);
-            let Some(h) = surface.height_at(m) else { continue };
-            if surface.passes_below(camera, m, h, top, 0.5) {
-                continue;
-            }
-            visible += 1;
-            let q = surface.lift(m, h);
-            let (dx, dy, dz) = (q[0] - camera[0], q[1] - camera[1], q[2] - camera[2]);
-            let b = [dx * s + dy * c, dx * c - dy * s, -dz];
-            let norm = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
-            if frusta.iter().any(|f| {
-                f.iter()
-                    .all(|n| (n[0] * b[0] + n[1] * b[1] + n[2] * b[2]) / ((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() * norm) >= -1e-5)
-            }) {
-                seen += 1;
-            }
-        }
-    }
-    seen as f64 / visible.max(1) as f64
 }

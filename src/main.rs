@@ -83,6 +83,11 @@ enum Command {
         /// Output directory (created when missing).
         #[arg(long, default_value = "reproduction")]
         out: std::path::PathBuf,
+        /// A GeoTIFF DEM (EPSG:4326) for the terrain table: 12 ROIs north-east
+        /// of a platform over the DEM's centre, planned on the terrain and on
+        /// the plane at their mean height (without it, no terrain table).
+        #[arg(long, value_name = "GEOTIFF")]
+        dem: Option<std::path::PathBuf>,
         /// No progress bar (it is drawn on standard error only when that is
         /// a terminal).
         #[arg(long)]
@@ -108,8 +113,8 @@ fn main() -> ExitCode {
             print!("{}", stepstare::api::http::openapi_json());
             ExitCode::SUCCESS
         }
-        Command::Reproduce { seed, per_group, regions, out, quiet } => {
-            match cli::reproduce::reproduce(seed, per_group as usize, regions as usize, &out, quiet) {
+        Command::Reproduce { seed, per_group, regions, out, dem, quiet } => {
+            match cli::reproduce::reproduce(seed, per_group as usize, regions as usize, &out, dem.as_deref(), quiet) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     eprintln!("stepstare reproduce: {e}");

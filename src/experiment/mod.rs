@@ -10,6 +10,7 @@ pub mod fewest;
 pub mod motion;
 pub mod regions;
 mod report;
+pub mod terrain;
 
 pub use report::{RunInfo, report};
 

@@ -152,9 +152,29 @@ fn without_time(v: &Value) -> Value {
 #[test]
 fn reproduce_writes_the_report_and_a_dataset_that_replans_to_its_groups() {
     let dir = std::env::temp_dir().join(format!("stepstare-reproduce-{}", std::process::id()));
-    let (code, _, err) = run(&["reproduce", "--per-group", "1", "--regions", "5", "--seed", "3", "--out", dir.to_str().unwrap()], "");
+    std::fs::create_dir_all(&dir).unwrap();
+    // A 22 × 15 km DEM of hills 110 m apart for the terrain table.
+    let hills: Vec<i16> =
+        (0..200 * 200).map(|k| (600.0 + 250.0 * ((k % 200) as f64 / 9.0).sin() * ((k / 200) as f64 / 13.0).cos()) as i16).collect();
+    let dem = dir.join("hills.tif");
+    std::fs::write(&dem, crate::terrain_hostile::Spec::plain(200, 200, &hills).bytes()).unwrap();
+    let args =
+        ["reproduce", "--per-group", "1", "--regions", "5", "--seed", "3", "--out", dir.to_str().unwrap(), "--dem", dem.to_str().unwrap()];
+    let (code, _, err) = run(&args, "");
     assert_eq!(code, 0, "{err}");
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    // The terrain table: 12 cases, each terrain plan seeing all of the visible ROI.
+    let terrain = &report[report.find("## Beyond the paper: a terrain").expect("a terrain table")..];
+    let rows: Vec<&str> = terrain.lines().filter(|l| l.starts_with("| ") && l.contains("km_off_")).collect();
+    assert_eq!(rows.len(), 12, "{terrain}");
+    assert!(rows.iter().all(|r| r.trim_end().ends_with("| 1.0000 |")), "{terrain}");
+    // A file that is not a DEM is refused by name.
+    let bad = dir.join("not-a-dem.tif");
+    std::fs::write(&bad, "GIF89a").unwrap();
+    let (code, _, err) =
+        run(&["reproduce", "--per-group", "1", "--regions", "1", "--out", dir.to_str().unwrap(), "--dem", bad.to_str().unwrap()], "");
+    assert_ne!(code, 0);
+    assert!(err.contains("not-a-dem.tif"), "{err}");
     for heading in
         ["## Table 2", "## Table 3", "## Table 4", "## Table 5", "## Table 6", "## Table 7", "## Figure 13", "## Headline claims"]
     {

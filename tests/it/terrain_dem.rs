@@ -16,23 +16,9 @@ use stepstare::planner::Equipment;
 
 const NPZ: &str = "/usr/share/matplotlib/mpl-data/sample_data/jacksboro_fault_dem.npz";
 
-/// Reads the `.npz` (a zip of `.npy` arrays) with Python's standard
-/// library and writes an ESRI ASCII grid, rows from the north. The file
-/// names its bounds `xmin`/`xmax`/`ymin`/`ymax` (its "ymin" is the north).
-const TO_ASCII: &str = r#"
-import ast, struct, sys, zipfile
-z = zipfile.ZipFile(sys.argv[1])
-def arr(name):
-    b = z.read(name + ".npy"); n = struct.unpack("<H", b[8:10])[0]
-    h = ast.literal_eval(b[10:10 + n].decode()); return h, b[10 + n:]
-def scalar(name): return struct.unpack("<d", arr(name)[1])[0]
-h, data = arr("elevation"); rows, cols = h["shape"]
-z_ = struct.unpack("<%dh" % (rows * cols), data)
-dx = scalar("dx"); west = scalar("xmin"); south = min(scalar("ymin"), scalar("ymax"))
-out = open(sys.argv[2], "w")
-out.write("ncols %d\nnrows %d\nxllcorner %r\nyllcorner %r\ncellsize %r\n" % (cols, rows, west, south, dx))
-for r in range(rows): out.write(" ".join(str(v) for v in z_[r * cols:(r + 1) * cols]) + "\n")
-"#;
+/// Writes the `.npz` as an ESRI ASCII grid (Python's standard library;
+/// the script is shared with `.ci/run`'s reproduction).
+const TO_ASCII: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/terrain/npz_to_ascii.py");
 
 /// The ASCII grid: its samples (rows from the north) and georeference.
 struct Ascii {
@@ -130,7 +116,7 @@ async fn plans_on_the_jacksboro_dem_cover_every_visible_point() {
     let dir = std::env::temp_dir().join(format!("stepstare-jacksboro-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (asc, tif) = (dir.join("jacksboro.asc"), dir.join("jacksboro.tif"));
-    let py = Command::new("python3").args(["-c", TO_ASCII, NPZ, asc.to_str().unwrap()]).output().unwrap();
+    let py = Command::new("python3").args([TO_ASCII, NPZ, asc.to_str().unwrap()]).output().unwrap();
     assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
     let gdal = Command::new("gdal_translate")
         .args(["-q", "-a_srs", "EPSG:4326", "-ot", "Int16", "-co", "COMPRESS=DEFLATE", "-co", "TILED=YES"])

@@ -20,7 +20,7 @@ const DOUBLE: u16 = 12;
 
 /// The parts of a one-strip Int16 GeoTIFF that the tests bend.
 #[derive(Clone)]
-struct Spec {
+pub(crate) struct Spec {
     width: u32,
     height: u32,
     /// 1 none, 8 DEFLATE.
@@ -32,13 +32,15 @@ struct Spec {
 }
 
 impl Spec {
-    fn plain(width: u32, height: u32, heights: &[i16]) -> Spec {
+    /// An uncompressed file of `width` × `height` heights, rows from the
+    /// north, 0.001° apart, its north-west sample at 7.7005° E, 46.0995° N.
+    pub(crate) fn plain(width: u32, height: u32, heights: &[i16]) -> Spec {
         let strip = heights.iter().flat_map(|h| h.to_le_bytes()).collect();
         Spec { width, height, compression: 1, strip, offset: None, byte_count: None }
     }
 
     /// The file: header, strip, IFD, then the IFD's arrays.
-    fn bytes(&self) -> Vec<u8> {
+    pub(crate) fn bytes(&self) -> Vec<u8> {
         let mut out = b"II*\0".to_vec();
         let strip_at = 8u32;
         let ifd_at = (strip_at + self.strip.len() as u32 + 1) & !1;
