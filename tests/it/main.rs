@@ -33,6 +33,7 @@ mod stream;
 mod terrain;
 mod terrain_answers;
 mod terrain_dem;
+mod terrain_flat;
 mod terrain_hostile;
 mod terrain_plan;
 mod terrain_props;
