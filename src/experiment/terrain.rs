@@ -106,7 +106,7 @@ pub fn seen_share(case: &Case, camera: [f64; 3], cells: &[Cell], step: f64) -> f
                 [case.centre[0] - case.side / 2.0 + (i as f64 + 0.5) * step, case.centre[1] - case.side / 2.0 + (j as f64 + 0.5) * step];
             let m = plane.to_wgs84(p);
             let Some(h) = surface.height_at(m) else { continue };
-            if surface.passes_below(camera, m, h, top, 0.5) {
+            if surface.passes_below(camera, m, h, top, crate::planner::hidden::HIDDEN_BELOW_M) {
                 continue;
             }
             visible += 1;

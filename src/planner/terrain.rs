@@ -10,7 +10,7 @@ use super::Request;
 use crate::coverage::{Coverage, PlanError, Scene};
 use crate::field::{Field, Invalid, PlatformField, RoiField};
 use crate::geometry::{Camera, LocalPlane, Orientation, Platform, Roi, RoiShape, circumscribed, roi_polygon};
-use crate::terrain::{MapFrame, Seen, SeenError, Surface, seen};
+use crate::terrain::{EnuFrame, MapFrame, Seen, SeenError, Surface, seen};
 use geo::{Coord, MapCoords, MultiPolygon};
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -69,19 +69,15 @@ pub struct TerrainFacts {
     /// Where each cell's line of sight meets the terrain (ENU), `None`
     /// when it leaves the grid first.
     pub aims: Vec<Option<[f64; 3]>>,
-    /// The same points in the surface's map coordinates with their heights
-    /// (`[lon, lat, h]` on a DEM).
-    pub aims_map: Vec<Option<[f64; 3]>>,
-    /// Whether map coordinates are longitude and latitude.
-    pub geodetic: bool,
+    /// A point on each cell's line of sight (ENU): its aim, or where a
+    /// sight that leaves the grid crosses the image plane (a gimbal pointed
+    /// at either looks the same way).
+    pub sights: Vec<[f64; 3]>,
+    /// The ENU frame of a DEM's longitude and latitude (`None`: the map is
+    /// ENU metres), for answers in WGS84.
+    pub enu_frame: Option<EnuFrame>,
     /// Each cell's footprint on the terrain (ENU), its sides sampled.
     pub footprints: Vec<Vec<[f64; 3]>>,
-    /// The same rings in the surface's map coordinates with heights.
-    pub footprints_map: Vec<Vec<[f64; 3]>>,
-    /// A point on each cell's line of sight in map coordinates with its
-    /// height: the aim point, or where the sight leaving the grid crosses
-    /// the image plane (a gimbal pointed at either looks the same way).
-    pub sights_map: Vec<[f64; 3]>,
     /// The terrain's height under the platform, when the grid has one.
     pub nadir_ground: Option<f64>,
     /// The hidden parts of the ROI in map coordinates, at the resolution
@@ -212,43 +208,36 @@ fn enu_direction(o: Orientation, heading: f64, d: Vector3<f64>) -> [f64; 3] {
     [b.x * s + b.y * c, b.x * c - b.y * s, -b.z]
 }
 
-/// Where the ray from `camera` along `dir` meets the terrain (map point
-/// and height, ENU), else `None` and its point on the image plane.
-fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, Option<[f64; 3]>, [f64; 3]) {
+/// Where the ray from `camera` along `dir` meets the terrain (ENU), or
+/// `None`; and that point, or else the ray's point on the image plane.
+fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, [f64; 3]) {
     let c = on.camera;
     let range = 4.0 * on.seen.max_range + (c[2] - on.surface.height_range()[0]).abs();
     let hit = on.surface.ray_hit(c, dir, range);
     let enu = hit.map(|(m, h)| on.surface.lift(m, h));
     let t = (c[2] - on.seen.plane_z) / -dir[2];
-    (hit.map(|(m, h)| [m[0], m[1], h]), enu, enu.unwrap_or([c[0] + t * dir[0], c[1] + t * dir[1], on.seen.plane_z]))
+    (enu, enu.unwrap_or([c[0] + t * dir[0], c[1] + t * dir[1], on.seen.plane_z]))
 }
 
 /// The answer's facts of `cov` planned on `on` with `camera`.
 pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverage) -> TerrainFacts {
     let n = cov.cells.len();
-    let (mut aims, mut aims_map, mut sights_map) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
-    let (mut footprints, mut footprints_map) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut aims, mut sights, mut footprints) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let s = &on.surface;
-    let to_map = |q: [f64; 3]| {
-        let (m, h) = s.unlift(q);
-        [m[0], m[1], h]
-    };
     let corners = camera.sensor_corners();
     for cell in &cov.cells {
         let o = cell.orientation;
-        let (map, enu, sight) = on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0)));
-        aims.push(enu);
-        aims_map.push(map);
-        sights_map.push(map.unwrap_or_else(|| to_map(sight)));
+        let (aim, sight) = on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0)));
+        aims.push(aim);
+        sights.push(sight);
         let mut ring = Vec::with_capacity(4 * FOOTPRINT_SIDE_POINTS);
         for k in 0..4 {
             let (a, b) = (corners[k], corners[(k + 1) % 4]);
             for i in 0..FOOTPRINT_SIDE_POINTS {
                 let d = a + (b - a) * (i as f64 / FOOTPRINT_SIDE_POINTS as f64);
-                ring.push(on_terrain(on, enu_direction(o, heading, d)).2);
+                ring.push(on_terrain(on, enu_direction(o, heading, d)).1);
             }
         }
-        footprints_map.push(ring.iter().map(|&q| to_map(q)).collect());
         footprints.push(ring);
     }
     let hidden = super::hidden::hidden(on);
@@ -259,11 +248,9 @@ pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverag
         samples: hidden.samples,
         max_gsd: on.seen.max_range * camera.pixel_size / camera.focal_length,
         aims,
-        aims_map,
-        geodetic: matches!(s.frame(), MapFrame::Geodetic { .. }),
+        sights,
+        enu_frame: s.enu_frame(),
         footprints,
-        footprints_map,
-        sights_map,
         nadir_ground: s.height_at(nadir_map),
         hidden: hidden.parts,
         folds: on.seen.folds,

@@ -12,6 +12,7 @@ pub mod geotiff;
 pub mod seen;
 pub mod surface;
 
+pub use enu::EnuFrame;
 pub use geotiff::{DemLimits, GeoTiffError, decode};
 pub use seen::{Seen, SeenError, seen};
 pub use surface::{HeightGrid, MapFrame, Surface, SurfaceError};

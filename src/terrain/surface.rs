@@ -133,6 +133,11 @@ impl Surface {
         Surface { grid, frame, enu }
     }
 
+    /// The ENU frame of a geodetic map (`None` for local metres).
+    pub fn enu_frame(&self) -> Option<EnuFrame> {
+        self.enu
+    }
+
     /// How map coordinates are placed in ENU.
     pub fn frame(&self) -> MapFrame {
         self.frame

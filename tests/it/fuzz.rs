@@ -293,7 +293,7 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             if let Some(t) = &planned.terrain {
                 prop_assert!((0.0..=1.0).contains(&t.occluded_fraction), "occluded {}", t.occluded_fraction);
                 prop_assert_eq!(t.aims.len(), planned.coverage.cells.len());
-                prop_assert_eq!(t.footprints_map.len(), planned.coverage.cells.len());
+                prop_assert_eq!(t.footprints.len(), planned.coverage.cells.len());
                 prop_assert!(t.max_gsd.is_finite() && t.max_gsd > 0.0, "max_gsd {}", t.max_gsd);
                 TERRAIN_PLANS.fetch_add(1, Ordering::Relaxed);
             }

@@ -16,7 +16,7 @@
 //! `role: occluded` holds the hidden parts of the ROI.
 
 use super::json::metrics;
-use super::{ApiError, Planned, degrees, finite, terrain_wgs84};
+use super::{ApiError, Planned, degrees, finite, terrain_map_wgs84, terrain_wgs84};
 use crate::api::convert::{Output, needs_wgs84};
 use crate::api::dto::{
     FeatureCollectionType, FeatureProperties, FeatureType, Geometry, OccludedRole, OutputFormat, PlanFeature, PlanFeatureCollection,
@@ -56,8 +56,8 @@ fn position(plane: &LocalPlane, p: [f64; 2]) -> Position {
     vec![g[0], g[1]]
 }
 
-/// A closed counter-clockwise ring of a terrain plan's map points with
-/// heights, as `[lon, lat, h]`.
+/// A closed counter-clockwise ring of a terrain plan's ENU points, as
+/// `[lon, lat, h]`.
 fn lifted_ring(t: &TerrainFacts, out: &Output, pts: &[[f64; 3]]) -> Vec<Position> {
     let mut ring: Vec<Position> = pts.iter().filter_map(|&m| terrain_wgs84(t, out, m)).map(Vec::from).collect();
     let flat = crate::geometry::ring(ring.iter().map(|p| [p[0], p[1]]));
@@ -74,7 +74,7 @@ fn lifted_ring(t: &TerrainFacts, out: &Output, pts: &[[f64; 3]]) -> Vec<Position
 /// (outer rings counter-clockwise, holes clockwise).
 fn hidden_parts(t: &TerrainFacts, out: &Output) -> Vec<Vec<Vec<Position>>> {
     let ring = |ls: &geo::LineString<f64>| -> Vec<Position> {
-        ls.0.iter().filter_map(|c| terrain_wgs84(t, out, [c.x, c.y, 0.0])).map(|p| vec![p[0], p[1]]).collect()
+        ls.0.iter().filter_map(|c| terrain_map_wgs84(t, out, [c.x, c.y])).map(Vec::from).collect()
     };
     t.hidden
         .orient(Direction::Default)
@@ -142,14 +142,14 @@ pub fn feature_collection(planned: &Planned, out: &Output) -> Result<PlanFeature
         };
         let properties = FeatureProperties::Footprint { index, visit: visit[index], pitch_deg, roll_deg, zone: c.zone, time_s };
         let outline = match terrain {
-            Some(t) => lifted_ring(t, out, &t.footprints_map[index]),
+            Some(t) => lifted_ring(t, out, &t.footprints[index]),
             None => ring(plane, fp),
         };
         features.push(feature(properties, Geometry::Polygon { coordinates: vec![outline] }));
     }
     if let (Some(path), Some(length_deg)) = (&planned.path, metrics.path_length_deg) {
         let point = |i: usize| match terrain {
-            Some(t) => t.sights_map.get(i).and_then(|&m| terrain_wgs84(t, out, m)).map(Vec::from),
+            Some(t) => t.sights.get(i).and_then(|&q| terrain_wgs84(t, out, q)).map(Vec::from),
             None => centres.get(i).map(|&p| position(plane, p)),
         };
         let mut line: Vec<Position> = path.order.iter().filter_map(|&i| point(i)).collect();

@@ -78,5 +78,5 @@ pub fn response(p: &Planned, out: &Output) -> Result<PlanResponse, ApiError> {
 
 /// Cell `i`'s aim point as `[lon, lat, h]`.
 fn aim_wgs84(t: &crate::planner::TerrainFacts, i: usize, out: &Output) -> Option<[f64; 3]> {
-    t.aims_map[i].and_then(|m| super::terrain_wgs84(t, out, m))
+    t.aims[i].and_then(|q| super::terrain_wgs84(t, out, q))
 }

@@ -56,13 +56,23 @@ pub(crate) fn finite(what: &str, v: f64) -> Result<f64, ApiError> {
     }
 }
 
-/// A terrain plan's map point with height as `[lon, lat, h]`: a DEM's own
-/// coordinates, or a grid's point through the platform's tangent plane
-/// (`None` without a geodetic platform).
-pub(crate) fn terrain_wgs84(t: &crate::planner::TerrainFacts, out: &Output, m: [f64; 3]) -> Option<[f64; 3]> {
-    if t.geodetic {
+/// A terrain plan's ENU point as `[lon, lat, h]`: exactly through a DEM's
+/// frame, or a grid's point through the platform's tangent plane (`None`
+/// without a geodetic platform).
+pub(crate) fn terrain_wgs84(t: &crate::planner::TerrainFacts, out: &Output, q: [f64; 3]) -> Option<[f64; 3]> {
+    if let Some(f) = &t.enu_frame {
+        let ([lon, lat], h) = f.geodetic_of(q);
+        return Some([lon, lat, h]);
+    }
+    let [lon, lat] = out.plane.as_ref()?.to_wgs84([q[0], q[1]]);
+    Some([lon, lat, q[2]])
+}
+
+/// A terrain plan's map point (`[lon, lat]` on a DEM, ENU metres on a
+/// grid) in WGS84.
+pub(crate) fn terrain_map_wgs84(t: &crate::planner::TerrainFacts, out: &Output, m: [f64; 2]) -> Option<[f64; 2]> {
+    if t.enu_frame.is_some() {
         return Some(m);
     }
-    let [lon, lat] = out.plane.as_ref()?.to_wgs84([m[0], m[1]]);
-    Some([lon, lat, m[2]])
+    out.plane.as_ref().map(|plane| plane.to_wgs84(m))
 }

@@ -92,7 +92,7 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
                 let missed = || ApiError::Internal("a cell's line of sight misses the ground".into());
                 let (lat, lon, alt) = match terrain {
                     Some(t) => {
-                        let [lon, lat, h] = t.sights_map.get(i).and_then(|&m| terrain_wgs84(t, out, m)).ok_or_else(missed)?;
+                        let [lon, lat, h] = t.sights.get(i).and_then(|&q| terrain_wgs84(t, out, q)).ok_or_else(missed)?;
                         (lat, lon, h)
                     }
                     None => {
