@@ -53,6 +53,10 @@ pub enum CameraField {
 /// A gimbal value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum GimbalField {
+    /// The kinematics.
+    Kind,
+    /// `[min, max]` yaw (radians).
+    YawLimits,
     /// `[min, max]` pitch (radians).
     PitchLimits,
     /// `[min, max]` roll (radians).

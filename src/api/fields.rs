@@ -62,6 +62,8 @@ fn entry(f: &Field) -> (&'static str, Unit) {
         Field::Camera(Some(C::PixelsX)) => plain("camera.pixels_x"),
         Field::Camera(Some(C::PixelsY)) => plain("camera.pixels_y"),
         Field::Camera(Some(C::Exposure)) => plain("camera.exposure_s"),
+        Field::Gimbal(G::Kind) => plain("gimbal.kind"),
+        Field::Gimbal(G::YawLimits) => ("gimbal.yaw_limits_deg", DEGREES),
         Field::Gimbal(G::PitchLimits) => ("gimbal.pitch_limits_deg", DEGREES),
         Field::Gimbal(G::RollLimits) => ("gimbal.roll_limits_deg", DEGREES),
         Field::Gimbal(G::MaxRate) => ("gimbal.max_rate_deg_s", DEGREES),
@@ -261,6 +263,8 @@ mod tests {
             Field::Roi(RoiField::Ring(ring(None, Some(1)))),
             Field::Roi(RoiField::Vertex(ring(Some(2), Some(0)), 3)),
             Field::Method,
+            Field::Gimbal(GimbalField::Kind),
+            Field::Gimbal(GimbalField::YawLimits),
         ];
         let names: Vec<String> = fields.iter().map(|f| Names::default().wire(f)).collect();
         let mut unique = names.clone();

@@ -24,7 +24,13 @@ use nalgebra::{Matrix3, Vector3};
 /// assert!((pitch + 60.0).abs() < 1e-9 && (yaw - 90.0).abs() < 1e-9); // 30° to the right
 /// ```
 pub fn mount_angles(o: Orientation) -> [f64; 3] {
-    let r = o.rotation();
+    mount_angles_of(&o.rotation())
+}
+
+/// [`mount_angles`] of any camera: `r`'s columns are its height axis,
+/// width axis and boresight in the body frame (as
+/// [`GimbalKind::rotation`](super::GimbalKind::rotation) gives them).
+pub fn mount_angles_of(r: &Matrix3<f64>) -> [f64; 3] {
     let los = r * Vector3::new(0.0, 0.0, 1.0);
     let right = r * Vector3::new(0.0, 1.0, 0.0);
     let pitch = (-los.z).clamp(-1.0, 1.0).asin();

@@ -13,6 +13,7 @@
 
 pub mod cost;
 pub mod hidden;
+mod kinds;
 pub mod moving;
 mod planned;
 mod request;
@@ -28,12 +29,15 @@ pub use validate::scene;
 
 use crate::budget::Budget;
 use crate::coverage::{self, Coverage, Method, Scene};
+use crate::field::{Field, GimbalField, Invalid};
+use crate::geometry::GimbalKind;
 use crate::path::{self, Chebyshev, Path, PathCost, PathKind, PathMetric, Timing};
 use std::time::{Duration, Instant};
 
 /// A validated request with its scene and estimate, ready to plan.
 #[derive(Debug, Clone)]
 pub struct Prepared {
+    kind: GimbalKind,
     method: Method,
     path: PathKind,
     path_cost: PathCost,
@@ -68,7 +72,22 @@ fn lap(clock: &mut Instant) -> Duration {
 fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
-    let validate::Checked { timing, scene, terrain } = validate::request(req)?;
+    let kind = req.equipment.kind;
+    if kind == GimbalKind::YawPitch {
+        return Err(
+            Invalid::says(Field::Gimbal(GimbalField::Kind), "yaw_pitch gimbals are not planned yet: use roll_pitch or pitch_roll").into()
+        );
+    }
+    if kind != GimbalKind::RollPitch {
+        // The gimbal's own limits, by their own names, before its planning
+        // problem exchanges them.
+        let errs = validate::optics(&req.equipment);
+        if !errs.is_empty() {
+            return Err(PlanError::Invalid(errs));
+        }
+    }
+    let planning = kinds::planning_request(req);
+    let validate::Checked { timing, scene, terrain } = validate::request(&planning).map_err(|e| kinds::true_error(kind, e))?;
     let mut limits = *limits;
     if let Some(seed) = req.seed {
         limits.coverage.pso.seed = seed;
@@ -76,6 +95,7 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
     }
     let prepared_in = start.elapsed();
     Ok(Prepared {
+        kind,
         method: req.method,
         path: req.path,
         path_cost: req.path_cost,
@@ -117,6 +137,7 @@ impl Prepared {
             let total = self.prepared_in + started.elapsed();
             let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing)));
             return Ok(Planned {
+                kind: self.kind,
                 method: self.method,
                 scene: self.scene,
                 coverage: m.coverage,
@@ -165,6 +186,7 @@ impl Prepared {
         let terrain = self.terrain.as_ref().map(|on| terrain::facts(on, self.scene.camera(), self.scene.platform().heading, &cov));
         let rate_time = lap(&mut clock);
         Ok(Planned {
+            kind: self.kind,
             method: self.method,
             scene: self.scene,
             coverage: cov,

@@ -2,8 +2,9 @@
 
 use super::TerrainFacts;
 use crate::coverage::{Coverage, Method, Scene};
-use crate::geometry::Platform;
+use crate::geometry::{GimbalKind, Orientation, PitchRollFrame, Platform};
 use crate::path::{Path, PathCost, Schedule, Timing};
+use nalgebra::Matrix3;
 use std::time::Duration;
 
 /// A path's length in both units.
@@ -33,6 +34,11 @@ pub struct StageTimes {
 /// A plan and what it was planned in: the facts every renderer formats.
 #[derive(Debug, Clone)]
 pub struct Planned {
+    /// The gimbal's kinematics. The scene and the cells are those of the
+    /// problem it was planned as (`planner::kinds`): read the gimbal's
+    /// angles with [`Planned::angles`], its heading with
+    /// [`Planned::heading`].
+    pub kind: GimbalKind,
     /// The coverage method used.
     pub method: Method,
     /// The validated scene.
@@ -89,6 +95,31 @@ impl Planned {
         match (self.velocity, &self.schedule) {
             (Some(_), Some(s)) => Some(self.platform_after(s.scan_time).position),
             _ => None,
+        }
+    }
+
+    /// Cell `i`'s angles on the gimbal ([`GimbalKind`]'s terms).
+    pub fn angles(&self, i: usize) -> Orientation {
+        let o = self.coverage.cells[i].orientation;
+        match self.kind {
+            GimbalKind::PitchRoll => PitchRollFrame::angles(o),
+            _ => o,
+        }
+    }
+
+    /// Cell `i`'s camera in the platform's body frame: the columns are its
+    /// height and width axes and its boresight (docs/geometry.md, "Gimbal
+    /// kinematics").
+    pub fn camera_axes(&self, i: usize) -> Matrix3<f64> {
+        self.kind.rotation(self.angles(i))
+    }
+
+    /// The platform's heading, radians clockwise from north.
+    pub fn heading(&self) -> f64 {
+        let h = self.scene.platform().heading;
+        match self.kind {
+            GimbalKind::PitchRoll => PitchRollFrame::true_heading(h),
+            _ => h,
         }
     }
 

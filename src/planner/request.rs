@@ -3,7 +3,7 @@
 
 use super::terrain::Ground;
 use crate::coverage::{Method, PlanOptions};
-use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+use crate::geometry::{Camera, GimbalKind, GimbalLimits, Platform, RoiShape};
 use crate::path::{PathCost, PathKind, TourOptions};
 
 /// A camera and gimbal, what a profile holds, in SI units (metres,
@@ -14,9 +14,11 @@ pub struct Equipment {
     pub camera: Camera,
     /// Duration of one stare, seconds (0 when absent).
     pub exposure: Option<f64>,
+    /// The gimbal's kinematics.
+    pub kind: GimbalKind,
     /// The gimbal's ranges.
     pub gimbal: GimbalLimits,
-    /// Rate limits `[pitch, roll]`, rad/s; none means no timing model.
+    /// Rate limits `[pitch, other axis]`, rad/s; none means no timing model.
     pub max_rate: Option<[f64; 2]>,
     /// Acceleration limits `[pitch, roll]`, rad/s²; none means the rate is
     /// reached at once.
@@ -34,6 +36,7 @@ impl Equipment {
         Equipment {
             camera,
             exposure: None,
+            kind: GimbalKind::RollPitch,
             gimbal: GimbalLimits::default(),
             max_rate: None,
             max_accel: None,

@@ -61,6 +61,11 @@ fn check_optics(camera: &Camera, gimbal: &GimbalLimits, resolution_threshold: Op
     errs
 }
 
+/// The camera, gimbal limits and resolution threshold of `e` on their own.
+pub(super) fn optics(e: &Equipment) -> Vec<Invalid> {
+    check_optics(&e.camera, &e.gimbal, e.resolution_threshold)
+}
+
 /// The timing model of `e` (docs/geometry.md, "Time"): `None` without
 /// rates.
 pub fn timing(e: &Equipment) -> Result<Option<Timing>, Vec<Invalid>> {

@@ -20,6 +20,7 @@ mod geodetic;
 mod ground_control;
 mod hardening;
 mod http;
+mod kinds;
 mod kubernetes;
 mod mission;
 mod motion;

@@ -107,7 +107,7 @@ fn exports_read_back_like_mavsdk_and_point_where_the_plan_looks() {
                 for (roi, &i) in rois.iter().zip(&order) {
                     let c = &answer.cells[i];
                     let pf = Platform { position: c.platform_m.unwrap(), altitude: 5000.0, heading: 20f64.to_radians() };
-                    let want = pf.to_world(pf.sphere_to_local(c.pitch_deg.to_radians(), c.roll_deg.to_radians()).unwrap());
+                    let want = pf.to_world(pf.sphere_to_local(c.pitch_deg.to_radians(), c.roll_deg.unwrap().to_radians()).unwrap());
                     let got = plane.to_local([roi["params"][5].as_f64().unwrap(), roi["params"][4].as_f64().unwrap()]);
                     assert!((got[0] - want[0]).hypot(got[1] - want[1]) < 0.5, "cell {i}: {got:?} vs {want:?}");
                 }

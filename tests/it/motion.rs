@@ -67,7 +67,7 @@ fn moving_plans_cover_completely_at_every_speed_and_direction() {
                         assert!((p[0] - v[0] * t).abs() < 1e-6 && (p[1] - v[1] * t).abs() < 1e-6);
                         let pf = Platform { position: p, altitude: 5000.0, heading: 20f64.to_radians() };
                         let fp = pf
-                            .footprint(&cam, Orientation { pitch: cell.pitch_deg.to_radians(), roll: cell.roll_deg.to_radians() })
+                            .footprint(&cam, Orientation { pitch: cell.pitch_deg.to_radians(), roll: cell.roll_deg.unwrap().to_radians() })
                             .unwrap();
                         for (x, y) in fp.iter().zip(cell.footprint_m.as_ref().unwrap()) {
                             assert!((x[0] - y[0]).abs() < 1e-6 && (x[1] - y[1]).abs() < 1e-6);
@@ -104,7 +104,7 @@ fn the_static_plan_flown_at_speed_leaves_gaps() {
             .map(|c| {
                 let t = c.time_s.unwrap();
                 let pf = Platform { position: [v[0] * t, v[1] * t], altitude: 5000.0, heading: 20f64.to_radians() };
-                pf.footprint(&cam, Orientation { pitch: c.pitch_deg.to_radians(), roll: c.roll_deg.to_radians() }).unwrap()
+                pf.footprint(&cam, Orientation { pitch: c.pitch_deg.to_radians(), roll: c.roll_deg.unwrap().to_radians() }).unwrap()
             })
             .collect();
         let roi = stepstare::geometry::validate_roi(roi).unwrap();

@@ -72,7 +72,7 @@ fn answers_carry_recomputable_paths() {
         let ans = answer(&request(roi, kind));
         let path = ans.path.as_ref().expect("a path was asked for");
         assert!(is_permutation(&path.order, ans.cells.len()));
-        let angle = |i: usize| (ans.cells[i].pitch_deg, ans.cells[i].roll_deg);
+        let angle = |i: usize| (ans.cells[i].pitch_deg, ans.cells[i].roll_deg.unwrap());
         let leg = |a: usize, b: usize| (angle(a).0 - angle(b).0).abs().max((angle(a).1 - angle(b).1).abs());
         let mut len: f64 = path.order.windows(2).map(|w| leg(w[0], w[1])).sum();
         if path.closed {

@@ -278,21 +278,27 @@ export interface components {
             index: number;
             /**
              * Format: double
-             * @description Pitch, degrees, full precision.
+             * @description Pitch, degrees, full precision (for `yaw_pitch`, MAVLink's: 0 at
+             *     the horizon, −90 at nadir).
              */
             pitch_deg: number;
             /** @description Where the platform's nadir is at `time_s`, world metres (with a timing model). */
             platform_m?: number[] | null;
             /**
              * Format: double
-             * @description Roll, degrees, full precision.
+             * @description Roll, degrees, full precision (the roll/pitch kinds).
              */
-            roll_deg: number;
+            roll_deg?: number | null;
             /**
              * Format: double
              * @description Mid-exposure time, seconds from the scan's start (with a timing model).
              */
             time_s?: number | null;
+            /**
+             * Format: double
+             * @description Yaw, degrees to the right of the heading (`yaw_pitch`).
+             */
+            yaw_deg?: number | null;
             /** @description Zone (row) index, 0 at the smallest pitch. */
             zone: number;
         };
@@ -321,14 +327,14 @@ export interface components {
             kind: "footprint";
             /**
              * Format: double
-             * @description Pitch, degrees.
+             * @description Pitch, degrees (for `yaw_pitch`, MAVLink's).
              */
             pitch_deg: number;
             /**
              * Format: double
-             * @description Roll, degrees.
+             * @description Roll, degrees (the roll/pitch kinds).
              */
-            roll_deg: number;
+            roll_deg?: number | null;
             /**
              * Format: double
              * @description Mid-exposure time, seconds from the scan's start (with a timing model).
@@ -336,6 +342,11 @@ export interface components {
             time_s?: number | null;
             /** @description Its place in the visiting order (absent without a path). */
             visit?: number | null;
+            /**
+             * Format: double
+             * @description Yaw, degrees to the right of the heading (`yaw_pitch`).
+             */
+            yaw_deg?: number | null;
             /** @description Zone (row) index. */
             zone: number;
         } | {
@@ -465,11 +476,16 @@ export interface components {
         /** @description Gimbal limits and dynamics; every field optional. */
         GimbalDto: {
             /**
-             * @description Maximum accelerations `[pitch, roll]`, degrees per second squared;
+             * @description Gimbal kinematics; default roll_pitch
+             * @enum {string}
+             */
+            kind?: "roll_pitch" | "pitch_roll" | "yaw_pitch";
+            /**
+             * @description Maximum accelerations `[pitch, roll]` (`[pitch, yaw]` for `yaw_pitch`), degrees per second squared;
              *     none means the rate is reached at once.
              */
             max_accel_deg_s2?: number[] | null;
-            /** @description Maximum rates `[pitch, roll]`, degrees per second. */
+            /** @description Maximum rates `[pitch, roll]` (`[pitch, yaw]` for `yaw_pitch`), degrees per second. */
             max_rate_deg_s?: number[] | null;
             /** @description `[min, max]` pitch in degrees; default `[-90, 90]`. */
             pitch_limits_deg?: number[] | null;

@@ -34,7 +34,8 @@ export function drawPlan(layer: L.LayerGroup, plan: PlanFeatureCollection): L.La
         if (!rings) break;
         const poly = L.polygon(rings, { color: "#c0392b", weight: 1, fillColor: "#e67e22", fillOpacity: 0.18, className: "footprint" });
         const visit = p.visit ?? p.index;
-        poly.bindTooltip(`stare ${visit + 1}: pitch ${p.pitch_deg.toFixed(2)}°, roll ${p.roll_deg.toFixed(2)}°, zone ${p.zone}`);
+        const other = p.yaw_deg != null ? `yaw ${p.yaw_deg.toFixed(2)}°` : `roll ${(p.roll_deg ?? 0).toFixed(2)}°`;
+        poly.bindTooltip(`stare ${visit + 1}: pitch ${p.pitch_deg.toFixed(2)}°, ${other}, zone ${p.zone}`);
         layer.addLayer(poly);
         extend(poly);
         const centre = poly.getBounds().getCenter();

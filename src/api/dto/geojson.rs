@@ -79,10 +79,14 @@ pub enum FeatureProperties {
         /// Its place in the visiting order (absent without a path).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         visit: Option<usize>,
-        /// Pitch, degrees.
+        /// Pitch, degrees (for `yaw_pitch`, MAVLink's).
         pitch_deg: f64,
-        /// Roll, degrees.
-        roll_deg: f64,
+        /// Roll, degrees (the roll/pitch kinds).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        roll_deg: Option<f64>,
+        /// Yaw, degrees to the right of the heading (`yaw_pitch`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        yaw_deg: Option<f64>,
         /// Zone (row) index.
         zone: usize,
         /// Mid-exposure time, seconds from the scan's start (with a timing model).

@@ -1,7 +1,14 @@
 //! Camera, gimbal and profile bodies.
 
+use crate::geometry::GimbalKind;
 use serde::{Deserialize, Serialize};
 use utoipa::ToSchema;
+use utoipa::openapi::{RefOr, schema::Schema};
+
+/// The `gimbal.kind` enum.
+pub fn gimbal_kind_schema() -> RefOr<Schema> {
+    super::request::enum_schema(&["roll_pitch", "pitch_roll", "yaw_pitch"], "Gimbal kinematics; default roll_pitch")
+}
 
 /// Camera intrinsics as the API spells them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, ToSchema)]
@@ -29,6 +36,12 @@ pub struct CameraDto {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct GimbalDto {
+    /// The kinematics: `roll_pitch` (the default: outer roll, inner
+    /// pitch), `pitch_roll` (outer pitch, inner roll) or `yaw_pitch`
+    /// (outer yaw, inner pitch).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(schema_with = gimbal_kind_schema)]
+    pub kind: Option<GimbalKind>,
     /// `[min, max]` pitch in degrees; default `[-90, 90]`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2)]
@@ -37,11 +50,11 @@ pub struct GimbalDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2)]
     pub roll_limits_deg: Option<[f64; 2]>,
-    /// Maximum rates `[pitch, roll]`, degrees per second.
+    /// Maximum rates `[pitch, roll]` (`[pitch, yaw]` for `yaw_pitch`), degrees per second.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2)]
     pub max_rate_deg_s: Option<[f64; 2]>,
-    /// Maximum accelerations `[pitch, roll]`, degrees per second squared;
+    /// Maximum accelerations `[pitch, roll]` (`[pitch, yaw]` for `yaw_pitch`), degrees per second squared;
     /// none means the rate is reached at once.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2)]

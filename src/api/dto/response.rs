@@ -10,10 +10,15 @@ use utoipa::ToSchema;
 pub struct CellDto {
     /// Position in `cells`, referenced by the path's `order`.
     pub index: usize,
-    /// Pitch, degrees, full precision.
+    /// Pitch, degrees, full precision (for `yaw_pitch`, MAVLink's: 0 at
+    /// the horizon, −90 at nadir).
     pub pitch_deg: f64,
-    /// Roll, degrees, full precision.
-    pub roll_deg: f64,
+    /// Roll, degrees, full precision (the roll/pitch kinds).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_deg: Option<f64>,
+    /// Yaw, degrees to the right of the heading (`yaw_pitch`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_deg: Option<f64>,
     /// Zone (row) index, 0 at the smallest pitch.
     pub zone: usize,
     /// Ground footprint corners `[[x, y]; 4]`, counter-clockwise, world metres.

@@ -135,12 +135,20 @@ pub fn feature_collection(planned: &Planned, out: &Output) -> Result<PlanFeature
     let mut centres = Vec::with_capacity(cells.len());
     for (index, (c, fp)) in cells.iter().zip(&planned.footprints).enumerate() {
         centres.push(footprint_centre(fp));
-        let (pitch_deg, roll_deg) = degrees(c)?;
+        let d = degrees(planned, index)?;
         let time_s = match &planned.schedule {
             Some(s) => Some(finite("time", s.time[index])?),
             None => None,
         };
-        let properties = FeatureProperties::Footprint { index, visit: visit[index], pitch_deg, roll_deg, zone: c.zone, time_s };
+        let properties = FeatureProperties::Footprint {
+            index,
+            visit: visit[index],
+            pitch_deg: d.pitch,
+            roll_deg: d.roll,
+            yaw_deg: d.yaw,
+            zone: c.zone,
+            time_s,
+        };
         let outline = match terrain {
             Some(t) => lifted_ring(t, out, &t.footprints[index]),
             None => ring(plane, fp),
@@ -171,7 +179,7 @@ pub fn feature_collection(planned: &Planned, out: &Output) -> Result<PlanFeature
         Some(t) => (t.nadir_ground.map_or(platform.altitude, |g| t.camera[2] - g), Some(t.camera[2])),
         None => (platform.altitude, None),
     };
-    let properties = FeatureProperties::Nadir { heading_deg: platform.heading.to_degrees(), altitude_m, altitude_amsl_m };
+    let properties = FeatureProperties::Nadir { heading_deg: planned.heading().to_degrees(), altitude_m, altitude_amsl_m };
     features.push(feature(properties, Geometry::Point { coordinates: position(plane, platform.position) }));
     if let Some(t) = terrain {
         let properties = FeatureProperties::Occluded { role: OccludedRole::Occluded, fraction: t.occluded_fraction, samples: t.samples };

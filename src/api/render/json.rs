@@ -58,11 +58,12 @@ pub fn response(p: &Planned, out: &Output) -> Result<PlanResponse, ApiError> {
     let mut cells = Vec::with_capacity(p.coverage.cells.len());
     for (index, (c, fp)) in p.coverage.cells.iter().zip(&p.footprints).enumerate() {
         let time_s = p.schedule.as_ref().map(|s| finite("time", s.time[index])).transpose()?;
-        let (pitch_deg, roll_deg) = degrees(c)?;
+        let d = degrees(p, index)?;
         cells.push(CellDto {
             index,
-            pitch_deg,
-            roll_deg,
+            pitch_deg: d.pitch,
+            roll_deg: d.roll,
+            yaw_deg: d.yaw,
             zone: c.zone,
             footprint_m: out.include_footprints.then_some(*fp).filter(|_| p.terrain.is_none()),
             time_s,

@@ -41,9 +41,24 @@ fn text(answer: &impl serde::Serialize) -> Result<String, ApiError> {
     serde_json::to_string(answer).map_err(|e| ApiError::Internal(format!("the answer did not serialise: {e}")))
 }
 
-/// A cell's pitch and roll in degrees, finite (every renderer's angles).
-pub(crate) fn degrees(c: &crate::coverage::Cell) -> Result<(f64, f64), ApiError> {
-    Ok((finite("pitch", c.orientation.pitch.to_degrees())?, finite("roll", c.orientation.roll.to_degrees())?))
+/// A cell's angles on its gimbal, degrees, finite (every renderer's).
+pub(crate) struct Degrees {
+    pub pitch: f64,
+    /// The roll/pitch kinds' roll.
+    pub roll: Option<f64>,
+    /// `yaw_pitch`'s yaw.
+    pub yaw: Option<f64>,
+}
+
+/// Cell `i`'s angles in degrees, named as its gimbal names them.
+pub(crate) fn degrees(p: &Planned, i: usize) -> Result<Degrees, ApiError> {
+    let o = p.angles(i);
+    let pitch = finite("pitch", o.pitch.to_degrees())?;
+    let other = finite("angle", o.roll.to_degrees())?;
+    Ok(match p.kind {
+        crate::geometry::GimbalKind::YawPitch => Degrees { pitch, roll: None, yaw: Some(other) },
+        _ => Degrees { pitch, roll: Some(other), yaw: None },
+    })
 }
 
 /// `v`, or a 500 naming `what` when the planner produced a non-finite

@@ -30,7 +30,7 @@
 use super::{ApiError, Planned, terrain_wgs84};
 use crate::api::convert::{Output, needs_wgs84};
 use crate::api::dto::{OutputFormat, Pointing, QgcGeoFence, QgcItem, QgcMission, QgcPlanFile, QgcRallyPoints};
-use crate::geometry::mount_angles;
+use crate::geometry::mount_angles_of;
 
 /// `MAV_CMD` numbers used.
 mod cmd {
@@ -107,7 +107,7 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
                 );
             }
             Pointing::MountControl => {
-                let [p, r, y] = mount_angles(o);
+                let [p, r, y] = mount_angles_of(&planned.camera_axes(i));
                 push(cmd::DO_MOUNT_CONTROL, FRAME_MISSION, [Some(p), Some(r), Some(y), None, None, None, Some(MOUNT_MODE_TARGETING)]);
             }
         }

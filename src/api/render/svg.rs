@@ -99,10 +99,16 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
     // Footprints.
     let _ = writeln!(s, r#"<g id="footprints">"#);
     for (i, (f, c)) in footprints.iter().zip(&planned.coverage.cells).enumerate() {
-        let (pitch, roll) = degrees(c)?;
+        let d = degrees(planned, i)?;
+        let pitch = d.pitch;
+        let other = match (d.roll, d.yaw) {
+            (Some(r), _) => format!("roll {r:.4}°"),
+            (None, Some(y)) => format!("yaw {y:.4}°"),
+            (None, None) => String::new(),
+        };
         let _ = writeln!(
             s,
-            r##"<polygon class="footprint" data-index="{i}" points="{}" fill="#36c" fill-opacity="0.12" stroke="#36c" stroke-width="1"><title>cell {i}: pitch {pitch:.4}°, roll {roll:.4}°, zone {}</title></polygon>"##,
+            r##"<polygon class="footprint" data-index="{i}" points="{}" fill="#36c" fill-opacity="0.12" stroke="#36c" stroke-width="1"><title>cell {i}: pitch {pitch:.4}°, {other}, zone {}</title></polygon>"##,
             pts(f),
             c.zone
         );
@@ -141,7 +147,7 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
     }
     // Nadir and heading.
     let (nx, ny) = px(platform.position);
-    let (sh, ch) = platform.heading.sin_cos();
+    let (sh, ch) = planned.heading().sin_cos();
     let len = 0.12 * span;
     let (hx, hy) = px([platform.position[0] + len * sh, platform.position[1] + len * ch]);
     let _ = writeln!(
@@ -149,7 +155,7 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
         r##"<g id="nadir"><circle cx="{nx:.2}" cy="{ny:.2}" r="4" fill="#333"/><line x1="{nx:.2}" y1="{ny:.2}" x2="{hx:.2}" y2="{hy:.2}" stroke="#333" stroke-width="2" marker-end="url(#arrow)"/><text x="{:.2}" y="{:.2}">nadir, heading {:.1}°</text></g>"##,
         nx + 8.0,
         ny + 16.0,
-        platform.heading.to_degrees()
+        planned.heading().to_degrees()
     );
     // Scale bar.
     let bar = nice(0.2 * w_m);

@@ -1,0 +1,212 @@
+//! Gimbal kinds beyond the paper's roll–pitch: every answer's angles turned
+//! back into a camera with the kind's own formulas (docs/geometry.md,
+//! "Gimbal kinematics", written out again here), its footprint projected
+//! here and the ROI's coverage measured by exact clipping (geo's boolean
+//! operations) of those footprints, not the planner's.
+
+use crate::common::{plan_body, problem, spawn_app};
+use geo::{Area, BooleanOps, MultiPolygon};
+use nalgebra::{Matrix3, Vector3};
+use serde_json::{Value, json};
+use stepstare::api::dto::OutputFormat;
+use stepstare::api::render::{json::response, render};
+use stepstare::api::{Output, PlanResponse};
+use stepstare::dataset::generate;
+use stepstare::geometry::{Roi, RoiShape, mount_rotation, ring, roi_polygon, validate_roi};
+
+/// `R_y(a)` of docs/geometry.md.
+fn ry(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+}
+
+/// `R_x(a)` of docs/geometry.md.
+fn rx(a: f64) -> Matrix3<f64> {
+    let (s, c) = a.sin_cos();
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, c, s, 0.0, -s, c)
+}
+
+/// The camera `(c_x, c_y, c_z)` of a cell of the answer, by its kind.
+fn camera_of(kind: &str, cell: &Value) -> [Vector3<f64>; 3] {
+    let a = |k: &str| cell[k].as_f64().unwrap_or_else(|| panic!("{k} in {cell}")).to_radians();
+    match kind {
+        "roll_pitch" | "pitch_roll" => {
+            let r = if kind == "roll_pitch" { rx(a("roll_deg")) * ry(a("pitch_deg")) } else { ry(a("pitch_deg")) * rx(a("roll_deg")) };
+            [r * Vector3::y(), r * Vector3::x(), r * Vector3::z()]
+        }
+        "yaw_pitch" => {
+            let (t, p) = (a("pitch_deg"), a("yaw_deg"));
+            let c_z = Vector3::new(t.cos() * p.cos(), t.cos() * p.sin(), -t.sin());
+            let c_x = Vector3::new(-p.sin(), p.cos(), 0.0);
+            [c_x, c_x.cross(&c_z), c_z]
+        }
+        other => panic!("no kind {other}"),
+    }
+}
+
+/// The Table 1 camera's footprint in world metres for a platform at the
+/// origin, 5000 m up, with `heading_deg`.
+fn footprint(axes: &[Vector3<f64>; 3], heading_deg: f64) -> Vec<[f64; 2]> {
+    let (f, hx, hy, h) = (0.050, 640.0 * 12e-6 / 2.0, 480.0 * 12e-6 / 2.0, 5000.0);
+    let [c_x, c_y, c_z] = axes;
+    let (s, c) = heading_deg.to_radians().sin_cos();
+    [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)]
+        .iter()
+        .map(|&(u, v)| {
+            let d = f * c_z + u * hx * c_x + v * hy * c_y;
+            assert!(d.z > 1e-6, "a corner above the horizon");
+            let (fwd, right) = (d.x * h / d.z, d.y * h / d.z);
+            [fwd * s + right * c, fwd * c - right * s]
+        })
+        .collect()
+}
+
+/// The share of `roi` outside the union of `footprints`, by exact clipping.
+fn uncovered(roi: &Roi, footprints: &[Vec<[f64; 2]>]) -> f64 {
+    let area = roi_polygon(roi).unsigned_area();
+    let mut union = MultiPolygon::new(vec![]);
+    for fp in footprints {
+        union = union.union(&MultiPolygon::new(vec![ring(fp.iter().copied())]));
+    }
+    roi_polygon(roi).difference(&union).unsigned_area() / area
+}
+
+/// A dataset ROI as a request spells it.
+fn roi_json(roi: &RoiShape) -> Value {
+    match roi {
+        RoiShape::Circle { center, radius } => json!({"type": "circle", "center_m": center, "radius_m": radius}),
+        RoiShape::Polygon { vertices, holes } => json!({"type": "polygon", "vertices_m": vertices, "holes_m": holes}),
+        other => panic!("not in the dataset: {other:?}"),
+    }
+}
+
+fn request(kind: &str, roi: Value, gimbal: Value) -> Value {
+    let mut g = gimbal;
+    g["kind"] = json!(kind);
+    json!({"profile": {"camera": crate::common::camera(), "gimbal": g, "resolution_threshold_m": 2.0},
+           "platform": {"altitude_m": 5000.0, "heading_deg": 20.0, "position_m": [0.0, 0.0]},
+           "roi": roi, "path": "tour", "include_footprints": true})
+}
+
+fn answer(body: &Value) -> (PlanResponse, Value) {
+    let (planned, out) = plan_body(body).unwrap_or_else(|e| panic!("{e:?}"));
+    let ans = response(&planned, &out).unwrap();
+    let v = serde_json::to_value(&ans).unwrap();
+    (ans, v)
+}
+
+#[test]
+fn pitch_roll_plans_cover_the_reproduction_rois_with_their_own_footprints() {
+    let data = generate(5, 2).expect("the dataset fills");
+    let (mut rp_cells, mut pr_cells) = (0, 0);
+    for s in &data {
+        let roi = roi_json(&s.roi);
+        let limits = json!({"pitch_limits_deg": [-75.0, 70.0], "roll_limits_deg": [-80.0, 85.0]});
+        let (_, v) = answer(&request("pitch_roll", roi.clone(), limits));
+        let cells = v["cells"].as_array().unwrap();
+        let mut fps = Vec::new();
+        for c in cells {
+            assert!(c.get("yaw_deg").is_none());
+            let (p, r) = (c["pitch_deg"].as_f64().unwrap(), c["roll_deg"].as_f64().unwrap());
+            assert!((-75.0..=70.0).contains(&p) && (-80.0..=85.0).contains(&r), "#{}: {c}", s.id);
+            let fp = footprint(&camera_of("pitch_roll", c), 20.0);
+            // The answer's footprint is the one these angles give.
+            let given: Vec<[f64; 2]> = serde_json::from_value(c["footprint_m"].clone()).unwrap();
+            for a in &fp {
+                assert!(given.iter().any(|b| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-6), "#{}: {a:?} not in {given:?}", s.id);
+            }
+            let shoelace: f64 = (0..4).map(|k| given[k][0] * given[(k + 1) % 4][1] - given[(k + 1) % 4][0] * given[k][1]).sum();
+            assert!(shoelace > 0.0, "#{}: the footprint runs clockwise", s.id);
+            fps.push(fp);
+        }
+        let roi = validate_roi(&s.roi).unwrap();
+        let gap = uncovered(&roi, &fps);
+        assert!(gap <= 1e-9, "#{}: {gap} of the ROI uncovered", s.id);
+        pr_cells += cells.len();
+        rp_cells += s.ahg_cells;
+    }
+    // Transposing the sensor costs little on these ROIs (docs/results.md has the figures).
+    let ratio = pr_cells as f64 / rp_cells as f64;
+    eprintln!("pitch_roll: {pr_cells} cells, roll_pitch {rp_cells}: {ratio:.3} ×");
+    assert!(ratio < 1.25, "pitch_roll needs {ratio} × the cells of roll_pitch");
+}
+
+#[test]
+fn a_roll_pitch_plan_flown_on_a_pitch_roll_gimbal_leaves_gaps() {
+    // The same lines of sight, the image turned about them: the feature is
+    // needed. Each roll_pitch cell is aimed by a pitch_roll gimbal.
+    let data = generate(5, 1).expect("the dataset fills");
+    let mut gapped = 0;
+    for s in &data {
+        let roi = roi_json(&s.roi);
+        let (_, v) = answer(&request("roll_pitch", roi, json!({})));
+        let fps: Vec<_> = v["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                let [_, _, los] = camera_of("roll_pitch", c);
+                // pitch_roll angles for this line of sight: sin(phi) = y, tan(theta) = x / z.
+                let (roll, pitch) = (los.y.asin(), los.x.atan2(los.z));
+                let aimed = json!({"pitch_deg": pitch.to_degrees(), "roll_deg": roll.to_degrees()});
+                let axes = camera_of("pitch_roll", &aimed);
+                assert!((axes[2] - los).norm() < 1e-12);
+                footprint(&axes, 20.0)
+            })
+            .collect();
+        if uncovered(&validate_roi(&s.roi).unwrap(), &fps) > 1e-6 {
+            gapped += 1;
+        }
+    }
+    eprintln!("{gapped} of {} roll_pitch plans leave gaps on a pitch_roll gimbal", data.len());
+    assert!(gapped * 2 > data.len(), "only {gapped} of {} plans leave gaps", data.len());
+}
+
+#[test]
+fn mount_control_angles_give_the_pitch_roll_camera() {
+    let mut req = request(
+        "pitch_roll",
+        json!({"type": "circle", "center_m": [2500.0, -1800.0], "radius_m": 900.0}),
+        json!({"max_rate_deg_s": [40.0, 60.0]}),
+    );
+    req["platform"] = json!({"altitude_m": 5000.0, "heading_deg": 20.0, "position_wgs84": [7.75, 46.0]});
+    req["format"] = json!("qgc_plan");
+    req["mission"] = json!({"pointing": "mount_control"});
+    let (planned, out) = plan_body(&req).unwrap();
+    let file: Value = serde_json::from_str(&render(&planned, &out).unwrap().body).unwrap();
+    let ans = serde_json::to_value(response(&planned, &Output { format: OutputFormat::Json, ..out }).unwrap()).unwrap();
+    let cells = ans["cells"].as_array().unwrap();
+    let order: Vec<usize> = serde_json::from_value(ans["path"]["order"].clone()).unwrap();
+    let mounts: Vec<&Value> = file["mission"]["items"].as_array().unwrap().iter().filter(|i| i["command"] == 205).collect();
+    assert_eq!(mounts.len(), cells.len());
+    for (m, &i) in mounts.iter().zip(&order) {
+        let p = |k: usize| m["params"][k].as_f64().unwrap();
+        // MAVLink's mount camera: optical axis x, image right y.
+        let r = mount_rotation([p(0), p(1), p(2)]);
+        let [c_x, _, c_z] = camera_of("pitch_roll", &cells[i]);
+        assert!((r * Vector3::x() - c_z).norm() < 1e-9 && (r * Vector3::y() - c_x).norm() < 1e-9, "cell {i}");
+    }
+}
+
+#[tokio::test]
+async fn kinds_are_stored_with_profiles_and_bad_ones_named() {
+    let app = spawn_app().await;
+    let c = reqwest::Client::new();
+    let body = json!({"name": "pan-tilt", "camera": crate::common::camera(), "gimbal": {"kind": "pitch_roll"}});
+    let r = c.post(app.url("/v1/profiles")).json(&body).send().await.unwrap();
+    assert_eq!(r.status(), 201);
+    let made: Value = r.json().await.unwrap();
+    let got: Value = c.get(app.url(&format!("/v1/profiles/{}", made["id"].as_str().unwrap()))).send().await.unwrap().json().await.unwrap();
+    assert_eq!(got["gimbal"]["kind"], "pitch_roll");
+    let bad = json!({"name": "x", "camera": crate::common::camera(), "gimbal": {"kind": "roll_yaw"}});
+    let r = c.post(app.url("/v1/profiles")).json(&bad).send().await.unwrap();
+    let p = problem(r, 422).await;
+    assert!(p.to_string().contains("gimbal.kind"), "{p}");
+    // A pitch–roll gimbal's limits are refused by their own names.
+    let mut req = request("pitch_roll", json!({"type": "circle", "center_m": [0.0, -4000.0], "radius_m": 900.0}), json!({}));
+    req["profile"]["gimbal"]["pitch_limits_deg"] = json!([-20.0, 20.0]);
+    let r = c.post(app.url("/v1/plans")).json(&req).send().await.unwrap();
+    let p = problem(r, 422).await;
+    let text = p.to_string();
+    assert!(text.contains("pitch") && text.contains("[-20.000, 20.000]"), "{p}");
+}
