@@ -121,8 +121,10 @@ impl Field {
 pub enum Axis {
     /// The inner axis.
     Pitch,
-    /// The outer axis.
+    /// The outer axis of the roll/pitch kinds.
     Roll,
+    /// The outer axis of `yaw_pitch`.
+    Yaw,
 }
 
 impl Axis {
@@ -131,6 +133,7 @@ impl Axis {
         match self {
             Axis::Pitch => "pitch",
             Axis::Roll => "roll",
+            Axis::Yaw => "yaw",
         }
     }
 }

@@ -10,7 +10,7 @@ pub use crate::geometry::{CIRCLE_SEGMENTS, RoiClipper, ring, roi_polygon};
 /// Footprints of every cell of `cov`, as world polygons. Cells whose
 /// footprint is unbounded are left out (planners never return such cells).
 pub fn footprints(scene: &Scene, cov: &Coverage) -> Vec<[[f64; 2]; 4]> {
-    cov.cells.iter().filter_map(|c| scene.platform().footprint(scene.camera(), c.orientation)).collect()
+    cov.cells.iter().filter_map(|c| scene.footprint(c.orientation)).collect()
 }
 
 /// Coverage rate `CR = Area(ROI ∩ ⋃ footprints) / Area(ROI)` by exact

@@ -26,6 +26,7 @@ mod ahg;
 mod fewest;
 mod flood_fill;
 mod pso;
+mod rings;
 mod scanline_fill;
 mod scene;
 mod sidewinder;
@@ -40,8 +41,8 @@ pub use sidewinder::nadir_tiles;
 pub use slice::CIRCLE_MARGIN;
 
 use crate::budget::{Budget, Cancelled};
-use crate::field::{Field, Invalid};
-use crate::geometry::{Orientation, Roi};
+use crate::field::{Field, GimbalField, Invalid};
+use crate::geometry::{GimbalKind, Orientation, Roi};
 
 /// Extra angle (radians, about 0.5 µm at 5 km) added outward to every
 /// caliper result, so that floating-point rounding never opens a gap.
@@ -240,6 +241,20 @@ pub fn plan(method: Method, scene: &Scene, opts: &PlanOptions) -> Result<Coverag
 /// [`plan`] that gives up with [`PlanError::Cancelled`] when `budget` runs
 /// out.
 pub fn plan_within(method: Method, scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result<Coverage, PlanError> {
+    if scene.kind() == GimbalKind::YawPitch {
+        let cov = match method {
+            Method::Ahg => rings::plan(scene, opts, budget)?,
+            other => {
+                return Err(Invalid::says(
+                    Field::Gimbal(GimbalField::Kind),
+                    format!("{} plans for the roll/pitch kinds only (for now); use \"ahg\" with a yaw_pitch gimbal", other.name()),
+                )
+                .into());
+            }
+        };
+        check_cells(scene, &cov)?;
+        return Ok(cov);
+    }
     let cov = match method {
         Method::Ahg => calipers(scene, opts, ahg::Strides::Adaptive, budget),
         Method::GridDco => calipers(scene, opts, ahg::Strides::Fixed, budget),

@@ -3,7 +3,7 @@
 
 use super::slice::SphereRoi;
 use crate::field::{Axis, Field, Invalid, Reason};
-use crate::geometry::{Camera, GimbalLimits, Orientation, Platform, Roi};
+use crate::geometry::{Camera, GimbalKind, GimbalLimits, Orientation, Platform, Roi};
 
 /// A planning problem whose ROI the gimbal can reach: camera, platform,
 /// gimbal limits and ROI.
@@ -18,6 +18,7 @@ pub struct Scene {
     pub(super) gimbal: GimbalLimits,
     pub(super) roi: Roi,
     pub(super) sphere: SphereRoi,
+    pub(super) kind: GimbalKind,
 }
 
 impl Scene {
@@ -36,14 +37,38 @@ impl Scene {
         if !out.is_empty() {
             return Err(out);
         }
-        Ok(Scene { camera, platform, gimbal, roi, sphere })
+        Ok(Scene { camera, platform, gimbal, roi, sphere, kind: GimbalKind::RollPitch })
+    }
+
+    /// [`Scene::new`] for a gimbal of `kind`: a `yaw_pitch` gimbal's reach
+    /// is its planner's to check (it sees the ROI in yaw and pitch).
+    pub fn for_kind(kind: GimbalKind, camera: Camera, platform: Platform, gimbal: GimbalLimits, roi: Roi) -> Result<Scene, Vec<Invalid>> {
+        match kind {
+            GimbalKind::YawPitch => {
+                let sphere = SphereRoi::new(&platform, &roi);
+                Ok(Scene { camera, platform, gimbal, roi, sphere, kind })
+            }
+            _ => Ok(Scene { kind, ..Scene::new(camera, platform, gimbal, roi)? }),
+        }
+    }
+
+    /// The gimbal's kinematics: how a cell's angles turn the camera.
+    pub fn kind(&self) -> GimbalKind {
+        self.kind
+    }
+
+    /// The ground footprint of a cell with the angles `o` (world
+    /// coordinates, counter-clockwise), or `None` when a corner ray does
+    /// not meet the ground.
+    pub fn footprint(&self, o: Orientation) -> Option<[[f64; 2]; 4]> {
+        self.platform.footprint_rotated(&self.camera, &self.kind.rotation(o))
     }
 
     /// The validated ROI seen from `platform` with `camera` (a moving
     /// platform's reference position, a shrunk virtual sensor): the gimbal
     /// reach is checked again, nothing else needs to be.
     pub fn seen_from(&self, camera: Camera, platform: Platform) -> Result<Scene, Vec<Invalid>> {
-        Scene::new(camera, platform, self.gimbal, self.roi.clone())
+        Scene::for_kind(self.kind, camera, platform, self.gimbal, self.roi.clone())
     }
 
     /// The camera.
@@ -66,10 +91,14 @@ impl Scene {
     /// Why `o` cannot be a cell of this scene's plans: beyond the gimbal
     /// limits, or a footprint reaching the horizon.
     pub(crate) fn cell_problem(&self, o: Orientation) -> Option<Invalid> {
-        let why = if !self.gimbal.contains(o) {
+        let within = match self.kind {
+            GimbalKind::YawPitch => o.pitch >= self.gimbal.pitch[0] && o.pitch <= self.gimbal.pitch[1] && self.gimbal.contains_yaw(o.roll),
+            _ => self.gimbal.contains(o),
+        };
+        let why = if !within {
             "beyond the gimbal limits"
         } else {
-            let r = o.rotation();
+            let r = self.kind.rotation(o);
             if self.camera.sensor_corners().iter().all(|c| crate::geometry::meets_ground(&(r * c))) {
                 return None;
             }

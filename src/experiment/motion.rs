@@ -17,7 +17,7 @@ pub const SPEEDS: [f64; 5] = [0.0, 20.0, 40.0, 60.0, 80.0];
 /// The gimbal of the table: 60 deg/s, 200 deg/s², settling 20 ms; 10 ms stares.
 pub fn table_timing() -> Timing {
     let r = 60f64.to_radians();
-    Timing { rate: [r, r], accel: Some([200f64.to_radians(); 2]), settle: 0.02, exposure: 0.01 }
+    Timing { rate: [r, r], accel: Some([200f64.to_radians(); 2]), settle: 0.02, exposure: 0.01, wraps: false }
 }
 
 /// The Table 1 equipment with the table's gimbal.

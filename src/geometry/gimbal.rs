@@ -50,19 +50,33 @@ pub struct GimbalLimits {
     pub pitch: [f64; 2],
     /// `[min, max]` roll.
     pub roll: [f64; 2],
+    /// `[min, max]` yaw (`yaw_pitch` only); a range of a full turn or
+    /// more is continuous.
+    pub yaw: [f64; 2],
 }
 
 impl Default for GimbalLimits {
     fn default() -> Self {
         let q = std::f64::consts::FRAC_PI_2;
-        GimbalLimits { pitch: [-q, q], roll: [-q, q] }
+        GimbalLimits { pitch: [-q, q], roll: [-q, q], yaw: [-2.0 * q, 2.0 * q] }
     }
 }
 
 impl GimbalLimits {
-    /// Whether `o` lies within both ranges.
+    /// Whether `o` lies within both ranges (pitch and roll).
     pub fn contains(&self, o: Orientation) -> bool {
         o.pitch >= self.pitch[0] && o.pitch <= self.pitch[1] && o.roll >= self.roll[0] && o.roll <= self.roll[1]
+    }
+
+    /// Whether the yaw range is a full turn or more: yaw then wraps.
+    pub fn yaw_continuous(&self) -> bool {
+        self.yaw[1] - self.yaw[0] >= std::f64::consts::TAU - 1e-9
+    }
+
+    /// Whether the yaw `y` lies within the yaw range (anywhere, when the
+    /// range is continuous).
+    pub fn contains_yaw(&self, y: f64) -> bool {
+        self.yaw_continuous() || (y >= self.yaw[0] && y <= self.yaw[1])
     }
 }
 

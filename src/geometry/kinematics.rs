@@ -106,7 +106,7 @@ impl PitchRollFrame {
     /// The roll–pitch problem's limits: its pitch is the gimbal's roll and
     /// its roll the gimbal's pitch negated.
     pub fn limits(l: GimbalLimits) -> GimbalLimits {
-        GimbalLimits { pitch: l.roll, roll: [-l.pitch[1], -l.pitch[0]] }
+        GimbalLimits { pitch: l.roll, roll: [-l.pitch[1], -l.pitch[0]], yaw: l.yaw }
     }
 
     /// The roll–pitch problem's `[pitch, roll]` rates or accelerations
@@ -215,7 +215,7 @@ mod tests {
             assert_eq!(PitchRollFrame::planning(PitchRollFrame::angles(o)), o);
         }
         // The limits map so that a cell within the problem's limits is within the gimbal's.
-        let l = GimbalLimits { pitch: [-0.5, 1.0], roll: [-0.2, 0.7] };
+        let l = GimbalLimits { pitch: [-0.5, 1.0], roll: [-0.2, 0.7], ..GimbalLimits::default() };
         let p = PitchRollFrame::limits(l);
         for o in angles() {
             assert_eq!(p.contains(o), l.contains(PitchRollFrame::angles(o)), "{o:?}");

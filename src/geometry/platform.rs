@@ -2,6 +2,7 @@
 //! scanning sphere seen from it, footprints, and where it is during a scan.
 
 use super::{Camera, Orientation, meets_ground};
+use nalgebra::Matrix3;
 
 /// The platform: nadir position in world metres, altitude above the ground
 /// and heading clockwise from north (radians). It does not move during a scan.
@@ -86,7 +87,13 @@ impl Platform {
     /// assert!(pf.footprint(&Camera::table1(), Orientation { pitch: 0.0, roll: 89f64.to_radians() }).is_none());
     /// ```
     pub fn footprint(&self, camera: &Camera, o: Orientation) -> Option<[[f64; 2]; 4]> {
-        let r = o.rotation();
+        self.footprint_rotated(camera, &o.rotation())
+    }
+
+    /// [`Platform::footprint`] of a camera turned by `r` (columns: its
+    /// height axis, width axis and boresight in the body frame, as
+    /// [`GimbalKind::rotation`](super::GimbalKind::rotation) gives them).
+    pub fn footprint_rotated(&self, camera: &Camera, r: &Matrix3<f64>) -> Option<[[f64; 2]; 4]> {
         let mut out = [[0.0; 2]; 4];
         for (slot, c) in out.iter_mut().zip(camera.sensor_corners()) {
             let d = r * c;

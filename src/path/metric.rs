@@ -13,6 +13,25 @@ pub trait PathMetric {
     fn cost(&self, a: Orientation, b: Orientation) -> f64;
 }
 
+/// How far the outer axis turns from `a` to `b` (≥ 0): the shorter way
+/// round when it `wraps`.
+#[inline]
+pub fn outer_turn(a: Orientation, b: Orientation, wraps: bool) -> f64 {
+    let d = (a.roll - b.roll).abs();
+    if wraps { d.rem_euclid(std::f64::consts::TAU).min(std::f64::consts::TAU - d.rem_euclid(std::f64::consts::TAU)) } else { d }
+}
+
+/// [`Chebyshev`] for a gimbal whose outer axis turns without end (a
+/// continuous yaw): `max(|Δpitch|, Δyaw)` with `Δyaw` the shorter way round.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct WrappingChebyshev;
+
+impl PathMetric for WrappingChebyshev {
+    fn cost(&self, a: Orientation, b: Orientation) -> f64 {
+        (a.pitch - b.pitch).abs().max(outer_turn(a, b, true))
+    }
+}
+
 /// The paper's path cost (Eq. 38): `max(|Δpitch|, |Δroll|)` in radians,
 /// because both gimbal axes move at once.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

@@ -17,7 +17,7 @@ mod timing;
 mod tour;
 
 pub use boustrophedon::boustrophedon;
-pub use metric::{Chebyshev, CostMatrix, DENSE_MAX, PathMetric};
+pub use metric::{Chebyshev, CostMatrix, DENSE_MAX, PathMetric, WrappingChebyshev, outer_turn};
 pub use timing::{Schedule, Timing, schedule};
 pub use tour::{TourOptions, held_karp, tour, tour_from};
 
@@ -49,10 +49,13 @@ pub enum PathCost {
 
 impl PathCost {
     /// The metric that measures this cost: the timing model's steps for
-    /// `Time` (validation makes sure there is one), else Chebyshev angle.
-    pub fn metric(self, timing: Option<&Timing>) -> &dyn PathMetric {
+    /// `Time` (validation makes sure there is one), else Chebyshev angle,
+    /// the outer axis the shorter way round when it `wraps` (a timing
+    /// model knows whether its own does).
+    pub fn metric(self, timing: Option<&Timing>, wraps: bool) -> &dyn PathMetric {
         match (self, timing) {
             (PathCost::Time, Some(t)) => t,
+            _ if wraps => &WrappingChebyshev,
             _ => &Chebyshev,
         }
     }

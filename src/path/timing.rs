@@ -7,13 +7,13 @@
 //! (trapezoidal). Both axes move at once, so a step takes the longer of the
 //! two. After each step the gimbal settles; each stare lasts the exposure.
 
-use super::PathMetric;
+use super::{PathMetric, outer_turn};
 use crate::geometry::Orientation;
 
 /// A gimbal's dynamics and the camera's exposure, SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Timing {
-    /// Rate limits `[pitch, roll]`, rad/s, > 0.
+    /// Rate limits `[pitch, outer axis]`, rad/s, > 0.
     pub rate: [f64; 2],
     /// Acceleration limits `[pitch, roll]`, rad/s², > 0; `None` for none.
     pub accel: Option<[f64; 2]>,
@@ -21,6 +21,9 @@ pub struct Timing {
     pub settle: f64,
     /// One stare, s, ≥ 0.
     pub exposure: f64,
+    /// Whether the outer axis turns without end (a continuous yaw): its
+    /// moves then take the shorter way round.
+    pub wraps: bool,
 }
 
 impl Timing {
@@ -32,7 +35,7 @@ impl Timing {
     /// ```
     /// use stepstare::path::Timing;
     ///
-    /// let t = Timing { rate: [1.0, 1.0], accel: Some([4.0, 4.0]), settle: 0.0, exposure: 0.0 };
+    /// let t = Timing { rate: [1.0, 1.0], accel: Some([4.0, 4.0]), settle: 0.0, exposure: 0.0, wraps: false };
     /// // Triangular: 0.25 rad ≤ w²/a = 0.25 rad takes 2 sqrt(d/a) = 0.5 s.
     /// assert!((t.axis_time(0, 0.25) - 0.5).abs() < 1e-15);
     /// // Trapezoidal: 1 rad takes d/w + w/a = 1.25 s.
@@ -51,7 +54,7 @@ impl Timing {
 
     /// Time of one step between two orientations: both axes at once.
     pub fn step(&self, from: Orientation, to: Orientation) -> f64 {
-        self.axis_time(0, (from.pitch - to.pitch).abs()).max(self.axis_time(1, (from.roll - to.roll).abs()))
+        self.axis_time(0, (from.pitch - to.pitch).abs()).max(self.axis_time(1, outer_turn(from, to, self.wraps)))
     }
 }
 
@@ -86,7 +89,7 @@ pub struct Schedule {
 /// use stepstare::geometry::Orientation;
 /// use stepstare::path::{Timing, schedule};
 ///
-/// let t = Timing { rate: [0.5, 0.5], accel: None, settle: 0.1, exposure: 0.02 };
+/// let t = Timing { rate: [0.5, 0.5], accel: None, settle: 0.1, exposure: 0.02, wraps: false };
 /// let o = |pitch, roll| Orientation { pitch, roll };
 /// let s = schedule(&[o(0.0, 0.0), o(0.0, 0.1)], &[0, 1], &t, true);
 /// assert!((s.time[1] - (0.02 + 0.2 + 0.1 + 0.01)).abs() < 1e-15);
@@ -122,7 +125,7 @@ mod tests {
 
     #[test]
     fn equal_rates_without_acceleration_order_like_chebyshev() {
-        let t = Timing { rate: [0.7, 0.7], accel: None, settle: 0.05, exposure: 0.01 };
+        let t = Timing { rate: [0.7, 0.7], accel: None, settle: 0.05, exposure: 0.01, wraps: false };
         let budget = crate::budget::Budget::unlimited();
         for seed in 0..20 {
             let cells = random_cells(seed, 5 + (seed as usize % 10));
@@ -135,7 +138,7 @@ mod tests {
 
     #[test]
     fn time_optimal_tours_equal_brute_force() {
-        let t = Timing { rate: [1.0, 0.4], accel: Some([3.0, 1.5]), settle: 0.0, exposure: 0.0 };
+        let t = Timing { rate: [1.0, 0.4], accel: Some([3.0, 1.5]), settle: 0.0, exposure: 0.0, wraps: false };
         let budget = crate::budget::Budget::unlimited();
         for n in 2..=10 {
             for seed in 0..4 {
@@ -151,7 +154,7 @@ mod tests {
 
     #[test]
     fn profiles_are_continuous_at_the_switch() {
-        let t = Timing { rate: [2.0, 2.0], accel: Some([5.0, 5.0]), settle: 0.0, exposure: 0.0 };
+        let t = Timing { rate: [2.0, 2.0], accel: Some([5.0, 5.0]), settle: 0.0, exposure: 0.0, wraps: false };
         let d = 4.0 / 5.0;
         assert!((t.axis_time(0, d * (1.0 - 1e-12)) - t.axis_time(0, d * (1.0 + 1e-12))).abs() < 1e-9);
         assert_eq!(t.axis_time(0, 0.0), 0.0);

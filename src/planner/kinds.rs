@@ -23,6 +23,7 @@ pub(super) fn planning_request(req: &Request) -> Cow<'_, Request> {
         GimbalKind::PitchRoll => {
             let mut r = req.clone();
             let e = &mut r.equipment;
+            e.kind = GimbalKind::RollPitch;
             e.camera = PitchRollFrame::camera(e.camera);
             e.gimbal = PitchRollFrame::limits(e.gimbal);
             e.max_rate = e.max_rate.map(PitchRollFrame::pair);

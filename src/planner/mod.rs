@@ -31,13 +31,15 @@ use crate::budget::Budget;
 use crate::coverage::{self, Coverage, Method, Scene};
 use crate::field::{Field, GimbalField, Invalid};
 use crate::geometry::GimbalKind;
-use crate::path::{self, Chebyshev, Path, PathCost, PathKind, PathMetric, Timing};
+use crate::path::{self, Path, PathCost, PathKind, PathMetric, Timing};
 use std::time::{Duration, Instant};
 
 /// A validated request with its scene and estimate, ready to plan.
 #[derive(Debug, Clone)]
 pub struct Prepared {
     kind: GimbalKind,
+    /// Whether the outer axis turns without end (a continuous yaw).
+    wraps: bool,
     method: Method,
     path: PathKind,
     path_cost: PathCost,
@@ -74,17 +76,20 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
     let start = Instant::now();
     let kind = req.equipment.kind;
     if kind == GimbalKind::YawPitch {
-        return Err(
-            Invalid::says(Field::Gimbal(GimbalField::Kind), "yaw_pitch gimbals are not planned yet: use roll_pitch or pitch_roll").into()
-        );
-    }
-    if kind != GimbalKind::RollPitch {
-        // The gimbal's own limits, by their own names, before its planning
-        // problem exchanges them.
-        let errs = validate::optics(&req.equipment);
-        if !errs.is_empty() {
-            return Err(PlanError::Invalid(errs));
+        let refuse =
+            |what: &str| Err(Invalid::says(Field::Gimbal(GimbalField::Kind), format!("a yaw_pitch gimbal plans {what} (for now)")).into());
+        if req.moves() {
+            return refuse("for a platform that holds still");
         }
+        if !matches!(req.ground, Ground::Flat { .. }) {
+            return refuse("on flat ground");
+        }
+    }
+    // The gimbal's own limits, by their own names, before its planning
+    // problem exchanges them (the paper's kind is checked with the rest).
+    let errs = if kind == GimbalKind::RollPitch { validate::kind_axes(&req.equipment) } else { validate::optics(&req.equipment) };
+    if !errs.is_empty() {
+        return Err(PlanError::Invalid(errs));
     }
     let planning = kinds::planning_request(req);
     let validate::Checked { timing, scene, terrain } = validate::request(&planning).map_err(|e| kinds::true_error(kind, e))?;
@@ -96,6 +101,7 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
     let prepared_in = start.elapsed();
     Ok(Prepared {
         kind,
+        wraps: validate::outer_axis_wraps(&req.equipment),
         method: req.method,
         path: req.path,
         path_cost: req.path_cost,
@@ -135,7 +141,7 @@ impl Prepared {
             let motion = moving::Motion { velocity, timing, path: self.path, path_cost: self.path_cost };
             let m = moving::plan_moving(&self.scene, &motion, &opts, &self.limits.tour, budget)?;
             let total = self.prepared_in + started.elapsed();
-            let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing)));
+            let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing), false));
             return Ok(Planned {
                 kind: self.kind,
                 method: self.method,
@@ -169,14 +175,14 @@ impl Prepared {
         // Part of planning, for the method that reports it.
         let cell_count_lower_bound = (self.method == Method::FewestCells).then(|| coverage::cell_count_lower_bound(&self.scene)).flatten();
         let coverage_time = self.prepared_in + lap(&mut clock);
-        let metric = self.path_cost.metric(self.timing.as_ref());
+        let metric = self.path_cost.metric(self.timing.as_ref(), self.wraps);
         let path = path::solve(self.path, &cov.cells, metric, &self.limits.tour, budget)?;
         let schedule = self.timing.map(|t| {
             let orientations: Vec<_> = cov.cells.iter().map(|c| c.orientation).collect();
             let order = path::visiting_order(path.as_ref(), orientations.len());
             path::schedule(&orientations, &order, &t, path.as_ref().is_some_and(|p| p.closed))
         });
-        let path_length = path.as_ref().map(|p| lengths(p, &cov, self.path_cost, self.timing.as_ref()));
+        let path_length = path.as_ref().map(|p| lengths(p, &cov, self.path_cost, self.timing.as_ref(), self.wraps));
         let path_time = lap(&mut clock);
         let footprints = crate::metrics::footprints(&self.scene, &cov);
         if footprints.len() != cov.cells.len() {
@@ -212,10 +218,10 @@ impl Prepared {
 
 /// The length of `p` through `cov` in both units: the solved one as the
 /// solver gave it, the other along the same order.
-fn lengths(p: &Path, cov: &Coverage, cost: PathCost, timing: Option<&Timing>) -> PathLength {
+fn lengths(p: &Path, cov: &Coverage, cost: PathCost, timing: Option<&Timing>, wraps: bool) -> PathLength {
     let along = |metric: &dyn PathMetric| path::length_along(metric, &cov.cells, &p.order, p.closed);
     match (cost, timing) {
-        (PathCost::Time, _) => PathLength { angle: along(&Chebyshev), time: Some(p.length) },
+        (PathCost::Time, _) => PathLength { angle: along(PathCost::Angle.metric(None, wraps)), time: Some(p.length) },
         (PathCost::Angle, Some(t)) => PathLength { angle: p.length, time: Some(along(t)) },
         (PathCost::Angle, None) => PathLength { angle: p.length, time: None },
     }

@@ -65,7 +65,7 @@ pub fn plan_moving(
     let start = *scene.platform();
     let camera = *scene.camera();
     let clipper = crate::geometry::RoiClipper::new(scene.roi());
-    let metric = motion.path_cost.metric(Some(&motion.timing));
+    let metric = motion.path_cost.metric(Some(&motion.timing), false);
     let mut last_reason = Reason::Says("no shrink factor verified".into());
     let mut path_time = Duration::ZERO;
     let mut rate_time = Duration::ZERO;

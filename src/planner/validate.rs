@@ -7,7 +7,7 @@
 use super::{Equipment, Request};
 use crate::coverage::{Method, PlanError, Scene};
 use crate::field::{CameraField, Field, GimbalField, Invalid, PlatformField, Reason};
-use crate::geometry::{Camera, GimbalLimits, MAX_COORDINATE_M, Platform, RoiShape, resolution_radius, validate_roi};
+use crate::geometry::{Camera, GimbalKind, GimbalLimits, MAX_COORDINATE_M, Platform, RoiShape, resolution_radius, validate_roi};
 use crate::path::{PathCost, PathKind, Timing};
 
 /// Longest profile name, characters.
@@ -61,9 +61,50 @@ fn check_optics(camera: &Camera, gimbal: &GimbalLimits, resolution_threshold: Op
     errs
 }
 
-/// The camera, gimbal limits and resolution threshold of `e` on their own.
+/// The camera, gimbal limits and resolution threshold of `e` on their own,
+/// and the limits its kind has.
 pub(super) fn optics(e: &Equipment) -> Vec<Invalid> {
-    check_optics(&e.camera, &e.gimbal, e.resolution_threshold)
+    let mut errs = check_optics(&e.camera, &e.gimbal, e.resolution_threshold);
+    errs.extend(kind_axes(e));
+    errs
+}
+
+/// The axes of `e`'s kind: a yaw range for `yaw_pitch` only (within a
+/// turn either way), a roll range for the roll/pitch kinds only.
+pub(super) fn kind_axes(e: &Equipment) -> Vec<Invalid> {
+    let d = GimbalLimits::default();
+    let mut errs = Vec::new();
+    let yaw = Field::Gimbal(GimbalField::YawLimits);
+    match e.kind {
+        GimbalKind::YawPitch => {
+            if e.gimbal.roll != d.roll {
+                errs.push(Invalid::says(
+                    Field::Gimbal(GimbalField::RollLimits),
+                    "a yaw_pitch gimbal has no roll axis: give yaw_limits_deg instead",
+                ));
+            }
+            let l = e.gimbal.yaw;
+            let turn = std::f64::consts::TAU;
+            if !(l[0].is_finite() && l[1].is_finite()) {
+                errs.push(Invalid::says(yaw, "limits must be finite numbers"));
+            } else if l[0] >= l[1] {
+                errs.push(Invalid::says(yaw, "the minimum must be below the maximum"));
+            } else if l[0] < -turn - 1e-12 || l[1] > turn + 1e-12 {
+                errs.push(Invalid::new(yaw, Reason::LimitsWithin([-turn, turn])));
+            }
+        }
+        GimbalKind::RollPitch | GimbalKind::PitchRoll => {
+            if e.gimbal.yaw != d.yaw {
+                errs.push(Invalid::says(yaw, format!("only a yaw_pitch gimbal has a yaw axis; this one is {}", e.kind.name())));
+            }
+        }
+    }
+    errs
+}
+
+/// Whether `e`'s outer axis turns without end: a continuous yaw.
+pub fn outer_axis_wraps(e: &Equipment) -> bool {
+    e.kind == GimbalKind::YawPitch && e.gimbal.yaw_continuous()
 }
 
 /// The timing model of `e` (docs/geometry.md, "Time"): `None` without
@@ -94,7 +135,13 @@ pub fn timing(e: &Equipment) -> Result<Option<Timing>, Vec<Invalid>> {
     if !errs.is_empty() {
         return Err(errs);
     }
-    Ok(e.max_rate.map(|rate| Timing { rate, accel: e.max_accel, settle: e.settle.unwrap_or(0.0), exposure: e.exposure.unwrap_or(0.0) }))
+    Ok(e.max_rate.map(|rate| Timing {
+        rate,
+        accel: e.max_accel,
+        settle: e.settle.unwrap_or(0.0),
+        exposure: e.exposure.unwrap_or(0.0),
+        wraps: outer_axis_wraps(e),
+    }))
 }
 
 fn needs_rates(field: Field, before: &str, after: &str) -> Invalid {
@@ -118,7 +165,7 @@ pub fn name(name: Option<&str>, required: bool) -> Option<Invalid> {
 /// Every check of a profile to be stored: its name, then its equipment.
 pub fn profile(profile_name: Option<&str>, e: &Equipment) -> Vec<Invalid> {
     let mut errs: Vec<Invalid> = name(profile_name, true).into_iter().collect();
-    errs.extend(check_optics(&e.camera, &e.gimbal, e.resolution_threshold));
+    errs.extend(optics(e));
     if let Err(t) = timing(e) {
         errs.extend(t);
     }
@@ -169,6 +216,18 @@ pub fn scene(
     resolution_threshold: Option<f64>,
     roi: &RoiShape,
 ) -> Result<Scene, PlanError> {
+    scene_for(GimbalKind::RollPitch, camera, platform, gimbal, resolution_threshold, roi)
+}
+
+/// [`scene`] for a gimbal of `kind`.
+pub fn scene_for(
+    kind: GimbalKind,
+    camera: Camera,
+    platform: Platform,
+    gimbal: GimbalLimits,
+    resolution_threshold: Option<f64>,
+    roi: &RoiShape,
+) -> Result<Scene, PlanError> {
     let mut errs = check_optics(&camera, &gimbal, resolution_threshold);
     check_platform(&platform, &mut errs);
     let roi = match validate_roi(roi) {
@@ -204,7 +263,7 @@ pub fn scene(
             }
         }
     }
-    Ok(Scene::new(camera, platform, gimbal, roi)?)
+    Ok(Scene::for_kind(kind, camera, platform, gimbal, roi)?)
 }
 
 /// What a request is once checked: its timing model and scene.
@@ -233,7 +292,7 @@ fn grounded_scene(req: &Request) -> Result<(Scene, Option<super::OnTerrain>), Pl
                 return Err(Invalid::says(amsl, format!("the platform at {camera_z} m is not above the ground at {elevation} m")).into());
             }
             let platform = Platform { altitude: camera_z - elevation, ..req.platform };
-            Ok((scene(e.camera, platform, e.gimbal, e.resolution_threshold, &req.roi)?, None))
+            Ok((scene_for(e.kind, e.camera, platform, e.gimbal, e.resolution_threshold, &req.roi)?, None))
         }
         super::Ground::Terrain(surface) => {
             // The altitude is checked as given (a placeholder when the

@@ -210,3 +210,35 @@ async fn kinds_are_stored_with_profiles_and_bad_ones_named() {
     let text = p.to_string();
     assert!(text.contains("pitch") && text.contains("[-20.000, 20.000]"), "{p}");
 }
+
+#[test]
+fn yaw_pitch_plans_cover_the_reproduction_rois_with_their_own_footprints() {
+    let data = generate(5, 2).expect("the dataset fills");
+    let (mut rp_cells, mut yp_cells) = (0, 0);
+    let mut worst: f64 = 0.0;
+    for s in &data {
+        let roi = roi_json(&s.roi);
+        let (_, v) = answer(&request("yaw_pitch", roi, json!({})));
+        let cells = v["cells"].as_array().unwrap();
+        let mut fps = Vec::new();
+        for c in cells {
+            assert!(c.get("roll_deg").is_none(), "{c}");
+            let fp = footprint(&camera_of("yaw_pitch", c), 20.0);
+            let given: Vec<[f64; 2]> = serde_json::from_value(c["footprint_m"].clone()).unwrap();
+            for a in &fp {
+                assert!(given.iter().any(|b| (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-6), "#{}: {a:?} not in {given:?}", s.id);
+            }
+            fps.push(fp);
+        }
+        let gap = uncovered(&validate_roi(&s.roi).unwrap(), &fps);
+        assert!(gap <= 1e-9, "#{}: {gap} of the ROI uncovered", s.id);
+        yp_cells += cells.len();
+        rp_cells += s.ahg_cells;
+        worst = worst.max(cells.len() as f64 / s.ahg_cells as f64);
+    }
+    let ratio = yp_cells as f64 / rp_cells as f64;
+    eprintln!("yaw_pitch: {yp_cells} cells, roll_pitch {rp_cells}: {ratio:.3} × (worst {worst:.2} ×)");
+    // The target (≤ 1.10 × on average) is measured in docs/results.md; this
+    // catches a planner gone astray.
+    assert!(ratio < 1.2 && worst < 2.0, "yaw_pitch needs {ratio} × the cells of roll_pitch, {worst} × at worst");
+}

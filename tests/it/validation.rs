@@ -121,24 +121,24 @@ fn outside_the_resolution_disk() {
 #[test]
 fn beyond_the_gimbal_limits() {
     let deg = |d: f64| d.to_radians();
-    let g = GimbalLimits { pitch: [deg(-10.0), deg(10.0)], roll: [deg(-80.0), deg(80.0)] };
+    let g = GimbalLimits { pitch: [deg(-10.0), deg(10.0)], roll: [deg(-80.0), deg(80.0)], ..GimbalLimits::default() };
     // 3 km ahead at 5 km altitude needs about 31° of pitch.
     let (s, c) = Platform::table1().heading.sin_cos();
     let ahead = circle(3000.0 * s, 3000.0 * c, 200.0);
     let e = scene_err(Camera::table1(), Platform::table1(), g, None, &ahead);
     assert!(has(&e, "roi", "pitch limits"), "{e:?}");
-    let g = GimbalLimits { pitch: [deg(-80.0), deg(80.0)], roll: [deg(-5.0), deg(5.0)] };
+    let g = GimbalLimits { pitch: [deg(-80.0), deg(80.0)], roll: [deg(-5.0), deg(5.0)], ..GimbalLimits::default() };
     let right = circle(3000.0 * c, -3000.0 * s, 200.0);
     assert!(has(&scene_err(Camera::table1(), Platform::table1(), g, None, &right), "roi", "roll limits"));
     // The ROI itself is inside the limits, but covering it needs cameras
     // half a field of view further out.
-    let g = GimbalLimits { pitch: [deg(-80.0), deg(31.5)], roll: [deg(-80.0), deg(80.0)] };
+    let g = GimbalLimits { pitch: [deg(-80.0), deg(31.5)], roll: [deg(-80.0), deg(80.0)], ..GimbalLimits::default() };
     let sc = stepstare::planner::scene(Camera::table1(), Platform::table1(), g, None, &circle(3000.0 * s, 3000.0 * c, 10.0)).unwrap();
     match plan_err(&sc, Method::Ahg) {
         Ok((f, m)) => assert!(f == "roi" && m.contains("gimbal limits"), "{f}: {m}"),
         Err(other) => panic!("{other}"),
     }
-    let invalid = GimbalLimits { pitch: [deg(10.0), deg(-10.0)], roll: [deg(-100.0), deg(10.0)] };
+    let invalid = GimbalLimits { pitch: [deg(10.0), deg(-10.0)], roll: [deg(-100.0), deg(10.0)], ..GimbalLimits::default() };
     let e = scene_err(Camera::table1(), Platform::table1(), invalid, None, &circle(0.0, 0.0, 1.0));
     assert!(has(&e, "gimbal.pitch_limits_deg", "below the maximum") && has(&e, "gimbal.roll_limits_deg", "[-90, 90]"), "{e:?}");
 }

@@ -497,6 +497,12 @@ export interface components {
              * @example 0.02
              */
             settle_s?: number | null;
+            /**
+             * @description `[min, max]` yaw in degrees to the right of the heading
+             *     (`yaw_pitch` only); default `[-180, 180]`. A range of 360 or more
+             *     is continuous.
+             */
+            yaw_limits_deg?: number[] | null;
         };
         /** @description Plan metrics (paper Sec. 5.2). Only values that apply are present. */
         MetricsDto: {

@@ -139,7 +139,11 @@ pub fn equipment(p: &Profile) -> Equipment {
         camera: camera(&p.camera),
         exposure: p.camera.exposure_s,
         kind: g.kind.unwrap_or_default(),
-        gimbal: GimbalLimits { pitch: g.pitch_limits_deg.map(rad).unwrap_or(d.pitch), roll: g.roll_limits_deg.map(rad).unwrap_or(d.roll) },
+        gimbal: GimbalLimits {
+            pitch: g.pitch_limits_deg.map(rad).unwrap_or(d.pitch),
+            roll: g.roll_limits_deg.map(rad).unwrap_or(d.roll),
+            yaw: g.yaw_limits_deg.map(rad).unwrap_or(d.yaw),
+        },
         max_rate: g.max_rate_deg_s.map(rad),
         max_accel: g.max_accel_deg_s2.map(rad),
         settle: g.settle_s,

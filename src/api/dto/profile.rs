@@ -50,6 +50,12 @@ pub struct GimbalDto {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2)]
     pub roll_limits_deg: Option<[f64; 2]>,
+    /// `[min, max]` yaw in degrees to the right of the heading
+    /// (`yaw_pitch` only); default `[-180, 180]`. A range of 360 or more
+    /// is continuous.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schema(min_items = 2, max_items = 2)]
+    pub yaw_limits_deg: Option<[f64; 2]>,
     /// Maximum rates `[pitch, roll]` (`[pitch, yaw]` for `yaw_pitch`), degrees per second.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     #[schema(min_items = 2, max_items = 2)]

@@ -199,7 +199,7 @@ mod tests {
     #[test]
     fn neighbour_lists_from_the_grid_equal_those_of_all_pairs() {
         use crate::path::{Chebyshev, Timing};
-        let timing = Timing { rate: [1.0, 0.5], accel: Some([2.0, 4.0]), settle: 0.01, exposure: 0.0 };
+        let timing = Timing { rate: [1.0, 0.5], accel: Some([2.0, 4.0]), settle: 0.01, exposure: 0.0, wraps: false };
         for (metric, seed) in [(&Chebyshev as &dyn crate::path::PathMetric, 1), (&timing, 2)] {
             let cells = grid_cells(13, 23, seed);
             let c = CostMatrix::new(&cells, metric);
