@@ -76,7 +76,8 @@ fn roi_json(roi: &RoiShape) -> Value {
     match roi {
         RoiShape::Circle { center, radius } => json!({"type": "circle", "center_m": center, "radius_m": radius}),
         RoiShape::Polygon { vertices, holes } => json!({"type": "polygon", "vertices_m": vertices, "holes_m": holes}),
-        other => panic!("not in the dataset: {other:?}"),
+        RoiShape::MultiPolygon { polygons } => json!({"type": "multipolygon", "polygons": polygons.iter()
+            .map(|p| json!({"vertices_m": p.vertices, "holes_m": p.holes})).collect::<Vec<_>>()}),
     }
 }
 
@@ -241,4 +242,178 @@ fn yaw_pitch_plans_cover_the_reproduction_rois_with_their_own_footprints() {
     // The target (≤ 1.10 × on average) is measured in docs/results.md; this
     // catches a planner gone astray.
     assert!(ratio < 1.2 && worst < 2.0, "yaw_pitch needs {ratio} × the cells of roll_pitch, {worst} × at worst");
+}
+
+/// The Table 1 camera's frustum holds the body-frame direction `d`, within
+/// 1e-5 rad.
+fn in_frustum(axes: &[Vector3<f64>; 3], d: &Vector3<f64>) -> bool {
+    let (f, hx, hy): (f64, f64, f64) = (0.050, 640.0 * 12e-6 / 2.0, 480.0 * 12e-6 / 2.0);
+    let [c_x, c_y, c_z] = axes;
+    let z = d.dot(c_z);
+    z > 0.0 && (d.dot(c_x) / z).atan().abs() <= (hx / f).atan() + 1e-5 && (d.dot(c_y) / z).atan().abs() <= (hy / f).atan() + 1e-5
+}
+
+#[test]
+fn every_ground_sample_of_a_yaw_pitch_region_lies_in_some_frustum() {
+    // Independent of footprints and clipping: sample each region on a grid,
+    // turn every sample into its line of sight in the body frame and look
+    // for a stare whose frustum (from the kind's own rotation) holds it.
+    let regions = stepstare::dataset::regions::generate(17, 3);
+    let heading: f64 = 20.0;
+    let (sh, ch) = heading.to_radians().sin_cos();
+    for (i, (family, shape)) in regions.iter().enumerate() {
+        let (_, v) = answer(&request("yaw_pitch", roi_json(shape), json!({})));
+        let stares: Vec<[Vector3<f64>; 3]> = v["cells"].as_array().unwrap().iter().map(|c| camera_of("yaw_pitch", c)).collect();
+        let roi = validate_roi(shape).unwrap();
+        let poly = roi_polygon(&roi);
+        let bb = geo::BoundingRect::bounding_rect(&poly).unwrap();
+        let mut seen = 0;
+        for a in 0..=60 {
+            for b in 0..=60 {
+                let p = geo::Point::new(bb.min().x + bb.width() * f64::from(a) / 60.0, bb.min().y + bb.height() * f64::from(b) / 60.0);
+                if !geo::Contains::contains(&poly, &p) {
+                    continue;
+                }
+                // World (east, north) to body (forward, right, down).
+                let d = Vector3::new(p.x() * sh + p.y() * ch, p.x() * ch - p.y() * sh, 5000.0);
+                assert!(stares.iter().any(|s| in_frustum(s, &d)), "#{i} {family:?}: {p:?} in no frustum");
+                seen += 1;
+            }
+        }
+        assert!(seen > 100, "#{i}: {seen} samples");
+        let fps: Vec<_> = stares.iter().map(|s| footprint(s, heading)).collect();
+        assert!(uncovered(&roi, &fps) <= 1e-9, "#{i} {family:?}");
+    }
+}
+
+#[test]
+fn a_roll_pitch_plan_flown_on_a_pan_tilt_gimbal_leaves_gaps() {
+    // The measurement: each roll_pitch stare aimed at its ground
+    // point by a yaw_pitch gimbal turns its image about the line of sight.
+    let data = generate(5, 1).expect("the dataset fills");
+    let mut gapped = 0;
+    let mut mean = 0.0;
+    for s in &data {
+        let (_, v) = answer(&request("roll_pitch", roi_json(&s.roi), json!({})));
+        let fps: Vec<_> = v["cells"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| {
+                let [_, _, los] = camera_of("roll_pitch", c);
+                let aimed = json!({"pitch_deg": (-los.z).asin().to_degrees(), "yaw_deg": los.y.atan2(los.x).to_degrees()});
+                let axes = camera_of("yaw_pitch", &aimed);
+                assert!((axes[2] - los).norm() < 1e-12);
+                footprint(&axes, 20.0)
+            })
+            .collect();
+        let gap = uncovered(&validate_roi(&s.roi).unwrap(), &fps);
+        mean += (1.0 - gap) / data.len() as f64;
+        if gap > 1e-6 {
+            gapped += 1;
+        }
+    }
+    eprintln!("{gapped} of {} roll_pitch plans leave gaps on a yaw_pitch gimbal; mean coverage {mean:.4}", data.len());
+    assert!(gapped * 2 > data.len(), "only {gapped} of {} plans leave gaps", data.len());
+}
+
+#[test]
+fn gimbal_manager_angles_aim_where_the_roi_locations_do() {
+    let plan = |pointing: &str| {
+        let mut req = request("yaw_pitch", json!({"type": "circle", "center_m": [-2500.0, -1800.0], "radius_m": 1200.0}), json!({}));
+        req["platform"] = json!({"altitude_m": 5000.0, "heading_deg": 20.0, "position_wgs84": [7.75, 46.0]});
+        req["format"] = json!("qgc_plan");
+        req["mission"] = json!({"pointing": pointing});
+        let (planned, out) = plan_body(&req).unwrap();
+        let file: Value = serde_json::from_str(&render(&planned, &out).unwrap().body).unwrap();
+        file["mission"]["items"].as_array().unwrap().clone()
+    };
+    let managed: Vec<Value> = plan("gimbal_manager").into_iter().filter(|i| i["command"] == 1000).collect();
+    let located: Vec<Value> = plan("roi_location").into_iter().filter(|i| i["command"] == 195).collect();
+    assert!(managed.len() > 3 && managed.len() == located.len());
+    let plane = stepstare::geometry::LocalPlane::new([7.75, 46.0]).unwrap();
+    let (sh, ch) = 20f64.to_radians().sin_cos();
+    for (m, l) in managed.iter().zip(&located) {
+        let p = |i: &Value, k: usize| i["params"][k].as_f64().unwrap();
+        assert_eq!(p(m, 4), 32.0, "yaw in the vehicle frame");
+        assert!(m["params"][2].is_null() && m["params"][3].is_null(), "rates unset");
+        let aimed = json!({"pitch_deg": p(m, 0), "yaw_deg": p(m, 1)});
+        let [_, _, los] = camera_of("yaw_pitch", &aimed);
+        let (fwd, right) = (5000.0 * los.x / los.z, 5000.0 * los.y / los.z);
+        let want = [fwd * sh + right * ch, fwd * ch - right * sh];
+        let got = plane.to_local([p(l, 5), p(l, 4)]);
+        assert!((want[0] - got[0]).hypot(want[1] - got[1]) < 0.5, "{want:?} vs {got:?}");
+    }
+}
+
+#[tokio::test]
+async fn yaw_pitch_refusals_name_their_fields() {
+    let app = spawn_app().await;
+    let c = reqwest::Client::new();
+    let post = |body: Value| c.post(app.url("/v1/plans")).json(&body).send();
+    let roi = json!({"type": "circle", "center_m": [0.0, -4000.0], "radius_m": 900.0});
+    let cases = [
+        (json!({"roll_limits_deg": [-30.0, 30.0]}), None, "profile.gimbal.roll_limits_deg"),
+        (json!({"yaw_limits_deg": [10.0, -10.0]}), None, "profile.gimbal.yaw_limits_deg"),
+        (json!({"yaw_limits_deg": [-10.0, 10.0]}), None, "roi"),
+        (json!({}), Some(("method", json!("pso"))), "profile.gimbal.kind"),
+        (json!({}), Some(("mission", json!({"pointing": "gimbal_manager"}))), "mission.pointing"),
+    ];
+    for (k, (gimbal, extra, field)) in cases.into_iter().enumerate() {
+        let kind = if field == "mission.pointing" { "roll_pitch" } else { "yaw_pitch" };
+        let mut body = request(kind, roi.clone(), gimbal);
+        if let Some((key, v)) = extra {
+            body[key] = v;
+        }
+        let p = problem(post(body).await.unwrap(), 422).await;
+        assert!(p.to_string().contains(field), "case {k}: {p}");
+    }
+    // yaw_limits on a roll/pitch gimbal.
+    let body = request("pitch_roll", roi.clone(), json!({"yaw_limits_deg": [-90.0, 90.0]}));
+    let p = problem(post(body).await.unwrap(), 422).await;
+    assert!(p.to_string().contains("profile.gimbal.yaw_limits_deg"), "{p}");
+}
+
+#[test]
+fn yaw_pitch_tours_are_exact_across_the_yaw_seam() {
+    // An ROI behind the platform: its yaws straddle ±180°, where a tour
+    // that did not wrap would turn the long way. Brute force in the test's
+    // own wrapped Chebyshev cost.
+    let mut req = request("yaw_pitch", json!({"type": "circle", "center_m": [-1300.0, -3600.0], "radius_m": 1100.0}), json!({}));
+    req["path"] = json!("tour");
+    let (_, v) = answer(&req);
+    let cells = v["cells"].as_array().unwrap();
+    let n = cells.len();
+    assert!((4..=9).contains(&n), "{n} cells");
+    let yaws: Vec<f64> = cells.iter().map(|c| c["yaw_deg"].as_f64().unwrap()).collect();
+    assert!(yaws.iter().any(|&y| y > 150.0) && yaws.iter().any(|&y| y < -150.0), "{yaws:?}");
+    let cost = |a: usize, b: usize| {
+        let dp = (cells[a]["pitch_deg"].as_f64().unwrap() - cells[b]["pitch_deg"].as_f64().unwrap()).abs();
+        let dy = (yaws[a] - yaws[b]).abs() % 360.0;
+        dp.max(dy.min(360.0 - dy))
+    };
+    let mut best = f64::INFINITY;
+    let mut perm: Vec<usize> = (1..n).collect();
+    permute(&mut perm, 0, &mut |p| {
+        let mut len = cost(0, p[0]) + cost(p[p.len() - 1], 0);
+        for w in p.windows(2) {
+            len += cost(w[0], w[1]);
+        }
+        best = best.min(len);
+    });
+    let got = v["path"]["length_deg"].as_f64().unwrap();
+    assert!((got - best).abs() < 1e-9, "tour {got}°, brute force {best}°");
+    assert!(got < 90.0, "the tour turned the long way: {got}°");
+}
+
+fn permute(p: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
+    if k == p.len() {
+        f(p);
+        return;
+    }
+    for i in k..p.len() {
+        p.swap(k, i);
+        permute(p, k + 1, f);
+        p.swap(k, i);
+    }
 }

@@ -140,8 +140,14 @@ async fn the_service_answers_a_plan_file_and_refuses_without_wgs84() {
 #[test]
 #[ignore = "needs python3 with mavsdk and pymavlink (pip install mavsdk pymavlink; .ci/run installs them)"]
 fn mavsdk_imports_the_exported_file() {
-    let cases =
-        [("still", request([0.0, 0.0], "roi_location")), ("moving", request([20.5, 56.4], "mount_control")), ("terrain", on_hills())];
+    let mut pan_tilt = request([0.0, 0.0], "gimbal_manager");
+    pan_tilt["profile"]["gimbal"]["kind"] = json!("yaw_pitch");
+    let cases = [
+        ("still", request([0.0, 0.0], "roi_location")),
+        ("moving", request([20.5, 56.4], "mount_control")),
+        ("terrain", on_hills()),
+        ("pan-tilt", pan_tilt),
+    ];
     for (name, req) in cases {
         let (file, _) = export(&req);
         let path = std::env::temp_dir().join(format!("stepstare-{}-{name}.plan", std::process::id()));

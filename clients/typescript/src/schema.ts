@@ -798,7 +798,7 @@ export interface components {
          * @description How a mission points the gimbal at each stare.
          * @enum {string}
          */
-        Pointing: "roi_location" | "mount_control";
+        Pointing: "roi_location" | "mount_control" | "gimbal_manager";
         /** @description One part of a multipolygon. */
         PolygonDto: {
             /** @description Holes, each a ring `[[x, y], …]`. */

@@ -10,7 +10,7 @@ mod geojson;
 use super::dto::{CameraDto, OutputFormat, PlanRequest, PlatformDto, Pointing, Profile, RoiDto, TerrainDto};
 use super::error::ApiError;
 use super::fields::{Names, RoiForm};
-use crate::geometry::{Camera, GimbalLimits, LocalPlane, Platform, PolygonShape, RoiShape};
+use crate::geometry::{Camera, GimbalKind, GimbalLimits, LocalPlane, Platform, PolygonShape, RoiShape};
 use crate::planner::{self, Equipment, Ground};
 use crate::terrain::{HeightGrid, MapFrame, Surface};
 use std::sync::Arc;
@@ -110,12 +110,17 @@ pub fn convert_on(
         ground,
         altitude_amsl,
     };
-    let output = Output {
-        format,
-        include_footprints: req.include_footprints,
-        pointing: req.mission.as_ref().and_then(|m| m.pointing).unwrap_or_default(),
-        plane,
-    };
+    let pointing = req.mission.as_ref().and_then(|m| m.pointing).unwrap_or_default();
+    if pointing == Pointing::GimbalManager && request.equipment.kind != GimbalKind::YawPitch {
+        return Err(ApiError::invalid(
+            "mission.pointing",
+            format!(
+                "gimbal_manager sets a pan-tilt gimbal's pitch and yaw; this profile's gimbal is {}, whose image turns about the line of sight: use mount_control or roi_location",
+                request.equipment.kind.name()
+            ),
+        ));
+    }
+    let output = Output { format, include_footprints: req.include_footprints, pointing, plane };
     let form = match &req.roi {
         RoiDto::Circle { center_wgs84: Some(_), .. } => RoiForm::CenterWgs84,
         RoiDto::Geojson { geometry } => {

@@ -320,13 +320,17 @@ pub enum Pointing {
     RoiLocation,
     /// `DO_MOUNT_CONTROL` with the cell's orientation as MAVLink mount angles.
     MountControl,
+    /// `DO_GIMBAL_MANAGER_PITCHYAW` (MAVLink Gimbal v2) with the cell's
+    /// pitch and yaw in the vehicle's frame: `yaw_pitch` gimbals only.
+    GimbalManager,
 }
 
 /// Options of a mission export.
 #[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize, ToSchema)]
 #[serde(deny_unknown_fields)]
 pub struct MissionOptions {
-    /// `roi_location` (default) or `mount_control`.
+    /// `roi_location` (default), `mount_control` or `gimbal_manager`
+    /// (a `yaw_pitch` gimbal's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pointing: Option<Pointing>,
 }

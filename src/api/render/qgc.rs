@@ -15,9 +15,13 @@
 //! is at that stare: any gimbal the autopilot drives can follow it, and
 //! tracking a ground point also compensates the motion during the stare.
 //! `mount_control` is `DO_MOUNT_CONTROL` (205) with the cell's orientation as
-//! MAVLink mount Euler angles (see [`mount_angles`]). Only a roll/pitch
-//! gimbal reproduces our footprints exactly: a pan/tilt gimbal pointed at
-//! the same ground point sees the image turned about the line of sight.
+//! MAVLink mount Euler angles of the camera the plan assumes (see
+//! [`mount_angles_of`]); `gimbal_manager` (a `yaw_pitch` gimbal's) is
+//! `DO_GIMBAL_MANAGER_PITCHYAW` (1000, MAVLink Gimbal v2) with the cell's
+//! pitch and yaw, the yaw in the vehicle's frame (flag 32), rates unset.
+//! Every pointing reproduces the plan's footprints only on a gimbal of the
+//! plan's kinematics: another kind pointed along the same line of sight
+//! sees the image turned about it, and gaps open between the images.
 //!
 //! On a terrain the positions are absolute: frame 0 (`MAV_FRAME_GLOBAL`),
 //! the waypoint at the camera's height and each `DO_SET_ROI_LOCATION` at
@@ -39,8 +43,13 @@ mod cmd {
     pub const DO_SET_ROI_LOCATION: u32 = 195;
     pub const DO_SET_ROI_NONE: u32 = 197;
     pub const DO_MOUNT_CONTROL: u32 = 205;
+    pub const DO_GIMBAL_MANAGER_PITCHYAW: u32 = 1000;
     pub const IMAGE_START_CAPTURE: u32 = 2000;
 }
+
+/// `GIMBAL_MANAGER_FLAGS_YAW_IN_VEHICLE_FRAME`: the yaw is relative to the
+/// vehicle's heading, as the plan's is.
+const YAW_IN_VEHICLE_FRAME: f64 = 32.0;
 
 /// `MAV_FRAME_GLOBAL`: latitude, longitude, altitude above mean sea level.
 const FRAME_GLOBAL: u32 = 0;
@@ -86,7 +95,6 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
         if k > 0 && schedule.is_some() && exposure > 0.0 {
             push(cmd::CONDITION_DELAY, FRAME_MISSION, [Some(exposure), None, None, None, None, None, None]);
         }
-        let o = planned.coverage.cells[i].orientation;
         match out.pointing {
             Pointing::RoiLocation => {
                 let missed = || ApiError::Internal("a cell's line of sight misses the ground".into());
@@ -96,7 +104,7 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
                         (lat, lon, h)
                     }
                     None => {
-                        let (lat, lon) = latlon(planned.platform_at(i).ground_point(o).ok_or_else(missed)?);
+                        let (lat, lon) = latlon(planned.sight(i).ok_or_else(missed)?);
                         (lat, lon, 0.0)
                     }
                 };
@@ -109,6 +117,17 @@ pub fn plan_file(planned: &Planned, out: &Output) -> Result<QgcPlanFile, ApiErro
             Pointing::MountControl => {
                 let [p, r, y] = mount_angles_of(&planned.camera_axes(i));
                 push(cmd::DO_MOUNT_CONTROL, FRAME_MISSION, [Some(p), Some(r), Some(y), None, None, None, Some(MOUNT_MODE_TARGETING)]);
+            }
+            Pointing::GimbalManager => {
+                // Conversion checked the kind: the angles are MAVLink's pitch and yaw.
+                let a = planned.angles(i);
+                let (pitch, yaw) = (finite(a.pitch.to_degrees())?, finite(a.roll.to_degrees())?);
+                // Rates unset (null, MAVLink's NaN): the gimbal's own; device 0: all.
+                push(
+                    cmd::DO_GIMBAL_MANAGER_PITCHYAW,
+                    FRAME_MISSION,
+                    [Some(pitch), Some(yaw), None, None, Some(YAW_IN_VEHICLE_FRAME), None, Some(0.0)],
+                );
             }
         }
         // The step and the settling before the capture (the schedule's; at
