@@ -9,7 +9,7 @@
 //! `|α| ≤ w` of the ring inside the footprint at yaw 0 ([`half_width`]:
 //! both bounding arcs inside the convex footprint, which then holds their
 //! hull and so the sector). The zonal caliper is the ROI's yaw range in
-//! the ring, by exact clipping; the stares of a ring step by at most `2w`
+//! the ring, exactly (the angles its boundary there sweeps); the stares of a ring step by at most `2w`
 //! across it. The meridional caliper chooses each ring's outer radius and
 //! pitch to cover the most radius per stare, estimated on a polar raster of
 //! the ROI: the estimate only steers, the cover is exact either way.
@@ -17,8 +17,7 @@
 use super::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene, roi_refused};
 use crate::budget::Budget;
 use crate::field::{Axis, Field, Invalid, Reason};
-use crate::geometry::{CIRCLE_SEGMENTS, GimbalKind, HORIZON_TOLERANCE, Orientation, circumscribed, roi_polygon};
-use geo::{BooleanOps, Contains, LineString, MultiPolygon, Polygon};
+use crate::geometry::{GimbalKind, HORIZON_TOLERANCE, Orientation, roi_polygon};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Rays of the polar raster that steers the ring widths.
@@ -26,14 +25,14 @@ const RAYS: usize = 720;
 /// Outer radii tried for each ring.
 const CANDIDATES: usize = 16;
 /// Pitches sampled before the golden-section refinement.
-const PITCH_SAMPLES: usize = 8;
+const PITCH_SAMPLES: usize = 6;
+/// Golden-section steps after the samples (the bracket shrinks 0.618× each).
+const GOLDEN_STEPS: usize = 20;
 
 /// The ROI in the body-aligned ground frame around the nadir point.
 struct Local {
-    /// Every ring of the ROI (outer rings and holes), closed or not.
-    rings: Vec<Vec<[f64; 2]>>,
-    /// The ROI as clipping takes it.
-    polygon: MultiPolygon<f64>,
+    /// Every ring of the ROI (outer rings and holes) as edges `(a, b)`.
+    edges: Vec<([f64; 2], [f64; 2])>,
     /// Along each ray of the raster, the ROI's radial intervals.
     raster: Vec<Vec<[f64; 2]>>,
 }
@@ -42,76 +41,183 @@ impl Local {
     fn new(scene: &Scene) -> Local {
         let pf = scene.platform();
         let world = roi_polygon(scene.roi());
-        let map =
-            |l: &LineString<f64>| LineString::from(l.0.iter().map(|c| pf.to_local([c.x, c.y])).map(|p| (p[0], p[1])).collect::<Vec<_>>());
-        let polygon =
-            MultiPolygon(world.0.iter().map(|p| Polygon::new(map(p.exterior()), p.interiors().iter().map(map).collect())).collect());
-        let rings: Vec<Vec<[f64; 2]>> = polygon
-            .0
-            .iter()
-            .flat_map(|p| std::iter::once(p.exterior()).chain(p.interiors()))
-            .map(|l| l.0.iter().map(|c| [c.x, c.y]).collect())
-            .collect();
-        let raster = (0..RAYS).map(|k| ray_intervals(&rings, (k as f64 + 0.5) / RAYS as f64 * TAU - PI)).collect();
-        Local { rings, polygon, raster }
+        let mut edges = Vec::new();
+        for p in &world.0 {
+            for l in std::iter::once(p.exterior()).chain(p.interiors()) {
+                for s in l.lines() {
+                    edges.push((pf.to_local([s.start.x, s.start.y]), pf.to_local([s.end.x, s.end.y])));
+                }
+            }
+        }
+        let raster = raster(&edges);
+        Local { edges, raster }
+    }
+
+    /// Whether `p` lies inside the ROI (even–odd over every ring).
+    fn contains(&self, p: [f64; 2]) -> bool {
+        let mut inside = false;
+        for &(a, b) in &self.edges {
+            if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]) {
+                inside = !inside;
+            }
+        }
+        inside
     }
 
     /// Nearest and farthest ROI distance from the nadir point.
     fn radii(&self) -> (f64, f64) {
-        let inside = self.polygon.contains(&geo::Point::new(0.0, 0.0));
-        let mut near = f64::INFINITY;
-        let mut far: f64 = 0.0;
-        for r in &self.rings {
-            for (a, b) in r.iter().zip(r.iter().cycle().skip(1)) {
-                near = near.min(segment_distance(*a, *b));
-                far = far.max(a[0].hypot(a[1]));
-            }
-        }
-        (if inside { 0.0 } else { near }, far)
+        let near = self.edges.iter().map(|&(a, b)| segment_distance(a, b)).fold(f64::INFINITY, f64::min);
+        let far = self.edges.iter().map(|&(a, _)| a[0].hypot(a[1])).fold(0.0, f64::max);
+        (if self.contains([0.0, 0.0]) { 0.0 } else { near }, far)
     }
 
     /// Stares a ring of half-width `w` would need, by the raster.
     fn estimate(&self, r1: f64, r2: f64, w: f64) -> usize {
         let occupied: Vec<bool> = self.raster.iter().map(|iv| iv.iter().any(|i| i[0] <= r2 && i[1] >= r1)).collect();
-        let arcs = runs(&occupied);
-        arcs.iter().map(|&(_, len)| stares_for(len, w)).sum()
+        runs(&occupied).iter().map(|&(_, len)| stares_for(len, w)).sum()
     }
 
-    /// The ROI's yaw ranges within the ring `[r1, r2]`, exactly: the ROI
-    /// clipped to a polygon holding the ring, every edge's sweep joined.
-    /// `(start, length)` in radians, or one range of a full turn.
+    /// The ROI's yaw ranges within the ring `[r1, r2]`, exactly: the angles
+    /// swept by the boundary of the ROI's part in the ring (the ROI's edges
+    /// within the ring, the ring's circles within the ROI), which for a part
+    /// away from the nadir point are the angles the part spans. `(start,
+    /// length)` in radians, or one range of a full turn.
     fn yaw_ranges(&self, r1: f64, r2: f64) -> Vec<(f64, f64)> {
-        let outer = circumscribed([0.0, 0.0], r2, CIRCLE_SEGMENTS);
-        let ring = |pts: Vec<[f64; 2]>| LineString::from(pts.into_iter().map(|p| (p[0], p[1])).collect::<Vec<_>>());
-        let holes = if r1 > 0.0 {
-            // Inscribed: its vertices on the inner circle, so it lies inside it.
-            let n = CIRCLE_SEGMENTS;
-            vec![ring((0..n).map(|k| (k as f64 / n as f64) * TAU).map(|a| [r1 * a.cos(), r1 * a.sin()]).collect())]
-        } else {
-            vec![]
-        };
-        let annulus = MultiPolygon(vec![Polygon::new(ring(outer), holes)]);
-        let piece = self.polygon.intersection(&annulus);
-        if piece.contains(&geo::Point::new(0.0, 0.0)) {
-            return vec![(-PI, TAU)];
+        const FULL: (f64, f64) = (-PI, TAU);
+        if r1 <= 0.0 && self.contains([0.0, 0.0]) {
+            return vec![FULL];
         }
+        // Widened a little either way: the ranges may only grow.
+        let (lo, hi) = (r1 * (1.0 - 1e-12), r2 * (1.0 + 1e-12));
         let mut sweeps = Vec::new();
-        for p in &piece.0 {
-            for l in std::iter::once(p.exterior()).chain(p.interiors()) {
-                for s in l.lines() {
-                    let (a, b) = ([s.start.x, s.start.y], [s.end.x, s.end.y]);
-                    if segment_distance(a, b) <= 0.0 {
-                        // Through the nadir point: every yaw is near.
-                        return vec![(-PI, TAU)];
-                    }
-                    let (a0, a1) = (a[1].atan2(a[0]), b[1].atan2(b[0]));
-                    let d = wrap(a1 - a0);
-                    sweeps.push(if d >= 0.0 { (a0, d) } else { (a0 + d, -d) });
+        for &(a, b) in &self.edges {
+            for (t0, t1) in within_ring(a, b, lo, hi) {
+                let (p, q) = (lerp(a, b, t0), lerp(a, b, t1));
+                if segment_distance(p, q) <= 0.0 {
+                    // Through the nadir point: every yaw is near.
+                    return vec![FULL];
+                }
+                let a0 = p[1].atan2(p[0]);
+                let d = wrap(q[1].atan2(q[0]) - a0);
+                sweeps.push(if d >= 0.0 { (a0, d) } else { (a0 + d, -d) });
+            }
+        }
+        for r in [lo, hi] {
+            if r <= 0.0 {
+                continue;
+            }
+            let mut cuts: Vec<f64> = Vec::new();
+            for &(a, b) in &self.edges {
+                for t in circle_crossings(a, b, r) {
+                    let p = lerp(a, b, t);
+                    cuts.push(p[1].atan2(p[0]));
+                }
+            }
+            if cuts.is_empty() {
+                if self.contains([r, 0.0]) {
+                    return vec![FULL];
+                }
+                continue;
+            }
+            cuts.sort_by(f64::total_cmp);
+            for (k, &c) in cuts.iter().enumerate() {
+                let next = if k + 1 < cuts.len() { cuts[k + 1] } else { cuts[0] + TAU };
+                let mid = 0.5 * (c + next);
+                if next > c && self.contains([r * mid.cos(), r * mid.sin()]) {
+                    sweeps.push((c, next - c));
                 }
             }
         }
         join_arcs(sweeps)
     }
+}
+
+/// `a + t (b − a)`.
+fn lerp(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
+    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+}
+
+/// The roots in `[0, 1]` of `|a + t (b − a)|² = r²`.
+fn circle_crossings(a: [f64; 2], b: [f64; 2], r: f64) -> Vec<f64> {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let (qa, qb, qc) = (e[0] * e[0] + e[1] * e[1], 2.0 * (a[0] * e[0] + a[1] * e[1]), a[0] * a[0] + a[1] * a[1] - r * r);
+    let disc = qb * qb - 4.0 * qa * qc;
+    if qa <= 0.0 || disc < 0.0 {
+        return vec![];
+    }
+    let s = disc.sqrt();
+    [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)].into_iter().filter(|t| (0.0..=1.0).contains(t)).collect()
+}
+
+/// The parameter intervals of the segment `ab` within `lo ≤ |p| ≤ hi`.
+fn within_ring(a: [f64; 2], b: [f64; 2], lo: f64, hi: f64) -> Vec<(f64, f64)> {
+    let e = [b[0] - a[0], b[1] - a[1]];
+    let (qa, qb, qc) = (e[0] * e[0] + e[1] * e[1], 2.0 * (a[0] * e[0] + a[1] * e[1]), a[0] * a[0] + a[1] * a[1]);
+    // |p|² = qa t² + qb t + qc is convex in t: below a level on one interval.
+    let below = |r: f64| -> Option<(f64, f64)> {
+        let disc = qb * qb - 4.0 * qa * (qc - r * r);
+        if qa <= 0.0 {
+            return (qc <= r * r).then_some((0.0, 1.0));
+        }
+        if disc < 0.0 {
+            return None;
+        }
+        let s = disc.sqrt();
+        Some(((-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)))
+    };
+    let Some((o0, o1)) = below(hi) else { return vec![] };
+    let (o0, o1) = (o0.max(0.0), o1.min(1.0));
+    if o0 > o1 {
+        return vec![];
+    }
+    match below(lo).filter(|_| lo > 0.0) {
+        Some((i0, i1)) if i1 > o0 && i0 < o1 => [(o0, i0.min(o1)), (i1.max(o0), o1)].into_iter().filter(|(x, y)| y >= x).collect(),
+        _ => vec![(o0, o1)],
+    }
+}
+
+/// Along each ray of the raster, the radial intervals inside the ROI
+/// (even–odd): every edge meets only the rays in its own sweep.
+fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<Vec<[f64; 2]>> {
+    let step = TAU / RAYS as f64;
+    let mut hits: Vec<Vec<f64>> = vec![Vec::new(); RAYS];
+    for &(a, b) in edges {
+        let a0 = a[1].atan2(a[0]);
+        let d = wrap(b[1].atan2(b[0]) - a0);
+        let (from, len) = if d >= 0.0 { (a0, d) } else { (a0 + d, -d) };
+        // The rays whose angle lies in the sweep, one more either way.
+        let first = ((from + PI) / step - 0.5).floor() as i64 - 1;
+        let count = (len / step).ceil() as i64 + 3;
+        for k in first..first + count {
+            let k = k.rem_euclid(RAYS as i64) as usize;
+            let (s, c) = ((k as f64 + 0.5) * step - PI).sin_cos();
+            // Solve t u = a + j (b − a), t ≥ 0, 0 ≤ j < 1.
+            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+            let den = c * ey - s * ex;
+            if den.abs() < 1e-300 {
+                continue;
+            }
+            let t = (a[0] * ey - a[1] * ex) / den;
+            let j = (a[0] * s - a[1] * c) / den;
+            if t >= 0.0 && (0.0..1.0).contains(&j) {
+                hits[k].push(t);
+            }
+        }
+    }
+    hits.into_iter()
+        .map(|mut h| {
+            h.sort_by(f64::total_cmp);
+            let mut out = Vec::new();
+            let mut it = h.iter().copied();
+            if h.len() % 2 == 1 {
+                out.push([0.0, it.next().unwrap_or(0.0)]);
+            }
+            while let (Some(a), Some(b)) = (it.next(), it.next()) {
+                out.push([a, b]);
+            }
+            out
+        })
+        .collect()
 }
 
 /// `a` wrapped to `(-π, π]`.
@@ -126,38 +232,6 @@ fn segment_distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 { (-(a[0] * dx + a[1] * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
     (a[0] + t * dx).hypot(a[1] + t * dy)
-}
-
-/// Along the ray at angle `alpha`, the radial intervals inside the rings
-/// (even–odd).
-fn ray_intervals(rings: &[Vec<[f64; 2]>], alpha: f64) -> Vec<[f64; 2]> {
-    let (s, c) = alpha.sin_cos();
-    let mut hits = Vec::new();
-    for r in rings {
-        for (a, b) in r.iter().zip(r.iter().cycle().skip(1)) {
-            // Solve t u = a + k (b − a), t ≥ 0, 0 ≤ k < 1.
-            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-            let den = c * ey - s * ex;
-            if den.abs() < 1e-300 {
-                continue;
-            }
-            let t = (a[0] * ey - a[1] * ex) / den;
-            let k = (a[0] * s - a[1] * c) / den;
-            if t >= 0.0 && (0.0..1.0).contains(&k) {
-                hits.push(t);
-            }
-        }
-    }
-    hits.sort_by(f64::total_cmp);
-    let mut out = Vec::new();
-    let mut it = hits.iter().copied();
-    if hits.len() % 2 == 1 {
-        out.push([0.0, it.next().unwrap_or(0.0)]);
-    }
-    while let (Some(a), Some(b)) = (it.next(), it.next()) {
-        out.push([a, b]);
-    }
-    out
 }
 
 /// Runs of occupied raster rays as `(start, length)` arcs, a full turn as
@@ -231,10 +305,20 @@ fn stares_for(len: f64, w: f64) -> usize {
     }
 }
 
+/// One edge of a footprint as a half-plane `n · p ≤ c`, with `|n|` and the
+/// direction of `n` kept for the circle tests.
+#[derive(Debug, Clone, Copy, Default)]
+struct Edge {
+    n: [f64; 2],
+    c: f64,
+    norm: f64,
+    phi: f64,
+}
+
 /// The footprint at pitch `theta` and yaw 0 in the body-aligned ground
-/// frame, counter-clockwise, as half-planes `n · p ≤ c`; `None` when a
+/// frame, as the half-planes of its counter-clockwise edges; `None` when a
 /// corner does not meet the ground.
-fn footprint(scene: &Scene, theta: f64) -> Option<[([f64; 2], f64); 4]> {
+fn footprint(scene: &Scene, theta: f64) -> Option<[Edge; 4]> {
     let r = GimbalKind::YawPitch.rotation(Orientation { pitch: theta, roll: 0.0 });
     let h = scene.platform().altitude;
     let mut q = [[0.0; 2]; 4];
@@ -249,31 +333,30 @@ fn footprint(scene: &Scene, theta: f64) -> Option<[([f64; 2], f64); 4]> {
     if area < 0.0 {
         q.reverse();
     }
-    let mut out = [([0.0; 2], 0.0); 4];
+    let mut out = [Edge::default(); 4];
     for k in 0..4 {
         let (a, b) = (q[k], q[(k + 1) % 4]);
         let n = [b[1] - a[1], a[0] - b[0]];
-        out[k] = (n, n[0] * a[0] + n[1] * a[1]);
+        out[k] = Edge { n, c: n[0] * a[0] + n[1] * a[1], norm: n[0].hypot(n[1]), phi: n[1].atan2(n[0]) };
     }
     Some(out)
 }
 
 /// How far the circle of radius `r` stays inside the half-planes from
 /// yaw 0 either way: `π` for all of it, `None` when `(r, 0)` is outside.
-fn arc_inside(planes: &[([f64; 2], f64); 4], r: f64) -> Option<f64> {
+fn arc_inside(planes: &[Edge; 4], r: f64) -> Option<f64> {
     let mut w = PI;
-    for &(n, c) in planes {
-        if n[0] * r > c {
+    for e in planes {
+        if e.n[0] * r > e.c {
             return None;
         }
-        let a = r * n[0].hypot(n[1]);
-        if a <= c {
+        let a = r * e.norm;
+        if a <= e.c {
             continue;
         }
-        let phi = n[1].atan2(n[0]);
-        let beta = (c / a).clamp(-1.0, 1.0).acos();
+        let beta = (e.c / a).clamp(-1.0, 1.0).acos();
         // The circle leaves the half-plane on (φ − β, φ + β).
-        w = w.min((phi - beta).rem_euclid(TAU)).min((-(phi + beta)).rem_euclid(TAU));
+        w = w.min((e.phi - beta).rem_euclid(TAU)).min((-(e.phi + beta)).rem_euclid(TAU));
     }
     Some(w)
 }
@@ -333,16 +416,20 @@ fn best_pitch(scene: &Scene, lo: f64, hi: f64, r1: f64, r2: f64) -> (f64, f64) {
     }
     let g = (5f64.sqrt() - 1.0) / 2.0;
     let (mut a, mut b) = ((best - step).max(lo), (best + step).min(hi));
-    for _ in 0..30 {
-        let (x1, x2) = (b - g * (b - a), a + g * (b - a));
-        if f(x1) >= f(x2) {
-            b = x2;
+    let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1 >= f2 {
+            (b, x2, f2) = (x2, x1, f1);
+            x1 = b - g * (b - a);
+            f1 = f(x1);
         } else {
-            a = x1;
+            (a, x1, f1) = (x1, x2, f2);
+            x2 = a + g * (b - a);
+            f2 = f(x2);
         }
     }
-    let t = (a + b) / 2.0;
-    let w = f(t);
+    let (t, w) = if f1 >= f2 { (x1, f1) } else { (x2, f2) };
     if w > bw { (t, w) } else { (best, bw) }
 }
 
