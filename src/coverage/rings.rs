@@ -17,30 +17,41 @@
 use super::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene, roi_refused};
 use crate::budget::Budget;
 use crate::field::{Axis, Field, Invalid, Reason};
-use crate::geometry::{GimbalKind, HORIZON_TOLERANCE, Orientation, roi_polygon};
+use crate::geometry::{GimbalKind, HORIZON_TOLERANCE, Orientation, Roi, circumscribed, ring, roi_polygon};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Rays of the polar raster that steers the ring widths.
 const RAYS: usize = 720;
+/// Sides of the polygon a circular ROI is planned as.
+const RING_CIRCLE_SEGMENTS: usize = 128;
 /// Outer radii tried for each ring.
-const CANDIDATES: usize = 16;
+const CANDIDATES: usize = 8;
+/// Finer outer radii tried either side of the best coarse one.
+const FINE_CANDIDATES: usize = 3;
 /// Pitches sampled before the golden-section refinement.
 const PITCH_SAMPLES: usize = 6;
 /// Golden-section steps after the samples (the bracket shrinks 0.618× each).
-const GOLDEN_STEPS: usize = 20;
+const GOLDEN_STEPS: usize = 14;
 
 /// The ROI in the body-aligned ground frame around the nadir point.
 struct Local {
     /// Every ring of the ROI (outer rings and holes) as edges `(a, b)`.
     edges: Vec<([f64; 2], [f64; 2])>,
-    /// Along each ray of the raster, the ROI's radial intervals.
-    raster: Vec<Vec<[f64; 2]>>,
+    /// Along each ray of the raster, the nearest and farthest ROI point
+    /// (empty rays have `[∞, −∞]`): holes are ignored, the count only steers.
+    raster: Vec<[f64; 2]>,
 }
 
 impl Local {
     fn new(scene: &Scene) -> Local {
         let pf = scene.platform();
-        let world = roi_polygon(scene.roi());
+        // A circle as a circumscribed polygon (it holds the circle, so the
+        // cover stays complete) of fewer sides than the coverage rate's:
+        // every ring's yaw range walks its edges.
+        let world = match scene.roi() {
+            Roi::Circle { center, radius } => geo::MultiPolygon(vec![ring(circumscribed(*center, *radius, RING_CIRCLE_SEGMENTS))]),
+            roi => roi_polygon(roi),
+        };
         let mut edges = Vec::new();
         for p in &world.0 {
             for l in std::iter::once(p.exterior()).chain(p.interiors()) {
@@ -49,7 +60,10 @@ impl Local {
                 }
             }
         }
-        let raster = raster(&edges);
+        let raster = raster(&edges)
+            .into_iter()
+            .map(|iv| [iv.first().map_or(f64::INFINITY, |i| i[0]), iv.last().map_or(f64::NEG_INFINITY, |i| i[1])])
+            .collect();
         Local { edges, raster }
     }
 
@@ -73,7 +87,7 @@ impl Local {
 
     /// Stares a ring of half-width `w` would need, by the raster.
     fn estimate(&self, r1: f64, r2: f64, w: f64) -> usize {
-        let occupied: Vec<bool> = self.raster.iter().map(|iv| iv.iter().any(|i| i[0] <= r2 && i[1] >= r1)).collect();
+        let occupied: Vec<bool> = self.raster.iter().map(|i| i[0] <= r2 && i[1] >= r1).collect();
         runs(&occupied).iter().map(|&(_, len)| stares_for(len, w)).sum()
     }
 
@@ -220,6 +234,18 @@ fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<Vec<[f64; 2]>> {
         .collect()
 }
 
+/// `a ∈ [−3π, 3π)` as an angle in `[0, 2π)` (cheaper than `rem_euclid`).
+#[inline]
+fn turn(a: f64) -> f64 {
+    if a < 0.0 {
+        if a + TAU < 0.0 { a + 2.0 * TAU } else { a + TAU }
+    } else if a >= TAU {
+        a - TAU
+    } else {
+        a
+    }
+}
+
 /// `a` wrapped to `(-π, π]`.
 fn wrap(a: f64) -> f64 {
     let w = (a + PI).rem_euclid(TAU) - PI;
@@ -356,7 +382,7 @@ fn arc_inside(planes: &[Edge; 4], r: f64) -> Option<f64> {
         }
         let beta = (e.c / a).clamp(-1.0, 1.0).acos();
         // The circle leaves the half-plane on (φ − β, φ + β).
-        w = w.min((e.phi - beta).rem_euclid(TAU)).min((-(e.phi + beta)).rem_euclid(TAU));
+        w = w.min(turn(e.phi - beta)).min(turn(-(e.phi + beta)));
     }
     Some(w)
 }
@@ -456,16 +482,28 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
             ));
         }
         // The outer radius covering the most radius per stare.
+        // Coarse steps over (r1, top], then finer ones about the best.
         let mut choice = (f64::INFINITY, top, 0.0, 0.0);
-        for k in 1..=CANDIDATES {
-            let r2 = r1 + (top - r1) * k as f64 / CANDIDATES as f64;
+        let try_r2 = |r2: f64, choice: &mut (f64, f64, f64, f64)| {
             let (theta, w) = best_pitch(scene, lo, hi, r1, r2);
-            if w <= 0.0 {
-                continue;
+            if w > 0.0 {
+                let score = local.estimate(r1, r2, w).max(1) as f64 / (r2.min(far) - r1).max(1e-9);
+                if score < choice.0 || (score == choice.0 && r2 > choice.1) {
+                    *choice = (score, r2, theta, w);
+                }
             }
-            let score = local.estimate(r1, r2, w).max(1) as f64 / (r2.min(far) - r1).max(1e-9);
-            if score <= choice.0 {
-                choice = (score, r2, theta, w);
+        };
+        let coarse = (top - r1) / CANDIDATES as f64;
+        for k in 1..=CANDIDATES {
+            try_r2(r1 + coarse * k as f64, &mut choice);
+        }
+        let centre = choice.1;
+        for k in 1..=FINE_CANDIDATES {
+            let off = coarse * k as f64 / (FINE_CANDIDATES + 1) as f64;
+            for r2 in [centre - off, centre + off] {
+                if r2 > r1 && r2 <= top {
+                    try_r2(r2, &mut choice);
+                }
             }
         }
         let (_, r2, theta, w) = choice;
