@@ -61,6 +61,9 @@ pub fn reproduce(
     let measured = stepstare::experiment::regions::run(seed, regions, &Limits::default());
     text += "\n";
     text += &stepstare::experiment::regions::table(&measured, &format!("{} (seed {seed}, {regions} per family)", info.command));
+    eprintln!("planning the kinematics table...");
+    text += "\n";
+    text += &stepstare::experiment::kinds::table(&stepstare::experiment::kinds::run(&data, &Limits::default()), &info.command);
     if let Some((cases, source)) = terrain {
         eprintln!("planning the terrain table...");
         let rows = stepstare::experiment::terrain::run(&cases.0, &Limits::default(), cases.1)?;

@@ -7,6 +7,7 @@
 //! it; its stage times are the tables' times.
 
 pub mod fewest;
+pub mod kinds;
 pub mod motion;
 pub mod regions;
 mod report;

@@ -185,6 +185,13 @@ fn reproduce_writes_the_report_and_a_dataset_that_replans_to_its_groups() {
     for g in 1..=10 {
         assert!(table3.contains(&format!("\n| {g} |")), "group {g} missing");
     }
+    // The kinematics table: every kind plans every sample completely.
+    let kinds = &report[report.find("## Beyond the paper: every gimbal kind").expect("a kinematics table")..];
+    let kinds = &kinds[..kinds.find("## Beyond the paper: a terrain").unwrap_or(kinds.len())];
+    for kind in ["roll_pitch", "pitch_roll", "yaw_pitch"] {
+        let row = kinds.lines().find(|l| l.starts_with(&format!("| {kind} |"))).unwrap_or_else(|| panic!("{kind}: {kinds}"));
+        assert!(row.contains("| 20 of 20 |") && row.contains("| 1.0000000000 |"), "{row}");
+    }
     // The region table plans the number of regions asked for.
     let regions = &report[report.find("## Regions").expect("a region table")..];
     assert!(regions.contains("--regions 5") && regions.contains("5 per family"), "{regions}");
