@@ -130,6 +130,22 @@ fn profile() -> impl Strategy<Value = Value> {
             if let Some(t) = t {
                 v["resolution_threshold_m"] = json!(t);
             }
+            // Every gimbal kind, and a name that is none; a pan-tilt gimbal
+            // mostly with a yaw range instead of a roll range.
+            match (nx / 7) % 8 {
+                4 => v["gimbal"]["kind"] = json!("pitch_roll"),
+                5 | 6 => {
+                    v["gimbal"]["kind"] = json!("yaw_pitch");
+                    if let Some(obj) = v["gimbal"].as_object_mut()
+                        && ny % 4 != 0
+                        && let Some(rl) = obj.remove("roll_limits_deg")
+                    {
+                        obj.insert("yaw_limits_deg".into(), if ny % 3 == 0 { json!([-400.0, 400.0]) } else { rl });
+                    }
+                }
+                7 => v["gimbal"]["kind"] = json!(if ny % 2 == 0 { "pan_tilt" } else { "" }),
+                _ => {}
+            }
             v
         })
 }
