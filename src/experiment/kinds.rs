@@ -3,6 +3,7 @@
 //! coverage rate by exact clipping and its planning time against the
 //! paper's `roll_pitch` on the same ROIs.
 
+use super::regions::median;
 use super::table1_request;
 use crate::budget::Budget;
 use crate::coverage::Method;
@@ -47,11 +48,6 @@ pub fn run(data: &[Sample], limits: &Limits) -> Vec<KindsResult> {
             r
         })
         .collect()
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    if v.is_empty() { 0.0 } else { v[v.len() / 2] }
 }
 
 /// The markdown section over `results`.

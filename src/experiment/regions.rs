@@ -80,7 +80,8 @@ pub fn run(seed: u64, per_family: usize, limits: &Limits) -> Vec<RegionResult> {
     generate(seed, per_family).iter().filter_map(|(f, s)| measure(*f, s, limits)).collect()
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median of `v` (the upper one of an even count; 0 for none).
+pub(super) fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() { 0.0 } else { v[v.len() / 2] }
 }

@@ -127,7 +127,11 @@ $("clear").addEventListener("click", () => {
 /** The camera and gimbal as the fields give them. */
 function profileFromFields(): Profile {
   const rate = $("rate").value.trim();
-  const gimbal = rate ? { max_rate_deg_s: [Number(rate), Number(rate)], max_accel_deg_s2: [4 * Number(rate), 4 * Number(rate)] } : {};
+  const kind = $<HTMLSelectElement>("kind").value as "roll_pitch" | "pitch_roll" | "yaw_pitch";
+  const gimbal = {
+    kind,
+    ...(rate ? { max_rate_deg_s: [Number(rate), Number(rate)], max_accel_deg_s2: [4 * Number(rate), 4 * Number(rate)] } : {}),
+  };
   const threshold = $("threshold").value.trim();
   return {
     camera: { focal_length_mm: num("focal"), pixel_size_um: num("pixel"), pixels_x: num("pixels-x"), pixels_y: num("pixels-y") },
@@ -202,7 +206,7 @@ $("download-plan").addEventListener("click", async () => {
   if (!lastRequest) return;
   try {
     download("stepstare.plan", await client().planMission(lastRequest), "application/json");
-    say("Mission written: stepstare.plan (QGroundControl; the vehicle's gimbal must be a roll–pitch one for these footprints).");
+    say("Mission written: stepstare.plan (QGroundControl; the vehicle's gimbal must have the plan's kinematics for these footprints).");
   } catch (e) {
     say(explain(e), "error");
   }
