@@ -57,7 +57,7 @@ pub fn table(results: &[KindsResult], command: &str) -> String {
     let _ = writeln!(
         out,
         "AHG for each `gimbal.kind` on the reproduction dataset's ROIs in the Table 1 scene: `pitch_roll` planned as the roll-pitch \
-problem a quarter turn on with the sensor transposed, `yaw_pitch` in rings about the nadir point (`coverage/rings.rs`). Cells and time \
+problem a quarter turn on with the sensor transposed, `yaw_pitch` in rings about the nadir point (`coverage/rings/`). Cells and time \
 against `roll_pitch` on the same ROI; CR by exact clipping; time is validation, the estimate and the cells, one run. Produced by `{command}`.\n"
     );
     let _ =

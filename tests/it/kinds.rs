@@ -132,35 +132,43 @@ fn pitch_roll_plans_cover_the_reproduction_rois_with_their_own_footprints() {
     assert!(ratio < 1.25, "pitch_roll needs {ratio} × the cells of roll_pitch");
 }
 
-#[test]
-fn a_roll_pitch_plan_flown_on_a_pitch_roll_gimbal_leaves_gaps() {
-    // The same lines of sight, the image turned about them: the feature is
-    // needed. Each roll_pitch cell is aimed by a pitch_roll gimbal.
+/// Each reproduction ROI's `roll_pitch` plan with every stare aimed along
+/// its line of sight by a gimbal of `kind` (`angles` gives that kind's
+/// angles for a line of sight): how many plans leave gaps, the mean
+/// coverage, and the plans.
+fn flown_on(kind: &str, angles: fn(&Vector3<f64>) -> Value) -> (usize, f64, usize) {
     let data = generate(5, 1).expect("the dataset fills");
-    let mut gapped = 0;
+    let (mut gapped, mut mean) = (0, 0.0);
     for s in &data {
-        let roi = roi_json(&s.roi);
-        let (_, v) = answer(&request("roll_pitch", roi, json!({})));
+        let (_, v) = answer(&request("roll_pitch", roi_json(&s.roi), json!({})));
         let fps: Vec<_> = v["cells"]
             .as_array()
             .unwrap()
             .iter()
             .map(|c| {
                 let [_, _, los] = camera_of("roll_pitch", c);
-                // pitch_roll angles for this line of sight: sin(phi) = y, tan(theta) = x / z.
-                let (roll, pitch) = (los.y.asin(), los.x.atan2(los.z));
-                let aimed = json!({"pitch_deg": pitch.to_degrees(), "roll_deg": roll.to_degrees()});
-                let axes = camera_of("pitch_roll", &aimed);
+                let axes = camera_of(kind, &angles(&los));
                 assert!((axes[2] - los).norm() < 1e-12);
                 footprint(&axes, 20.0)
             })
             .collect();
-        if uncovered(&validate_roi(&s.roi).unwrap(), &fps) > 1e-6 {
+        let gap = uncovered(&validate_roi(&s.roi).unwrap(), &fps);
+        mean += (1.0 - gap) / data.len() as f64;
+        if gap > 1e-6 {
             gapped += 1;
         }
     }
-    eprintln!("{gapped} of {} roll_pitch plans leave gaps on a pitch_roll gimbal", data.len());
-    assert!(gapped * 2 > data.len(), "only {gapped} of {} plans leave gaps", data.len());
+    (gapped, mean, data.len())
+}
+
+#[test]
+fn a_roll_pitch_plan_flown_on_a_pitch_roll_gimbal_leaves_gaps() {
+    // The same lines of sight, the image turned about them: the feature is
+    // needed. pitch_roll angles for a line of sight: sin(phi) = y, tan(theta) = x / z.
+    let (gapped, _, n) =
+        flown_on("pitch_roll", |los| json!({"pitch_deg": los.x.atan2(los.z).to_degrees(), "roll_deg": los.y.asin().to_degrees()}));
+    eprintln!("{gapped} of {n} roll_pitch plans leave gaps on a pitch_roll gimbal");
+    assert!(gapped * 2 > n, "only {gapped} of {n} plans leave gaps");
 }
 
 #[test]
@@ -290,31 +298,10 @@ fn every_ground_sample_of_a_yaw_pitch_region_lies_in_some_frustum() {
 fn a_roll_pitch_plan_flown_on_a_pan_tilt_gimbal_leaves_gaps() {
     // The measurement: each roll_pitch stare aimed at its ground
     // point by a yaw_pitch gimbal turns its image about the line of sight.
-    let data = generate(5, 1).expect("the dataset fills");
-    let mut gapped = 0;
-    let mut mean = 0.0;
-    for s in &data {
-        let (_, v) = answer(&request("roll_pitch", roi_json(&s.roi), json!({})));
-        let fps: Vec<_> = v["cells"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|c| {
-                let [_, _, los] = camera_of("roll_pitch", c);
-                let aimed = json!({"pitch_deg": (-los.z).asin().to_degrees(), "yaw_deg": los.y.atan2(los.x).to_degrees()});
-                let axes = camera_of("yaw_pitch", &aimed);
-                assert!((axes[2] - los).norm() < 1e-12);
-                footprint(&axes, 20.0)
-            })
-            .collect();
-        let gap = uncovered(&validate_roi(&s.roi).unwrap(), &fps);
-        mean += (1.0 - gap) / data.len() as f64;
-        if gap > 1e-6 {
-            gapped += 1;
-        }
-    }
-    eprintln!("{gapped} of {} roll_pitch plans leave gaps on a yaw_pitch gimbal; mean coverage {mean:.4}", data.len());
-    assert!(gapped * 2 > data.len(), "only {gapped} of {} plans leave gaps", data.len());
+    let (gapped, mean, n) =
+        flown_on("yaw_pitch", |los| json!({"pitch_deg": (-los.z).asin().to_degrees(), "yaw_deg": los.y.atan2(los.x).to_degrees()}));
+    eprintln!("{gapped} of {n} roll_pitch plans leave gaps on a yaw_pitch gimbal; mean coverage {mean:.4}");
+    assert!(gapped * 2 > n, "only {gapped} of {n} plans leave gaps");
 }
 
 #[test]
