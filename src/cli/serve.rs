@@ -122,28 +122,32 @@ fn init_logs(format: LogFormat) {
     }
 }
 
-async fn stop_signal() {
-    let ctrl_c = async {
+/// Resolves at SIGTERM or SIGINT (Ctrl-C). The handlers are registered
+/// when this is called, not when the future is first polled: the serve
+/// loop may poll it only after answering the first requests, and a stop
+/// arriving before then would otherwise kill the process outright.
+#[cfg(unix)]
+fn stop_signal() -> std::io::Result<impl std::future::Future<Output = ()>> {
+    use tokio::signal::unix::{SignalKind, signal};
+    let mut term = signal(SignalKind::terminate())?;
+    let mut interrupt = signal(SignalKind::interrupt())?;
+    Ok(async move {
+        tokio::select! { _ = term.recv() => {}, _ = interrupt.recv() => {} }
+    })
+}
+
+/// Resolves at Ctrl-C.
+#[cfg(not(unix))]
+fn stop_signal() -> std::io::Result<impl std::future::Future<Output = ()>> {
+    Ok(async {
         let _ = tokio::signal::ctrl_c().await;
-    };
-    #[cfg(unix)]
-    let term = async {
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
-            Ok(mut s) => {
-                s.recv().await;
-            }
-            Err(_) => std::future::pending::<()>().await,
-        }
-    };
-    #[cfg(not(unix))]
-    let term = std::future::pending::<()>();
-    tokio::select! { _ = ctrl_c => {}, _ = term => {} }
+    })
 }
 
 /// Resolves when the server should stop accepting and drain: `delay` after
 /// the stop signal, during which `/readyz` already answers 503.
-async fn shutdown_signal(state: AppState, delay: std::time::Duration) {
-    stop_signal().await;
+async fn shutdown_signal(stop: impl std::future::Future<Output = ()>, state: AppState, delay: std::time::Duration) {
+    stop.await;
     state.begin_shutdown();
     if delay.is_zero() {
         tracing::info!("shutdown signal received; draining");
@@ -201,11 +205,12 @@ pub fn run(args: ServeArgs) -> ExitCode {
     let drain = std::time::Duration::from_millis(args.drain_timeout_ms);
     let delay = std::time::Duration::from_millis(args.shutdown_delay_ms);
     let result = rt.block_on(async move {
+        let stop = stop_signal()?;
         let listener = tokio::net::TcpListener::bind(&args.listen).await?;
         let addr = listener.local_addr()?;
         tracing::info!(%addr, database = %args.database, "listening on http://{addr}");
         let state = AppState::new(store, cfg);
-        stepstare::api::http::run(listener, state.clone(), shutdown_signal(state, delay), drain).await
+        stepstare::api::http::run(listener, state.clone(), shutdown_signal(stop, state, delay), drain).await
     });
     // Planning jobs still running after the drain deadline were cancelled
     // with their requests; do not wait for them (a runtime's drop would).
