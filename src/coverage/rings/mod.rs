@@ -6,7 +6,7 @@
 //! disk at nadir, and a yaw turns a footprint about the nadir point
 //! without changing its shape. For a ring `r1 ≤ ρ ≤ r2` and a pitch `θ`
 //! the inscribed band of the paper becomes the widest sector
-//! `|α| ≤ w` of the ring inside the footprint at yaw 0 ([`half_width`]:
+//! `|α| ≤ w` of the ring inside the footprint at yaw 0 (`sector.rs`:
 //! both bounding arcs inside the convex footprint, which then holds their
 //! hull and so the sector). The zonal caliper is the ROI's yaw range in
 //! the ring, exactly (the angles its boundary there sweeps); the stares of a ring step by at most `2w`
@@ -22,7 +22,7 @@ use crate::budget::Budget;
 use crate::field::{Axis, Field, Invalid, Reason};
 use crate::geometry::Orientation;
 use polar::{Local, wrap};
-use sector::{best_pitch, ring_reach};
+use sector::{Samples, best_pitch, ring_reach};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Outer radii tried for each ring.
@@ -63,11 +63,13 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
                 "the ROI reaches so far from the nadir point that no pitch within the limits covers its next ring (too close to the horizon)",
             ));
         }
-        // The outer radius covering the most radius per stare.
-        // Coarse steps over (r1, top], then finer ones about the best.
+        // The outer radius covering the most radius per stare, each
+        // candidate scored at its best sampled pitch: coarse steps over
+        // (r1, top], then finer ones about the best.
         let mut choice = (f64::INFINITY, top, 0.0, 0.0);
+        let samples = Samples::new(scene, lo, hi, r1);
         let try_r2 = |r2: f64, choice: &mut (f64, f64, f64, f64)| {
-            let (theta, w) = best_pitch(scene, lo, hi, r1, r2);
+            let (theta, w) = samples.best(scene, lo, hi, r2);
             if w > 0.0 {
                 let score = local.estimate(r1, r2, w).max(1) as f64 / (r2.min(far) - r1).max(1e-9);
                 if score < choice.0 || (score == choice.0 && r2 > choice.1) {
@@ -88,10 +90,13 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
                 }
             }
         }
-        let (_, r2, theta, w) = choice;
+        let (_, r2, sampled, w) = choice;
         if w <= 0.0 {
             return Err(roi_refused("no pitch within the limits covers the ROI's ring (too close to the horizon)"));
         }
+        // The chosen ring's pitch refined (never narrower than sampled).
+        let refined = best_pitch(scene, lo, hi, r1, r2);
+        let (theta, w) = if refined.1 >= w { refined } else { (sampled, w) };
         let ranges = local.yaw_ranges(r1, r2);
         if w >= PI && !ranges.is_empty() {
             // The whole ring in one stare, at any yaw.

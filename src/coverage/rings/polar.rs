@@ -6,19 +6,29 @@ use super::stares_for;
 use crate::coverage::Scene;
 use crate::geometry::{Roi, circumscribed, ring, roi_polygon};
 use std::f64::consts::{PI, TAU};
+use std::sync::OnceLock;
 
 /// Rays of the polar raster that steers the ring widths.
 const RAYS: usize = 720;
+/// Words of the raster's bit set.
+const WORDS: usize = RAYS.div_ceil(64);
 /// Sides of the polygon a circular ROI is planned as.
-const RING_CIRCLE_SEGMENTS: usize = 128;
+const RING_CIRCLE_SEGMENTS: usize = 64;
 
 /// The ROI in the body-aligned ground frame around the nadir point.
 pub(super) struct Local {
     /// Every ring of the ROI (outer rings and holes) as edges `(a, b)`.
     edges: Vec<([f64; 2], [f64; 2])>,
+    /// Each edge's nearest and farthest distance from the nadir point:
+    /// a ring meets only the edges whose span overlaps it.
+    spans: Vec<[f64; 2]>,
     /// Along each ray of the raster, the nearest and farthest ROI point
-    /// (empty rays have `[∞, −∞]`): holes are ignored, the count only steers.
-    raster: Vec<[f64; 2]>,
+    /// (`∞` and `−∞` on rays that miss it): holes are ignored, the count
+    /// only steers.
+    near: Vec<f64>,
+    far: Vec<f64>,
+    /// The words of the raster's bit set that hold a ray meeting the ROI.
+    words: Vec<usize>,
 }
 
 impl Local {
@@ -39,11 +49,10 @@ impl Local {
                 }
             }
         }
-        let raster = raster(&edges)
-            .into_iter()
-            .map(|iv| [iv.first().map_or(f64::INFINITY, |i| i[0]), iv.last().map_or(f64::NEG_INFINITY, |i| i[1])])
-            .collect();
-        Local { edges, raster }
+        let (near, far): (Vec<f64>, Vec<f64>) = raster(&edges).into_iter().map(|[a, b]| (a, b)).unzip();
+        let words = (0..WORDS).filter(|&i| (i * 64..RAYS.min(i * 64 + 64)).any(|k| near[k] <= far[k])).collect();
+        let spans = edges.iter().map(|&(a, b)| [segment_distance(a, b), norm(a).max(norm(b))]).collect();
+        Local { edges, spans, near, far, words }
     }
 
     /// Whether `p` lies inside the ROI (even–odd over every ring).
@@ -59,15 +68,25 @@ impl Local {
 
     /// Nearest and farthest ROI distance from the nadir point.
     pub(super) fn radii(&self) -> (f64, f64) {
-        let near = self.edges.iter().map(|&(a, b)| segment_distance(a, b)).fold(f64::INFINITY, f64::min);
-        let far = self.edges.iter().map(|&(a, _)| a[0].hypot(a[1])).fold(0.0, f64::max);
+        let near = self.spans.iter().map(|s| s[0]).fold(f64::INFINITY, f64::min);
+        let far = self.spans.iter().map(|s| s[1]).fold(0.0, f64::max);
         (if self.contains([0.0, 0.0]) { 0.0 } else { near }, far)
     }
 
     /// Stares a ring of half-width `w` would need, by the raster.
     pub(super) fn estimate(&self, r1: f64, r2: f64, w: f64) -> usize {
-        let occupied: Vec<bool> = self.raster.iter().map(|i| i[0] <= r2 && i[1] >= r1).collect();
-        runs(&occupied).iter().map(|&(_, len)| stares_for(len, w)).sum()
+        // Runs the radius candidates many times a ring: rays as bits.
+        let mut bits = [0u64; WORDS];
+        for &i in &self.words {
+            let rays = i * 64..RAYS.min(i * 64 + 64);
+            let mut word = 0;
+            for (k, (&a, &b)) in self.near[rays.clone()].iter().zip(&self.far[rays]).enumerate() {
+                word |= u64::from((a <= r2) & (b >= r1)) << k;
+            }
+            bits[i] = word;
+        }
+        let step = TAU / RAYS as f64;
+        runs(&bits).map_or(0, |rs| rs.iter().map(|&(_, len)| stares_for(len as f64 * step, w)).sum())
     }
 
     /// The ROI's yaw ranges within the ring `[r1, r2]`, exactly: the angles
@@ -83,7 +102,10 @@ impl Local {
         // Widened a little either way: the ranges may only grow.
         let (lo, hi) = (r1 * (1.0 - 1e-12), r2 * (1.0 + 1e-12));
         let mut sweeps = Vec::new();
-        for &(a, b) in &self.edges {
+        for (&(a, b), span) in self.edges.iter().zip(&self.spans) {
+            if span[1] < lo || span[0] > hi {
+                continue;
+            }
             for (t0, t1) in within_ring(a, b, lo, hi) {
                 let (p, q) = (lerp(a, b, t0), lerp(a, b, t1));
                 if segment_distance(p, q) <= 0.0 {
@@ -100,7 +122,10 @@ impl Local {
                 continue;
             }
             let mut cuts: Vec<f64> = Vec::new();
-            for &(a, b) in &self.edges {
+            for (&(a, b), span) in self.edges.iter().zip(&self.spans) {
+                if span[1] < r || span[0] > r {
+                    continue;
+                }
                 for t in circle_crossings(a, b, r) {
                     let p = lerp(a, b, t);
                     cuts.push(p[1].atan2(p[0]));
@@ -131,19 +156,21 @@ fn lerp(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
 }
 
 /// The roots in `[0, 1]` of `|a + t (b − a)|² = r²`.
-fn circle_crossings(a: [f64; 2], b: [f64; 2], r: f64) -> Vec<f64> {
+fn circle_crossings(a: [f64; 2], b: [f64; 2], r: f64) -> impl Iterator<Item = f64> {
     let e = [b[0] - a[0], b[1] - a[1]];
     let (qa, qb, qc) = (e[0] * e[0] + e[1] * e[1], 2.0 * (a[0] * e[0] + a[1] * e[1]), a[0] * a[0] + a[1] * a[1] - r * r);
     let disc = qb * qb - 4.0 * qa * qc;
-    if qa <= 0.0 || disc < 0.0 {
-        return vec![];
-    }
-    let s = disc.sqrt();
-    [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)].into_iter().filter(|t| (0.0..=1.0).contains(t)).collect()
+    let roots = if qa <= 0.0 || disc < 0.0 {
+        [f64::NAN; 2]
+    } else {
+        let s = disc.sqrt();
+        [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)]
+    };
+    roots.into_iter().filter(|t| (0.0..=1.0).contains(t))
 }
 
 /// The parameter intervals of the segment `ab` within `lo ≤ |p| ≤ hi`.
-fn within_ring(a: [f64; 2], b: [f64; 2], lo: f64, hi: f64) -> Vec<(f64, f64)> {
+fn within_ring(a: [f64; 2], b: [f64; 2], lo: f64, hi: f64) -> impl Iterator<Item = (f64, f64)> {
     let e = [b[0] - a[0], b[1] - a[1]];
     let (qa, qb, qc) = (e[0] * e[0] + e[1] * e[1], 2.0 * (a[0] * e[0] + a[1] * e[1]), a[0] * a[0] + a[1] * a[1]);
     // |p|² = qa t² + qb t + qc is convex in t: below a level on one interval.
@@ -158,22 +185,34 @@ fn within_ring(a: [f64; 2], b: [f64; 2], lo: f64, hi: f64) -> Vec<(f64, f64)> {
         let s = disc.sqrt();
         Some(((-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)))
     };
-    let Some((o0, o1)) = below(hi) else { return vec![] };
-    let (o0, o1) = (o0.max(0.0), o1.min(1.0));
-    if o0 > o1 {
-        return vec![];
-    }
-    match below(lo).filter(|_| lo > 0.0) {
-        Some((i0, i1)) if i1 > o0 && i0 < o1 => [(o0, i0.min(o1)), (i1.max(o0), o1)].into_iter().filter(|(x, y)| y >= x).collect(),
-        _ => vec![(o0, o1)],
-    }
+    let none = (1.0, 0.0);
+    let parts = match below(hi).map(|(o0, o1)| (o0.max(0.0), o1.min(1.0))) {
+        Some((o0, o1)) if o0 <= o1 => match below(lo).filter(|_| lo > 0.0) {
+            Some((i0, i1)) if i1 > o0 && i0 < o1 => [(o0, i0.min(o1)), (i1.max(o0), o1)],
+            _ => [(o0, o1), none],
+        },
+        _ => [none, none],
+    };
+    parts.into_iter().filter(|(x, y)| y >= x)
 }
 
-/// Along each ray of the raster, the radial intervals inside the ROI
-/// (even–odd): every edge meets only the rays in its own sweep.
-fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<Vec<[f64; 2]>> {
+/// Along each ray of the raster, the nearest and farthest point inside
+/// the ROI (even–odd: an odd count of crossings puts the nadir point
+/// inside, nearest at 0), `[∞, −∞]` for none: every edge meets only the
+/// rays in its own sweep.
+fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<[f64; 2]> {
+    static RAY_DIRECTIONS: OnceLock<Vec<[f64; 2]>> = OnceLock::new();
     let step = TAU / RAYS as f64;
-    let mut hits: Vec<Vec<f64>> = vec![Vec::new(); RAYS];
+    let rays = RAY_DIRECTIONS.get_or_init(|| {
+        (0..RAYS)
+            .map(|k| {
+                let (s, c) = ((k as f64 + 0.5) * step - PI).sin_cos();
+                [s, c]
+            })
+            .collect()
+    });
+    // Per ray: nearest and farthest crossing, and the count's parity.
+    let mut hits = vec![([f64::INFINITY, f64::NEG_INFINITY], false); RAYS];
     for &(a, b) in edges {
         let a0 = a[1].atan2(a[0]);
         let d = wrap(b[1].atan2(b[0]) - a0);
@@ -181,11 +220,11 @@ fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<Vec<[f64; 2]>> {
         // The rays whose angle lies in the sweep, one more either way.
         let first = ((from + PI) / step - 0.5).floor() as i64 - 1;
         let count = (len / step).ceil() as i64 + 3;
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
         for k in first..first + count {
             let k = k.rem_euclid(RAYS as i64) as usize;
-            let (s, c) = ((k as f64 + 0.5) * step - PI).sin_cos();
+            let [s, c] = rays[k];
             // Solve t u = a + j (b − a), t ≥ 0, 0 ≤ j < 1.
-            let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
             let den = c * ey - s * ex;
             if den.abs() < 1e-300 {
                 continue;
@@ -193,36 +232,14 @@ fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<Vec<[f64; 2]>> {
             let t = (a[0] * ey - a[1] * ex) / den;
             let j = (a[0] * s - a[1] * c) / den;
             if t >= 0.0 && (0.0..1.0).contains(&j) {
-                hits[k].push(t);
+                let (range, odd) = &mut hits[k];
+                range[0] = range[0].min(t);
+                range[1] = range[1].max(t);
+                *odd = !*odd;
             }
         }
     }
-    hits.into_iter()
-        .map(|mut h| {
-            h.sort_by(f64::total_cmp);
-            let mut out = Vec::new();
-            let mut it = h.iter().copied();
-            if h.len() % 2 == 1 {
-                out.push([0.0, it.next().unwrap_or(0.0)]);
-            }
-            while let (Some(a), Some(b)) = (it.next(), it.next()) {
-                out.push([a, b]);
-            }
-            out
-        })
-        .collect()
-}
-
-/// `a ∈ [−3π, 3π)` as an angle in `[0, 2π)` (cheaper than `rem_euclid`).
-#[inline]
-pub(super) fn turn(a: f64) -> f64 {
-    if a < 0.0 {
-        if a + TAU < 0.0 { a + 2.0 * TAU } else { a + TAU }
-    } else if a >= TAU {
-        a - TAU
-    } else {
-        a
-    }
+    hits.into_iter().map(|(range, odd)| if odd { [0.0, range[1]] } else { range }).collect()
 }
 
 /// `a` wrapped to `(-π, π]`.
@@ -236,32 +253,51 @@ fn segment_distance(a: [f64; 2], b: [f64; 2]) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let len2 = dx * dx + dy * dy;
     let t = if len2 > 0.0 { (-(a[0] * dx + a[1] * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    (a[0] + t * dx).hypot(a[1] + t * dy)
+    norm([a[0] + t * dx, a[1] + t * dy])
 }
 
-/// Runs of occupied raster rays as `(start, length)` arcs, a full turn as
-/// one arc.
-fn runs(occupied: &[bool]) -> Vec<(f64, f64)> {
-    let n = occupied.len();
-    let step = TAU / n as f64;
-    if occupied.iter().all(|&o| o) {
-        return vec![(-PI, TAU)];
+/// `|p|` (no overflow to guard against at ground distances, unlike `hypot`'s).
+fn norm(p: [f64; 2]) -> f64 {
+    (p[0] * p[0] + p[1] * p[1]).sqrt()
+}
+
+/// The first ray from `from` whose bit is `set`, or [`RAYS`].
+fn next_ray(bits: &[u64; WORDS], from: usize, set: bool) -> usize {
+    let mut i = from / 64;
+    let mut mask = !0u64 << (from % 64);
+    while i < WORDS {
+        let word = if set { bits[i] } else { !bits[i] } & mask;
+        if word != 0 {
+            return (i * 64 + word.trailing_zeros() as usize).min(RAYS);
+        }
+        i += 1;
+        mask = !0;
     }
-    let Some(gap) = occupied.iter().position(|&o| !o) else { return vec![] };
-    let mut out = Vec::new();
-    let mut start = None;
-    for k in 1..=n {
-        let i = (gap + k) % n;
-        match (occupied[i], start) {
-            (true, None) => start = Some(k),
-            (false, Some(s)) => {
-                out.push((-PI + ((gap + s) % n) as f64 * step, (k - s) as f64 * step));
-                start = None;
-            }
-            _ => {}
+    RAYS
+}
+
+/// Runs of occupied raster rays as `(first ray, rays)`, joined across
+/// the turn; one run of [`RAYS`] for a full turn; `None` for none.
+fn runs(bits: &[u64; WORDS]) -> Option<Vec<(usize, usize)>> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    let mut k = 0;
+    loop {
+        let s = next_ray(bits, k, true);
+        if s >= RAYS {
+            break;
+        }
+        let e = next_ray(bits, s, false);
+        out.push((s, e - s));
+        k = e;
+    }
+    if out.len() > 1 && out[0].0 == 0 {
+        let last = out[out.len() - 1];
+        if last.0 + last.1 == RAYS {
+            out.pop();
+            out[0] = (last.0, last.1 + out[0].1);
         }
     }
-    out
+    (!out.is_empty()).then_some(out)
 }
 
 /// Arcs `(start, length ≥ 0)` joined into disjoint ones; a full turn when

@@ -1,80 +1,98 @@
 //! The paper's inscribed band for a ring: the widest sector of the ring
 //! inside a pan–tilt footprint, and the pitch that makes it widest.
 
-use super::polar::turn;
 use crate::coverage::{MARGIN, Scene};
 use crate::geometry::{GimbalKind, HORIZON_TOLERANCE, Orientation};
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::FRAC_PI_2;
 
+/// Pitches sampled per inner radius to score its outer-radius candidates.
+const RING_SAMPLES: usize = 16;
 /// Pitches sampled before the golden-section refinement.
-const PITCH_SAMPLES: usize = 6;
-/// Golden-section steps after the samples (the bracket shrinks 0.618× each).
-const GOLDEN_STEPS: usize = 14;
+const PITCH_SAMPLES: usize = 4;
+/// Golden-section steps after the samples (the bracket shrinks 0.618×
+/// each).
+const GOLDEN_STEPS: usize = 8;
 
-/// One edge of a footprint as a half-plane `n · p ≤ c`, with `|n|` and the
-/// direction of `n` kept for the circle tests.
-#[derive(Debug, Clone, Copy, Default)]
-struct Edge {
+/// The footprint at yaw 0, which is symmetric about the ray of yaw 0 (the
+/// width axis is horizontal, so the near and far image edges meet the
+/// ground on lines across the ray): its near and far edges `x = near`,
+/// `x = far` in the body-aligned ground frame, and its upper side edge as
+/// the half-plane `n · p ≤ c` with `n` a unit normal pointing away from
+/// the ray.
+#[derive(Debug, Clone, Copy)]
+struct Trapezoid {
+    near: f64,
+    far: f64,
     n: [f64; 2],
     c: f64,
-    norm: f64,
-    phi: f64,
 }
 
-/// The footprint at pitch `theta` and yaw 0 in the body-aligned ground
-/// frame, as the half-planes of its counter-clockwise edges; `None` when a
-/// corner does not meet the ground.
-fn footprint(scene: &Scene, theta: f64) -> Option<[Edge; 4]> {
+/// The footprint at pitch `theta` and yaw 0; `None` when a corner does
+/// not meet the ground.
+fn footprint(scene: &Scene, theta: f64) -> Option<Trapezoid> {
     let r = GimbalKind::YawPitch.rotation(Orientation { pitch: theta, roll: 0.0 });
     let h = scene.platform().altitude;
-    let mut q = [[0.0; 2]; 4];
-    for (slot, c) in q.iter_mut().zip(scene.camera().sensor_corners()) {
+    // The corners right of the ray (the width axis is the body's right at
+    // yaw 0), nearer first; the other two mirror them.
+    let mut q = [[0.0; 2]; 2];
+    let right = scene.camera().sensor_corners().into_iter().filter(|c| c.y > 0.0);
+    for (slot, c) in q.iter_mut().zip(right) {
         let d = r * c;
-        if d.z <= HORIZON_TOLERANCE * d.norm() {
+        if d.z <= 0.0 || d.z * d.z <= HORIZON_TOLERANCE * HORIZON_TOLERANCE * d.norm_squared() {
             return None;
         }
         *slot = [h * d.x / d.z, h * d.y / d.z];
     }
-    let area: f64 = (0..4).map(|k| q[k][0] * q[(k + 1) % 4][1] - q[(k + 1) % 4][0] * q[k][1]).sum();
-    if area < 0.0 {
-        q.reverse();
+    let (a, b) = if q[0][0] <= q[1][0] { (q[0], q[1]) } else { (q[1], q[0]) };
+    let n = [a[1] - b[1], b[0] - a[0]];
+    let norm = (n[0] * n[0] + n[1] * n[1]).sqrt();
+    if norm <= 0.0 {
+        return None;
     }
-    let mut out = [Edge::default(); 4];
-    for k in 0..4 {
-        let (a, b) = (q[k], q[(k + 1) % 4]);
-        let n = [b[1] - a[1], a[0] - b[0]];
-        out[k] = Edge { n, c: n[0] * a[0] + n[1] * a[1], norm: n[0].hypot(n[1]), phi: n[1].atan2(n[0]) };
-    }
-    Some(out)
+    let n = [n[0] / norm, n[1] / norm];
+    Some(Trapezoid { near: a[0], far: b[0], n, c: n[0] * a[0] + n[1] * a[1] })
 }
 
-/// How far the circle of radius `r` stays inside the half-planes from
-/// yaw 0 either way: `π` for all of it, `None` when `(r, 0)` is outside.
-fn arc_inside(planes: &[Edge; 4], r: f64) -> Option<f64> {
-    let mut w = PI;
-    for e in planes {
-        if e.n[0] * r > e.c {
+impl Trapezoid {
+    /// The cosine of how far the circle of radius `r` stays inside from
+    /// yaw 0 either way (−1 for all of it), `None` when `(r, 0)` is
+    /// outside. By the symmetry the upper half decides, and the arc from
+    /// `(r, 0)` leaves first through the near edge or the upper side: the
+    /// far edge holds all of it once it holds `(r, 0)`, and the lower
+    /// side meets the upper half only beyond the near or the far edge.
+    fn arc_cos(&self, r: f64) -> Option<f64> {
+        if r > self.far || r < self.near || self.n[0] * r > self.c {
             return None;
         }
-        let a = r * e.norm;
-        if a <= e.c {
-            continue;
+        if r <= 0.0 {
+            return Some(-1.0);
         }
-        let beta = (e.c / a).clamp(-1.0, 1.0).acos();
-        // The circle leaves the half-plane on (φ − β, φ + β).
-        w = w.min(turn(e.phi - beta)).min(turn(-(e.phi + beta)));
+        // Near edge: r cos α ≥ near.
+        let near = (self.near / r).max(-1.0);
+        // Side: r cos(α − φ) ≤ c leaves at α = φ − acos(c / r), with
+        // (cos φ, sin φ) = n and φ − acos(c / r) in [0, π] since (r, 0) is in.
+        let u = self.c / r;
+        let side = if u >= 1.0 { -1.0 } else { self.n[0] * u + self.n[1] * (1.0 - u * u).max(0.0).sqrt() };
+        Some(near.max(side))
     }
-    Some(w)
 }
 
-/// The half-width of the ring `[r1, r2]`'s widest sector inside the
-/// footprint at pitch `theta` (0 when there is none).
-fn half_width(scene: &Scene, theta: f64, r1: f64, r2: f64) -> f64 {
-    let Some(planes) = footprint(scene, theta) else { return 0.0 };
-    match (arc_inside(&planes, r1), arc_inside(&planes, r2)) {
-        (Some(a), Some(b)) => (a.min(b) - MARGIN).max(0.0),
-        _ => 0.0,
+/// The cosine of the half-width of the ring `[r1, r2]`'s widest sector
+/// inside the footprint at pitch `theta`; above 1 when there is none.
+/// Both bounding arcs inside the convex footprint put their hull, and so
+/// the sector, inside it.
+fn half_width_cos(scene: &Scene, theta: f64, r1: f64, r2: f64) -> f64 {
+    let Some(t) = footprint(scene, theta) else { return 2.0 };
+    match (t.arc_cos(r1), t.arc_cos(r2)) {
+        (Some(a), Some(b)) => a.max(b),
+        _ => 2.0,
     }
+}
+
+/// The half-width whose cosine is `k` (0 when there is none), less the
+/// margin.
+fn from_cos(k: f64) -> f64 {
+    if k >= 1.0 { 0.0 } else { (k.max(-1.0).acos() - MARGIN).max(0.0) }
 }
 
 /// The pitches whose footprint spans the ring `[r1, r2]` along its own
@@ -102,22 +120,66 @@ pub(super) fn ring_reach(scene: &Scene, hi: f64, r1: f64) -> f64 {
     if depression <= 0.0 { f64::INFINITY } else { h / depression.tan() }
 }
 
+/// Footprints sampled once per inner radius `r1` over the pitches any
+/// ring from it can use (the union of its candidates' pitch windows),
+/// each with its arc cosine at `r1`: scoring an outer radius then costs
+/// one new footprint, at its own window's start.
+pub(super) struct Samples {
+    r1: f64,
+    at: Vec<(f64, Trapezoid, f64)>,
+}
+
+impl Samples {
+    pub(super) fn new(scene: &Scene, lo: f64, hi: f64, r1: f64) -> Samples {
+        let mut at = Vec::with_capacity(RING_SAMPLES + 1);
+        // The window of the narrowest ring from r1 holds every other's.
+        if let Some((a, b)) = pitch_window(scene, lo, hi, r1, r1) {
+            for k in 0..=RING_SAMPLES {
+                let t = a + (b - a) * k as f64 / RING_SAMPLES as f64;
+                if let Some(tr) = footprint(scene, t)
+                    && let Some(k1) = tr.arc_cos(r1)
+                {
+                    at.push((t, tr, k1));
+                }
+            }
+        }
+        Samples { r1, at }
+    }
+
+    /// The best sampled pitch for the ring `[r1, r2]` and its half-width
+    /// (0 when none serves).
+    pub(super) fn best(&self, scene: &Scene, lo: f64, hi: f64, r2: f64) -> (f64, f64) {
+        let Some((a, b)) = pitch_window(scene, lo, hi, self.r1, r2) else { return (lo, 0.0) };
+        let mut best = (a, half_width_cos(scene, a, self.r1, r2));
+        for &(t, tr, k1) in &self.at {
+            if (a..=b).contains(&t)
+                && let Some(k2) = tr.arc_cos(r2)
+                && k1.max(k2) < best.1
+            {
+                best = (t, k1.max(k2));
+            }
+        }
+        (best.0, from_cos(best.1))
+    }
+}
+
 /// The pitch giving the ring its widest sector within `[lo, hi]`, and
 /// that half-width: sampled over the pitch window, then refined by
-/// golden sections.
+/// golden sections (on the half-width's cosine, which is smallest where
+/// it is widest).
 pub(super) fn best_pitch(scene: &Scene, lo: f64, hi: f64, r1: f64, r2: f64) -> (f64, f64) {
     let Some((lo, hi)) = pitch_window(scene, lo, hi, r1, r2) else { return (lo, 0.0) };
-    let f = |t: f64| half_width(scene, t, r1, r2);
+    let f = |t: f64| half_width_cos(scene, t, r1, r2);
     let step = (hi - lo) / PITCH_SAMPLES as f64;
-    let (mut best, mut bw) = (lo, f(lo));
+    let (mut best, mut bk) = (lo, f(lo));
     for k in 1..=PITCH_SAMPLES {
         let t = lo + step * k as f64;
-        let w = f(t);
-        if w > bw {
-            (best, bw) = (t, w);
+        let v = f(t);
+        if v < bk {
+            (best, bk) = (t, v);
         }
     }
-    if bw <= 0.0 {
+    if bk >= 1.0 {
         return (best, 0.0);
     }
     let g = (5f64.sqrt() - 1.0) / 2.0;
@@ -125,7 +187,7 @@ pub(super) fn best_pitch(scene: &Scene, lo: f64, hi: f64, r1: f64, r2: f64) -> (
     let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
     let (mut f1, mut f2) = (f(x1), f(x2));
     for _ in 0..GOLDEN_STEPS {
-        if f1 >= f2 {
+        if f1 <= f2 {
             (b, x2, f2) = (x2, x1, f1);
             x1 = b - g * (b - a);
             f1 = f(x1);
@@ -135,14 +197,15 @@ pub(super) fn best_pitch(scene: &Scene, lo: f64, hi: f64, r1: f64, r2: f64) -> (
             f2 = f(x2);
         }
     }
-    let (t, w) = if f1 >= f2 { (x1, f1) } else { (x2, f2) };
-    if w > bw { (t, w) } else { (best, bw) }
+    let (t, k) = if f1 <= f2 { (x1, f1) } else { (x2, f2) };
+    if k < bk { (t, from_cos(k)) } else { (best, from_cos(bk)) }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+    use std::f64::consts::PI;
 
     fn scene() -> Scene {
         let roi = RoiShape::Circle { center: [0.0, 3000.0], radius: 500.0 };
