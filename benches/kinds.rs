@@ -6,12 +6,14 @@
 //! Criterion times each kind over the same 80 ROIs (one iteration plans
 //! all of them); afterwards the medians are read back and printed with each
 //! kind's ratio to `roll_pitch`, and a table of cells per kind by the ROI's
-//! distance from the nadir point, with every plan's coverage rate checked.
+//! distance from the nadir point, with every plan's coverage rate checked,
+//! and each kind's `fewest_cells` and `grid_fill` cells beside AHG's.
 
 use criterion::Criterion;
 use std::hint::black_box;
 use std::time::Duration;
 use stepstare::budget::Budget;
+use stepstare::coverage::Method;
 use stepstare::dataset::{Sample, generate};
 use stepstare::geometry::{GimbalKind, Platform, RoiShape};
 use stepstare::planner::{Equipment, Limits, Request, plan};
@@ -94,4 +96,27 @@ fn main() {
     }
     let r = |k: usize| all[k] as f64 / all[0] as f64;
     println!("| all | {} | {} | {:.3} | {:.3} | |", data.len(), all[0], r(1), r(2));
+
+    // Each kind's own methods: fewest_cells (a proven cover, checked
+    // here) and the grid_fill ablation against AHG, cells in all.
+    println!("\n| kind | ahg cells | fewest_cells | grid_fill | ROIs with grid_fill < ahg |");
+    println!("| --- | --- | --- | --- | --- |");
+    for kind in KINDS {
+        let mut sums = [0usize; 3];
+        let mut fewer = 0;
+        for s in &data {
+            let mut n = [0usize; 3];
+            for (k, method) in [Method::Ahg, Method::FewestCells, Method::GridFill].into_iter().enumerate() {
+                let req = Request { method, ..request(kind, &s.roi) };
+                let p = plan(&req, &limits, &budget).expect("plannable");
+                if method != Method::GridFill {
+                    assert!(p.coverage_rate >= 1.0 - 1e-9, "#{} {} {}: CR {}", s.id, kind.name(), method.name(), p.coverage_rate);
+                }
+                n[k] = p.coverage.cells.len();
+                sums[k] += n[k];
+            }
+            fewer += usize::from(n[2] < n[0]);
+        }
+        println!("| {} | {} | {} | {} | {fewer} |", kind.name(), sums[0], sums[1], sums[2]);
+    }
 }

@@ -14,6 +14,11 @@
 //! | [`Method::Sidewinder`] | nadir-footprint tiles on the ground | replanning sidewinder | yes |
 //! | [`Method::FewestCells`] | AHG's cells, then free | remove and repair, exact coverage after every move | yes |
 //!
+//! A `yaw_pitch` (pan–tilt) scene plans with AHG in rings about the nadir
+//! point (`rings/`), `fewest_cells` from those rings and `grid_fill` on
+//! fixed pitch and yaw steps (`rings/grid.rs`); the other methods refuse
+//! it on `gimbal.kind`.
+//!
 //! Every method also plans regions (concave polygons, holes, several
 //! parts; [`crate::geometry::Region`]): AHG and `grid_dco` through the
 //! slice components of `ahg/regions.rs`, the others through their
@@ -244,10 +249,15 @@ pub fn plan_within(method: Method, scene: &Scene, opts: &PlanOptions, budget: &B
     if scene.kind() == GimbalKind::YawPitch {
         let cov = match method {
             Method::Ahg => rings::plan(scene, opts, budget)?,
+            Method::GridFill => rings::grid::plan(scene, opts, budget)?,
+            Method::FewestCells => fewest::plan(scene, opts, budget)?,
             other => {
                 return Err(Invalid::says(
                     Field::Gimbal(GimbalField::Kind),
-                    format!("{} plans for the roll/pitch kinds only (for now); use \"ahg\" with a yaw_pitch gimbal", other.name()),
+                    format!(
+                        "{} plans for the roll/pitch kinds only; use \"ahg\", \"fewest_cells\" or \"grid_fill\" with a yaw_pitch gimbal",
+                        other.name()
+                    ),
                 )
                 .into());
             }

@@ -404,3 +404,39 @@ fn permute(p: &mut Vec<usize>, k: usize, f: &mut impl FnMut(&[usize])) {
         p.swap(k, i);
     }
 }
+
+/// The cells of a `yaw_pitch` plan of `roi` by `method`, with their
+/// footprints from the kind's own formulas.
+fn yaw_pitch_plan(roi: &RoiShape, method: &str) -> (usize, Vec<Vec<[f64; 2]>>) {
+    let mut body = request("yaw_pitch", roi_json(roi), json!({}));
+    body["method"] = json!(method);
+    body["path"] = json!("none");
+    let (_, v) = answer(&body);
+    let cells = v["cells"].as_array().unwrap();
+    (cells.len(), cells.iter().map(|c| footprint(&camera_of("yaw_pitch", c), 20.0)).collect())
+}
+
+#[test]
+fn yaw_pitch_fewest_cells_cover_with_fewer_and_grid_fill_needs_more() {
+    let data = generate(5, 1).expect("the dataset fills");
+    let (mut ahg, mut fewest, mut grid, mut grid_gaps) = (0, 0, 0, 0);
+    for s in &data {
+        let roi = validate_roi(&s.roi).unwrap();
+        let (n_ahg, _) = yaw_pitch_plan(&s.roi, "ahg");
+        let (n_fewest, fps) = yaw_pitch_plan(&s.roi, "fewest_cells");
+        let gap = uncovered(&roi, &fps);
+        assert!(gap <= 1e-9, "#{}: fewest_cells leaves {gap} of the ROI uncovered", s.id);
+        assert!(n_fewest <= n_ahg, "#{}: fewest_cells {n_fewest} > ahg {n_ahg}", s.id);
+        let (n_grid, fps) = yaw_pitch_plan(&s.roi, "grid_fill");
+        // Every kept footprint meets the ROI with positive area.
+        for fp in &fps {
+            let overlap = roi_polygon(&roi).intersection(&MultiPolygon::new(vec![ring(fp.iter().copied())])).unsigned_area();
+            assert!(overlap > 0.0, "#{}: a grid_fill footprint misses the ROI", s.id);
+        }
+        grid_gaps += usize::from(uncovered(&roi, &fps) > 1e-9);
+        (ahg, fewest, grid) = (ahg + n_ahg, fewest + n_fewest, grid + n_grid);
+        assert!(n_ahg <= n_grid, "#{}: ahg {n_ahg} > grid_fill {n_grid}", s.id);
+    }
+    eprintln!("yaw_pitch over {} ROIs: ahg {ahg}, fewest_cells {fewest}, grid_fill {grid} cells ({grid_gaps} grids with gaps)", data.len());
+    assert!(fewest < ahg, "fewest_cells saved nothing: {fewest} against {ahg}");
+}

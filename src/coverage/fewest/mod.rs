@@ -50,7 +50,7 @@
 
 use super::{Cell, Coverage, PlanError, PlanOptions, Scene, ahg::Strides, calipers, check_cells};
 use crate::budget::Budget;
-use crate::geometry::{ConvexCover, Orientation, RoiClipper, bbox, boxes_meet};
+use crate::geometry::{ConvexCover, GimbalKind, Orientation, RoiClipper, bbox, boxes_meet};
 use std::time::{Duration, Instant};
 
 mod bound;
@@ -212,7 +212,7 @@ impl Search<'_> {
         if !range.contains(o) || self.scene.cell_problem(o).is_some() {
             return None;
         }
-        let q = self.scene.platform().footprint(self.scene.camera(), o)?;
+        let q = self.scene.footprint(o)?;
         Some(shrunk(self.clipper.local_quads(&[q])[0]))
     }
 }
@@ -220,7 +220,8 @@ impl Search<'_> {
 /// Plan `scene` with as few cells as the bounded search finds, never more
 /// than AHG's and always covering completely.
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result<Coverage, PlanError> {
-    let ahg = calipers(scene, opts, Strides::Adaptive, budget)?;
+    let yaw_pitch = scene.kind() == GimbalKind::YawPitch;
+    let ahg = if yaw_pitch { super::rings::plan(scene, opts, budget)? } else { calipers(scene, opts, Strides::Adaptive, budget)? };
     let n = ahg.cells.len();
     if n <= 1 {
         return Ok(ahg);
@@ -231,11 +232,11 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
     // sensor's corners onto themselves, so its cells are a cover here too.
     let mut turned = *scene.platform();
     turned.heading += std::f64::consts::PI;
-    let mirrored = scene
-        .seen_from(*scene.camera(), turned)
-        .map_err(PlanError::from)
-        .and_then(|s| calipers(&s, opts, Strides::Adaptive, budget))
-        .ok()
+    // (A pan–tilt gimbal's rings turn with the body: no other start.)
+    let mirrored = (!yaw_pitch)
+        .then(|| scene.seen_from(*scene.camera(), turned))
+        .and_then(Result::ok)
+        .and_then(|s| calipers(&s, opts, Strides::Adaptive, budget).ok())
         .map(|c| Coverage {
             cells: c
                 .cells
@@ -300,7 +301,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
     let Some(cells) = best else { return Ok(ahg) };
     // The certificate on the real footprints (they contain the shrunk ones),
     // by the same routine as the answer's coverage rate.
-    let real: Vec<Quad> = cells.iter().filter_map(|c| scene.platform().footprint(scene.camera(), c.orientation)).collect();
+    let real: Vec<Quad> = cells.iter().filter_map(|c| scene.footprint(c.orientation)).collect();
     if real.len() != cells.len() || search.clipper.uncovered_within(&real, budget)? != 0.0 {
         return Ok(ahg);
     }

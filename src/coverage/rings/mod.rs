@@ -14,6 +14,7 @@
 //! pitch to cover the most radius per stare, estimated on a polar raster of
 //! the ROI: the estimate only steers, the cover is exact either way.
 
+pub(super) mod grid;
 mod polar;
 mod sector;
 
