@@ -61,6 +61,19 @@ impl GimbalKind {
         }
     }
 
+    /// The angles that point the boresight along `d` (body frame, any
+    /// length), the outer angle in `(−π, π]`: the inverse of the boresight
+    /// column of [`GimbalKind::rotation`] (`roll_pitch`: `(sin θ, cos θ
+    /// sin φ, cos θ cos φ)`; `pitch_roll`: `(sin θ cos φ, sin φ, cos θ
+    /// cos φ)`; `yaw_pitch`: `(cos θ cos ψ, cos θ sin ψ, −sin θ)`).
+    pub fn pointing_along(self, d: &Vector3<f64>) -> Orientation {
+        match self {
+            GimbalKind::RollPitch => Orientation { pitch: d.x.atan2(d.y.hypot(d.z)), roll: d.y.atan2(d.z) },
+            GimbalKind::PitchRoll => Orientation { pitch: d.x.atan2(d.z), roll: d.y.atan2(d.x.hypot(d.z)) },
+            GimbalKind::YawPitch => Orientation { pitch: -d.z.atan2(d.x.hypot(d.y)), roll: d.y.atan2(d.x) },
+        }
+    }
+
     /// The kind's camera pointing straight down with its zero yaw.
     pub fn nadir(self) -> Orientation {
         match self {
@@ -135,6 +148,23 @@ impl PitchRollFrame {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn pointing_along_inverts_the_boresight() {
+        for kind in [GimbalKind::RollPitch, GimbalKind::PitchRoll, GimbalKind::YawPitch] {
+            for o in angles() {
+                // Within each kind's principal range (inner angle within a
+                // quarter turn), the angles come back.
+                if o.pitch.abs() >= 1.5 || (kind != GimbalKind::YawPitch && o.roll.abs() >= 1.5) {
+                    continue;
+                }
+                let d: Vector3<f64> = kind.rotation(o).column(2) * 3.0;
+                let back = kind.pointing_along(&d);
+                let again = kind.rotation(back).column(2).into_owned();
+                assert!((again - d / 3.0).norm() < 1e-12, "{kind:?} {o:?}: {back:?}");
+            }
+        }
+    }
 
     fn angles() -> Vec<Orientation> {
         let mut out = Vec::new();

@@ -29,7 +29,6 @@ pub use validate::scene;
 
 use crate::budget::Budget;
 use crate::coverage::{self, Coverage, Method, Scene};
-use crate::field::{Field, GimbalField, Invalid};
 use crate::geometry::GimbalKind;
 use crate::path::{self, Path, PathCost, PathKind, PathMetric, Timing};
 use std::time::{Duration, Instant};
@@ -75,16 +74,6 @@ fn checked(req: &Request, limits: &Limits) -> Result<Prepared, PlanError> {
     // Coverage time counts validation too: it includes the meridional caliper.
     let start = Instant::now();
     let kind = req.equipment.kind;
-    if kind == GimbalKind::YawPitch {
-        let refuse =
-            |what: &str| Err(Invalid::says(Field::Gimbal(GimbalField::Kind), format!("a yaw_pitch gimbal plans {what} (for now)")).into());
-        if req.moves() {
-            return refuse("for a platform that holds still");
-        }
-        if !matches!(req.ground, Ground::Flat { .. }) {
-            return refuse("on flat ground");
-        }
-    }
     // The gimbal's own limits, by their own names, before its planning
     // problem exchanges them (the paper's kind is checked with the rest).
     let errs = if kind == GimbalKind::RollPitch { validate::kind_axes(&req.equipment) } else { validate::optics(&req.equipment) };
@@ -138,10 +127,10 @@ impl Prepared {
             opts.fewest.time_budget = opts.fewest.time_budget.min(left.mul_f64(0.8));
         }
         if let (Some(velocity), Some(timing)) = (self.velocity, self.timing) {
-            let motion = moving::Motion { velocity, timing, path: self.path, path_cost: self.path_cost };
+            let motion = moving::Motion { velocity, timing, path: self.path, path_cost: self.path_cost, wraps: self.wraps };
             let m = moving::plan_moving(&self.scene, &motion, &opts, &self.limits.tour, budget)?;
             let total = self.prepared_in + started.elapsed();
-            let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing), false));
+            let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing), self.wraps));
             return Ok(Planned {
                 kind: self.kind,
                 method: self.method,
@@ -189,7 +178,8 @@ impl Prepared {
             return Err(PlanError::Bug("a planned cell has no bounded footprint; please report this input"));
         }
         let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?;
-        let terrain = self.terrain.as_ref().map(|on| terrain::facts(on, self.scene.camera(), self.scene.platform().heading, &cov));
+        let terrain =
+            self.terrain.as_ref().map(|on| terrain::facts(on, self.scene.kind(), self.scene.camera(), self.scene.platform().heading, &cov));
         let rate_time = lap(&mut clock);
         Ok(Planned {
             kind: self.kind,

@@ -9,8 +9,10 @@
 use crate::budget::Budget;
 use crate::coverage::{self, Cell, Coverage, Method, PlanError, PlanOptions, Scene};
 use crate::field::{Field, Invalid, PlatformField, Reason};
-use crate::geometry::{Orientation, Platform};
+use crate::geometry::{GimbalKind, Orientation, Platform};
 use crate::path::{self, Path, PathCost, PathKind, Schedule, Timing, TourOptions};
+use nalgebra::Vector3;
+use std::f64::consts::{PI, TAU};
 use std::time::{Duration, Instant};
 
 /// Smallest shrink factor tried before giving up.
@@ -51,6 +53,9 @@ pub struct Motion {
     pub path: PathKind,
     /// What the path minimises.
     pub path_cost: PathCost,
+    /// Whether the outer axis turns without end (a continuous yaw): the
+    /// path's cost wraps it.
+    pub wraps: bool,
 }
 
 /// Plan `scene` (AHG) for a platform moving as `motion` says, within `opts`
@@ -65,7 +70,8 @@ pub fn plan_moving(
     let start = *scene.platform();
     let camera = *scene.camera();
     let clipper = crate::geometry::RoiClipper::new(scene.roi());
-    let metric = motion.path_cost.metric(Some(&motion.timing), false);
+    let metric = motion.path_cost.metric(Some(&motion.timing), motion.wraps);
+    let kind = scene.kind();
     let mut last_reason = Reason::Says("no shrink factor verified".into());
     let mut path_time = Duration::ZERO;
     let mut rate_time = Duration::ZERO;
@@ -103,12 +109,11 @@ pub fn plan_moving(
                 .cells
                 .iter()
                 .map(|c| {
-                    reference
-                        .ground_point(c.orientation)
+                    sight_point(&reference, kind, c.orientation)
                         .ok_or_else(|| Invalid::says(Field::ROI, "a cell's line of sight misses the ground"))
                 })
                 .collect::<Result<_, _>>()?;
-            let Some((cells, schedule, positions)) = aim(&start, motion, &cov.cells, &targets, &order, closed) else {
+            let Some((cells, schedule, positions)) = aim(&start, motion, kind, &cov.cells, &targets, &order, closed) else {
                 last_reason = Reason::Says("the schedule and the aiming do not settle".into());
                 break;
             };
@@ -122,7 +127,7 @@ pub fn plan_moving(
         let mut ok = true;
         for (c, p) in cells.iter().zip(&positions) {
             let pf = Platform { position: *p, ..start };
-            match pf.footprint(&camera, c.orientation).filter(|_| scene.gimbal().contains(c.orientation)) {
+            match pf.footprint_rotated(&camera, &kind.rotation(c.orientation)).filter(|_| scene.cell_problem(c.orientation).is_none()) {
                 Some(fp) => footprints.push(fp),
                 None => {
                     ok = false;
@@ -157,11 +162,20 @@ pub fn plan_moving(
         .into())
 }
 
+/// Where the boresight of a `kind` gimbal at `o` meets the ground from
+/// `pf` (world coordinates).
+fn sight_point(pf: &Platform, kind: GimbalKind, o: Orientation) -> Option<[f64; 2]> {
+    let d = kind.rotation(o).column(2).into_owned();
+    crate::geometry::meets_ground(&d).then(|| pf.to_world([pf.altitude * d.x / d.z, pf.altitude * d.y / d.z]))
+}
+
 /// Re-aim every cell at its target from the platform's position at its
-/// stare, rescheduling until the times settle (to 1e-12 s).
+/// stare, rescheduling until the times settle (to 1e-12 s). A yaw keeps to
+/// the turn of the cell's own (the limits may not hold the other).
 fn aim(
     start: &Platform,
     motion: &Motion,
+    kind: GimbalKind,
     cells: &[Cell],
     targets: &[[f64; 2]],
     order: &[usize],
@@ -172,14 +186,23 @@ fn aim(
     for _ in 0..AIM_ITERATIONS {
         for (i, o) in orientations.iter_mut().enumerate() {
             let pf = start.moved(motion.velocity, schedule.time[i]);
-            let (pitch, roll) = pf.local_to_sphere(pf.to_local(targets[i]));
-            *o = Orientation { pitch, roll };
+            let l = pf.to_local(targets[i]);
+            let mut to = kind.pointing_along(&Vector3::new(l[0], l[1], pf.altitude));
+            if kind == GimbalKind::YawPitch {
+                to.roll = o.roll + (to.roll - o.roll + PI).rem_euclid(TAU) - PI;
+            }
+            *o = to;
         }
         let next = path::schedule(&orientations, order, &motion.timing, closed);
         let moved = next.time.iter().zip(&schedule.time).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         schedule = next;
         if moved <= 1e-12 {
             let positions = schedule.time.iter().map(|&t| start.moved(motion.velocity, t).position).collect();
+            if motion.wraps {
+                for o in &mut orientations {
+                    o.roll = (o.roll + PI).rem_euclid(TAU) - PI;
+                }
+            }
             let cells = cells.iter().zip(&orientations).map(|(c, &orientation)| Cell { orientation, zone: c.zone }).collect();
             return Some((cells, schedule, positions));
         }

@@ -9,7 +9,7 @@
 use super::Request;
 use crate::coverage::{Coverage, PlanError, Scene};
 use crate::field::{Field, Invalid, PlatformField, RoiField};
-use crate::geometry::{Camera, LocalPlane, Orientation, Platform, Roi, RoiShape, circumscribed, roi_polygon};
+use crate::geometry::{Camera, GimbalKind, LocalPlane, Orientation, Platform, Roi, RoiShape, circumscribed, roi_polygon};
 use crate::terrain::{EnuFrame, MapFrame, Seen, SeenError, Surface, seen};
 use geo::{Coord, MapCoords, MultiPolygon};
 use nalgebra::Vector3;
@@ -175,7 +175,7 @@ pub(super) fn scene_on(req: &Request, s: &Arc<Surface>, roi: &Roi, camera_z: f64
     }
     let shape = RoiShape::MultiPolygon { polygons: seen.parts.clone() };
     let virtual_platform = Platform { altitude: camera_z - seen.plane_z, ..*p };
-    let checked = |shape: &RoiShape| super::validate::scene(e.camera, virtual_platform, e.gimbal, None, shape);
+    let checked = |shape: &RoiShape| super::validate::scene_for(e.kind, e.camera, virtual_platform, e.gimbal, None, shape);
     let scene = match checked(&shape) {
         // Should the image's rings not pass the region checks (rings that
         // touch along an edge, say), its convex hull stands in: it covers
@@ -200,9 +200,10 @@ pub(super) fn scene_on(req: &Request, s: &Arc<Surface>, roi: &Roi, camera_z: f64
     Ok((scene, OnTerrain { surface: Arc::clone(s), camera, seen, roi_map }))
 }
 
-/// A direction of the camera frame, turned by `o`, in ENU for `heading`.
-fn enu_direction(o: Orientation, heading: f64, d: Vector3<f64>) -> [f64; 3] {
-    let b = o.rotation() * d;
+/// A direction of the camera frame, turned by a `kind` gimbal at `o`, in
+/// ENU for `heading`.
+fn enu_direction(kind: GimbalKind, o: Orientation, heading: f64, d: Vector3<f64>) -> [f64; 3] {
+    let b = kind.rotation(o) * d;
     let (s, c) = heading.sin_cos();
     // X_b = (sin ψ, cos ψ, 0), Y_b = (cos ψ, −sin ψ, 0), Z_b = (0, 0, −1).
     [b.x * s + b.y * c, b.x * c - b.y * s, -b.z]
@@ -220,14 +221,14 @@ fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, [f64; 3]) {
 }
 
 /// The answer's facts of `cov` planned on `on` with `camera`.
-pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverage) -> TerrainFacts {
+pub(super) fn facts(on: &OnTerrain, kind: GimbalKind, camera: &Camera, heading: f64, cov: &Coverage) -> TerrainFacts {
     let n = cov.cells.len();
     let (mut aims, mut sights, mut footprints) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let s = &on.surface;
     let corners = camera.sensor_corners();
     for cell in &cov.cells {
         let o = cell.orientation;
-        let (aim, sight) = on_terrain(on, enu_direction(o, heading, Vector3::new(0.0, 0.0, 1.0)));
+        let (aim, sight) = on_terrain(on, enu_direction(kind, o, heading, Vector3::new(0.0, 0.0, 1.0)));
         aims.push(aim);
         sights.push(sight);
         let mut ring = Vec::with_capacity(4 * FOOTPRINT_SIDE_POINTS);
@@ -235,7 +236,7 @@ pub(super) fn facts(on: &OnTerrain, camera: &Camera, heading: f64, cov: &Coverag
             let (a, b) = (corners[k], corners[(k + 1) % 4]);
             for i in 0..FOOTPRINT_SIDE_POINTS {
                 let d = a + (b - a) * (i as f64 / FOOTPRINT_SIDE_POINTS as f64);
-                ring.push(on_terrain(on, enu_direction(o, heading, d)).1);
+                ring.push(on_terrain(on, enu_direction(kind, o, heading, d)).1);
             }
         }
         footprints.push(ring);

@@ -440,3 +440,89 @@ fn yaw_pitch_fewest_cells_cover_with_fewer_and_grid_fill_needs_more() {
     eprintln!("yaw_pitch over {} ROIs: ahg {ahg}, fewest_cells {fewest}, grid_fill {grid} cells ({grid_gaps} grids with gaps)", data.len());
     assert!(fewest < ahg, "fewest_cells saved nothing: {fewest} against {ahg}");
 }
+
+#[test]
+fn yaw_pitch_plans_for_a_moving_platform_cover_from_every_stare() {
+    let data = generate(5, 1).expect("the dataset fills");
+    let gimbal = json!({"max_rate_deg_s": [60.0, 90.0], "max_accel_deg_s2": [200.0, 300.0], "settle_s": 0.02});
+    let (mut plans, mut cells, mut still) = (0, 0, 0);
+    for s in data.iter().take(8) {
+        let roi = validate_roi(&s.roi).unwrap();
+        let mut body = request("yaw_pitch", roi_json(&s.roi), gimbal.clone());
+        let (_, at_rest) = answer(&body);
+        for (speed, dir_deg) in [(30.0, 0.0f64), (70.0, 135.0), (70.0, 250.0)] {
+            let (sn, cs) = dir_deg.to_radians().sin_cos();
+            let v = [speed * sn, speed * cs];
+            body["platform"]["velocity_m_s"] = json!(v);
+            let (_, a) = answer(&body);
+            let mut fps = Vec::new();
+            for c in a["cells"].as_array().unwrap() {
+                let (t, p) = (c["time_s"].as_f64().unwrap(), &c["platform_m"]);
+                let p = [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()];
+                assert!((p[0] - v[0] * t).abs() < 1e-6 && (p[1] - v[1] * t).abs() < 1e-6, "#{}: {c}", s.id);
+                // The kind's own footprint from where the platform is at the stare.
+                fps.push(footprint(&camera_of("yaw_pitch", c), 20.0).into_iter().map(|q| [q[0] + p[0], q[1] + p[1]]).collect());
+            }
+            let gap = uncovered(&roi, &fps);
+            assert!(gap <= 1e-9, "#{} at {v:?}: {gap} of the ROI uncovered", s.id);
+            plans += 1;
+            cells += fps.len();
+            still += at_rest["cells"].as_array().unwrap().len();
+        }
+    }
+    eprintln!("{plans} moving yaw_pitch plans complete; {:.3} × the cells at rest", cells as f64 / still as f64);
+}
+
+#[test]
+fn yaw_pitch_plans_on_a_ridge_see_every_visible_point() {
+    use crate::terrain_plan::{Grid, ridge, square};
+    use stepstare::budget::Budget;
+    use stepstare::coverage::Method;
+    use stepstare::geometry::{Camera, GimbalKind, Platform};
+    use stepstare::planner::{Equipment, Ground, Limits, Request, plan};
+    let grid = Grid::new([-500.0, -1500.0], [4000.0, 3000.0], 25.0, ridge);
+    let heading: f64 = 20.0;
+    let (sh, ch) = heading.to_radians().sin_cos();
+    let platform = Platform { position: [0.0, 0.0], altitude: 1.0, heading: heading.to_radians() };
+    let equipment = Equipment { kind: GimbalKind::YawPitch, ..Equipment::camera(Camera::table1()) };
+    for method in [Method::Ahg, Method::FewestCells] {
+        let req = Request {
+            method,
+            ground: Ground::Terrain(grid.surface()),
+            altitude_amsl: Some(3000.0),
+            ..Request::new(equipment, platform, square())
+        };
+        let planned = plan(&req, &Limits::default(), &Budget::unlimited()).unwrap_or_else(|e| panic!("{method:?}: {e}"));
+        let facts = planned.terrain.as_ref().unwrap();
+        assert!(planned.coverage_rate >= 1.0 - 1e-9, "{method:?}: CR {}", planned.coverage_rate);
+        assert!(facts.occluded_fraction > 0.02, "the ridge hides a band: {}", facts.occluded_fraction);
+        let stares: Vec<[Vector3<f64>; 3]> = planned
+            .coverage
+            .cells
+            .iter()
+            .map(|c| {
+                camera_of("yaw_pitch", &json!({"pitch_deg": c.orientation.pitch.to_degrees(), "yaw_deg": c.orientation.roll.to_degrees()}))
+            })
+            .collect();
+        // Every point the camera sees (by a ray march of the test's own)
+        // lies in some stare's frustum.
+        let c = facts.camera;
+        let (mut visible, mut all) = (0, 0);
+        for j in 0..=60 {
+            for i in 0..=64 {
+                let (x, y) = (1200.0 + 25.0 * f64::from(i), -600.0 + 25.0 * f64::from(j));
+                let p = [x, y, grid.height(x, y)];
+                all += 1;
+                if grid.hidden(c, p) {
+                    continue;
+                }
+                let (dx, dy, dz) = (p[0] - c[0], p[1] - c[1], p[2] - c[2]);
+                let d = Vector3::new(dx * sh + dy * ch, dx * ch - dy * sh, -dz);
+                assert!(stares.iter().any(|s| in_frustum(s, &d)), "{method:?}: {p:?} seen by no stare");
+                visible += 1;
+            }
+        }
+        assert!(visible > all / 2 && visible < all, "{visible} of {all} visible");
+        eprintln!("{method:?}: {} yaw_pitch cells on the ridge, {visible} of {all} points visible", planned.coverage.cells.len());
+    }
+}
