@@ -168,6 +168,16 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     assert_eq!(req["roi"]["type"], "circle");
     assert!((req["roi"]["radius_m"].as_f64().unwrap() - 900.0).abs() < 3.0 * m_per_px, "{}", req["roi"]);
 
+    // A pan–tilt gimbal: the page sends its kind with the typed camera and
+    // shows the API's cells, which give yaws; the rates name the yaw axis.
+    client.find(Locator::Css("#kind option[value='yaw_pitch']")).await.map_err(e)?.click().await.map_err(e)?;
+    let (req, answer) = plan_and_compare(client, base).await?;
+    assert_eq!(req["profile"]["gimbal"]["kind"], "yaw_pitch", "{req}");
+    assert!(answer["cells"].as_array().unwrap().iter().all(|c| c.get("yaw_deg").is_some() && c.get("roll_deg").is_none()), "{answer}");
+    let axis = client.find(Locator::Css("label .outer-axis")).await.map_err(e)?.text().await.map_err(e)?;
+    assert_eq!(axis, "yaw");
+    client.find(Locator::Css("#kind option[value='roll_pitch']")).await.map_err(e)?.click().await.map_err(e)?;
+
     // Gimbal rates and a velocity: the page asks for the schedule of a moving
     // platform and shows its scan time and the platform's track.
     for (id, value) in
