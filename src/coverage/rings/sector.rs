@@ -7,6 +7,9 @@ use std::f64::consts::FRAC_PI_2;
 
 /// Pitches sampled per inner radius to score its outer-radius candidates.
 const RING_SAMPLES: usize = 16;
+/// Fewer samples than this in a candidate's window and its start is
+/// evaluated too.
+const MIN_INSIDE: usize = 3;
 /// Pitches sampled before the golden-section refinement.
 const PITCH_SAMPLES: usize = 4;
 /// Golden-section steps after the samples (the bracket shrinks 0.618×
@@ -150,13 +153,24 @@ impl Samples {
     /// (0 when none serves).
     pub(super) fn best(&self, scene: &Scene, lo: f64, hi: f64, r2: f64) -> (f64, f64) {
         let Some((a, b)) = pitch_window(scene, lo, hi, self.r1, r2) else { return (lo, 0.0) };
-        let mut best = (a, half_width_cos(scene, a, self.r1, r2));
+        let mut best = (a, 2.0);
+        let mut inside = 0;
         for &(t, tr, k1) in &self.at {
-            if (a..=b).contains(&t)
-                && let Some(k2) = tr.arc_cos(r2)
-                && k1.max(k2) < best.1
-            {
-                best = (t, k1.max(k2));
+            if (a..=b).contains(&t) {
+                inside += 1;
+                if let Some(k2) = tr.arc_cos(r2)
+                    && k1.max(k2) < best.1
+                {
+                    best = (t, k1.max(k2));
+                }
+            }
+        }
+        // A narrow window (the outer radii near the reach) holds few
+        // samples: its start, where the far edge meets r2, too.
+        if inside < MIN_INSIDE {
+            let k = half_width_cos(scene, a, self.r1, r2);
+            if k < best.1 {
+                best = (a, k);
             }
         }
         (best.0, from_cos(best.1))
