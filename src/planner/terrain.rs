@@ -85,6 +85,10 @@ pub struct TerrainFacts {
     pub hidden: MultiPolygon<f64>,
     /// Whether part of the ROI faces away from the camera.
     pub folds: bool,
+    /// The surface planned on (for pictures: its heights under the plan).
+    pub surface: Arc<Surface>,
+    /// The ROI in the surface's map coordinates.
+    pub roi_map: MultiPolygon<f64>,
 }
 
 /// The camera's height in the ground's frame: `amsl` when given, else the
@@ -255,5 +259,7 @@ pub(super) fn facts(on: &OnTerrain, kind: GimbalKind, camera: &Camera, heading: 
         nadir_ground: s.height_at(nadir_map),
         hidden: hidden.parts,
         folds: on.seen.folds,
+        surface: Arc::clone(s),
+        roi_map: on.roi_map.clone(),
     }
 }

@@ -113,10 +113,21 @@ async fn geojson_and_missions_on_a_terrain_carry_heights_and_the_hidden_parts() 
         assert!((p[4] - a[1]).abs() < 1e-9 && (p[5] - a[0]).abs() < 1e-9 && (p[6] - a[2]).abs() < 1e-9, "{p:?} vs aim {a:?}");
     }
 
-    // The picture is not drawn on a terrain yet: a 422 on `terrain`.
+    // The picture: the terrain's hillshade under the footprints on the
+    // surface, and the hidden parts marked.
     let r = app.post("/v1/plans/svg", &body(&grid, "json")).await;
-    let p = crate::common::problem(r, 422).await;
-    assert!(p.to_string().contains("terrain"), "{p}");
+    assert_eq!(r.status(), 200);
+    let svg = r.text().await.unwrap();
+    let doc = roxmltree::Document::parse(&svg).expect("well-formed SVG");
+    let by_id = |id: &str| doc.descendants().find(|n| n.attribute("id") == Some(id));
+    let shade = by_id("hillshade").expect("a hillshade");
+    let greys: Vec<&str> = shade.children().filter(|n| n.has_tag_name("rect")).filter_map(|n| n.attribute("fill")).collect();
+    assert!(greys.len() > 200, "{} shade runs", greys.len());
+    let distinct: std::collections::BTreeSet<&str> = greys.iter().copied().collect();
+    assert!(distinct.len() >= 5, "the ridge's slopes shade differently: {distinct:?}");
+    assert!(by_id("hidden").is_some_and(|n| n.has_tag_name("path")), "the hidden parts are marked");
+    let drawn = doc.descendants().filter(|n| n.attribute("class") == Some("footprint")).count();
+    assert_eq!(drawn, cells.len());
 }
 
 fn numbers_of_ring(v: &Value) -> Vec<[f64; 2]> {

@@ -7,6 +7,7 @@
 //! - [`qgc`]: a QGroundControl `.plan` mission.
 
 pub mod geojson;
+mod hillshade;
 pub mod json;
 pub mod qgc;
 pub mod svg;

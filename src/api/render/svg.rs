@@ -1,10 +1,13 @@
 //! A plan as a picture: ROI, footprints (translucent, so overlaps show),
 //! centres numbered in visiting order, the path, the nadir point with the
-//! heading arrow, a scale bar and the metrics. World metres, north up.
+//! heading arrow, a scale bar and the metrics. World metres, north up;
+//! on a terrain over its hillshade, with the hidden parts marked.
 
 use super::json::metrics;
-use super::{ApiError, Planned, degrees};
+use super::{ApiError, Planned, degrees, hillshade};
 use crate::geometry::{Roi, footprint_centre as centre};
+use crate::planner::TerrainFacts;
+use geo::MultiPolygon;
 use std::fmt::Write;
 
 const WIDTH: f64 = 900.0;
@@ -20,15 +23,34 @@ fn nice(target: f64) -> f64 {
     [5.0, 2.0, 1.0].into_iter().map(|m| m * p).find(|&v| v <= target).unwrap_or(p)
 }
 
-/// Render `planned` as an SVG document.
+/// Render `planned` as an SVG document. On a terrain the picture is of
+/// the ground: the ROI, the footprints (their sampled sides) and the path
+/// through the aim points on the surface, seen from above in ENU metres,
+/// over a hillshade of the surface, with the parts hidden from the
+/// platform marked.
 pub fn render(planned: &Planned) -> Result<String, ApiError> {
-    if planned.terrain.is_some() {
-        return Err(ApiError::invalid("terrain", "the SVG picture shows plans on flat ground only (for now): ask POST /v1/plans for JSON"));
-    }
     let m = metrics(planned)?;
     let scene = &planned.scene;
     let platform = scene.platform();
-    let footprints = &planned.footprints;
+    let terrain = planned.terrain.as_ref();
+    let flat = |p: &[f64; 3]| [p[0], p[1]];
+    let (footprints, centres): (Vec<Vec<[f64; 2]>>, Vec<[f64; 2]>) = match terrain {
+        Some(t) => (t.footprints.iter().map(|f| f.iter().map(flat).collect()).collect(), t.sights.iter().map(flat).collect()),
+        None => (planned.footprints.iter().map(|f| f.to_vec()).collect(), planned.footprints.iter().map(centre).collect()),
+    };
+    // The ROI's and the hidden parts' rings on the ground.
+    let lifted = |t: &TerrainFacts, mp: &MultiPolygon<f64>| -> Vec<Vec<[f64; 2]>> {
+        let lift = |c: &geo::Coord<f64>| {
+            let m = [c.x, c.y];
+            let h = t.surface.height_at(m).or(t.nadir_ground).unwrap_or(0.0);
+            flat(&t.surface.lift(m, h))
+        };
+        mp.0.iter().flat_map(|p| std::iter::once(p.exterior()).chain(p.interiors())).map(|r| r.0.iter().map(lift).collect()).collect()
+    };
+    let (terrain_roi, hidden) = match terrain {
+        Some(t) => (lifted(t, &t.roi_map), lifted(t, &t.hidden)),
+        None => (vec![], vec![]),
+    };
     // Bounds over the ROI, the footprints and the nadir point.
     let mut lo = platform.position;
     let mut hi = platform.position;
@@ -36,13 +58,14 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
         lo = [lo[0].min(p[0]), lo[1].min(p[1])];
         hi = [hi[0].max(p[0]), hi[1].max(p[1])];
     };
-    match scene.roi() {
-        Roi::Circle { center, radius } => {
+    match (terrain, scene.roi()) {
+        (Some(_), _) => terrain_roi.iter().flatten().for_each(|&p| see(p)),
+        (None, Roi::Circle { center, radius }) => {
             see([center[0] - radius, center[1] - radius]);
             see([center[0] + radius, center[1] + radius]);
         }
-        Roi::Polygon { vertices } => vertices.iter().for_each(|&v| see(v)),
-        Roi::Region(r) => r.parts().iter().flat_map(|p| &p.outer).for_each(|&v| see(v)),
+        (None, Roi::Polygon { vertices }) => vertices.iter().for_each(|&v| see(v)),
+        (None, Roi::Region(r)) => r.parts().iter().flat_map(|p| &p.outer).for_each(|&v| see(v)),
     }
     footprints.iter().flatten().for_each(|&p| see(p));
     // A moving platform's track: a straight line from the start to where
@@ -70,8 +93,34 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
         r##"<defs><marker id="arrow" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="8" markerHeight="8" orient="auto"><path d="M0,0 L10,5 L0,10 z" fill="#333"/></marker></defs>"##
     );
     let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#fff"/>"##);
+    if let Some(t) = terrain {
+        let z = t.nadir_ground.unwrap_or_else(|| 0.5 * (t.surface.height_range()[0] + t.surface.height_range()[1]));
+        let _ = writeln!(s, r#"<g id="hillshade" shape-rendering="crispEdges"><title>the terrain, lit from the north-west</title>"#);
+        for r in hillshade::runs(&t.surface, [x0, y1 - h_m], [x0 + w_m, y1], z) {
+            let ((xa, ya), (xb, yb)) = (px([r.lo[0], r.hi[1]]), px([r.hi[0], r.lo[1]]));
+            let g = r.grey;
+            let _ =
+                writeln!(s, r#"<rect x="{xa:.2}" y="{ya:.2}" width="{:.2}" height="{:.2}" fill="rgb({g},{g},{g})"/>"#, xb - xa, yb - ya);
+        }
+        let _ = writeln!(s, "</g>");
+    }
     // ROI.
     match scene.roi() {
+        _ if terrain.is_some() => {
+            let d: String = terrain_roi.iter().map(|ring| format!("M{}Z", pts(ring))).collect::<Vec<_>>().join(" ");
+            let _ = writeln!(
+                s,
+                r##"<path id="roi" d="{d}" fill-rule="evenodd" fill="#e33" fill-opacity="0.15" stroke="#c00" stroke-width="2"/>"##
+            );
+            if !hidden.is_empty() {
+                let d: String = hidden.iter().map(|ring| format!("M{}Z", pts(ring))).collect::<Vec<_>>().join(" ");
+                let _ = writeln!(
+                    s,
+                    r##"<path id="hidden" d="{d}" fill-rule="evenodd" fill="#222" fill-opacity="0.45"><title>hidden from the platform: {:.2} % of the ROI</title></path>"##,
+                    100.0 * terrain.map_or(0.0, |t| t.occluded_fraction)
+                );
+            }
+        }
         Roi::Circle { center, radius } => {
             let (cx, cy) = px(*center);
             let _ = writeln!(
@@ -117,7 +166,7 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
     // Path through the centres, and the centres numbered in visiting order.
     let order = planned.order();
     if let Some(path) = &planned.path {
-        let centres: Vec<[f64; 2]> = order.iter().filter_map(|&i| footprints.get(i)).map(centre).collect();
+        let centres: Vec<[f64; 2]> = order.iter().filter_map(|&i| centres.get(i)).copied().collect();
         let tag = if path.closed { "polygon" } else { "polyline" };
         let _ = writeln!(
             s,
@@ -127,8 +176,8 @@ pub fn render(planned: &Planned) -> Result<String, ApiError> {
     }
     let _ = writeln!(s, r#"<g id="centres">"#);
     for (visit, &i) in order.iter().enumerate() {
-        if let Some(f) = footprints.get(i) {
-            let (x, y) = px(centre(f));
+        if let Some(&c) = centres.get(i) {
+            let (x, y) = px(c);
             let _ = writeln!(
                 s,
                 r##"<circle class="centre" cx="{x:.2}" cy="{y:.2}" r="8" fill="#fff" stroke="#222"/><text x="{x:.2}" y="{:.2}" text-anchor="middle" font-size="10">{}</text>"##,
