@@ -58,7 +58,7 @@ pub(crate) async fn connect(port: u16) -> Client {
 }
 
 #[tokio::test(flavor = "multi_thread")]
-#[ignore = "needs chromedriver and chromium (apt-get install chromium chromium-driver, or STEPSTARE_CHROMEDRIVER)"]
+#[ignore = "needs chromedriver, chromium and gdal_translate (apt-get install chromium chromium-driver gdal-bin, or STEPSTARE_CHROMEDRIVER)"]
 async fn the_preview_page_plans_what_is_drawn_or_pasted() {
     let driver = chromedriver().expect("no chromedriver: apt-get install chromium chromium-driver, or set STEPSTARE_CHROMEDRIVER");
     let db = std::env::temp_dir().join(format!("stepstare-browser-{}.db", std::process::id()));
@@ -66,14 +66,48 @@ async fn the_preview_page_plans_what_is_drawn_or_pasted() {
     let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
     let cd = Command::new(driver).arg(format!("--port={port}")).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
     let _reaper = Reaper(vec![server, cd]);
+    let terrain = upload_terrain(&base).await;
     let client = connect(port).await;
-    let outcome = drive(&client, &base).await;
+    let outcome = drive(&client, &base, &terrain).await;
     let _ = client.close().await;
     let _ = std::fs::remove_file(&db);
     outcome.unwrap();
 }
 
-async fn drive(client: &Client, base: &str) -> Result<(), String> {
+/// A stored terrain under the page's GeoJSON polygon: hills on a 3″ grid
+/// over 7.70–7.80° E, 45.98–46.06° N, made a GeoTIFF by GDAL and uploaded;
+/// its id.
+async fn upload_terrain(base: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("stepstare-browser-dem-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (cols, rows, cell) = (120, 96, 1.0 / 1200.0);
+    let mut text = format!("ncols {cols}\nnrows {rows}\nxllcorner 7.7\nyllcorner 45.98\ncellsize {cell}\n");
+    for r in 0..rows {
+        let line: Vec<String> =
+            (0..cols).map(|c| format!("{:.1}", 1500.0 + 150.0 * (f64::from(c) / 9.0).sin() * (f64::from(r) / 7.0).cos())).collect();
+        text.push_str(&line.join(" "));
+        text.push('\n');
+    }
+    let (asc, tif) = (dir.join("hills.asc"), dir.join("hills.tif"));
+    std::fs::write(&asc, text).unwrap();
+    let out = Command::new("gdal_translate")
+        .args(["-q", "-a_srs", "EPSG:4326", "-ot", "Float32", asc.to_str().unwrap(), tif.to_str().unwrap()])
+        .output()
+        .expect("gdal_translate (apt-get install gdal-bin)");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r = reqwest::Client::new()
+        .post(format!("{base}/v1/terrains"))
+        .header("content-type", "image/tiff")
+        .body(std::fs::read(&tif).unwrap())
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 201);
+    let _ = std::fs::remove_dir_all(&dir);
+    r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string()
+}
+
+async fn drive(client: &Client, base: &str, terrain: &str) -> Result<(), String> {
     let e = |x: fantoccini::error::CmdError| x.to_string();
     client.goto(&format!("{base}/")).await.map_err(|x| x.to_string())?;
     assert_eq!(client.title().await.map_err(e)?, "stepstare — plan preview");
@@ -207,6 +241,19 @@ async fn drive(client: &Client, base: &str) -> Result<(), String> {
     assert!(status.contains("stepstare.plan"), "{status}");
     let href = client.execute("return document.getElementById('plan-file').href;", vec![]).await.map_err(e)?;
     assert!(href.as_str().is_some_and(|h| h.starts_with("blob:")), "{href}");
+
+    // On the stored terrain (the page lists it), the platform holding
+    // still: the request names it and the picture shows the hillshade
+    // under the footprints.
+    for id in ["vel-east", "vel-north"] {
+        client.find(Locator::Id(id)).await.map_err(e)?.clear().await.map_err(e)?;
+    }
+    client.find(Locator::Css(&format!("#terrain option[value='{terrain}']"))).await.map_err(e)?.click().await.map_err(e)?;
+    let (req, answer) = plan_and_compare(client, base).await?;
+    assert_eq!(req["terrain"], json!({"type": "dem", "terrain_id": terrain}), "{req}");
+    assert!(answer["metrics"]["max_gsd_m"].is_number(), "{answer}");
+    let shade = client.find_all(Locator::Css("#picture #hillshade rect")).await.map_err(e)?.len();
+    assert!(shade > 100, "{shade} shade runs on the page");
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/browser");
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(dir.join("preview.png"), png).unwrap();
