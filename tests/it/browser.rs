@@ -245,10 +245,22 @@ async fn drive(client: &Client, base: &str, terrain: &str) -> Result<(), String>
     // On the stored terrain (the page lists it), the platform holding
     // still: the request names it and the picture shows the hillshade
     // under the footprints.
+    client.find(Locator::Css(&format!("#terrain option[value='{terrain}']"))).await.map_err(e)?.click().await.map_err(e)?;
+    // Still moving, the plan is refused: the page names the field once.
+    client.execute("document.getElementById('status').textContent = '';", vec![]).await.map_err(e)?;
+    client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
+    let mut status = String::new();
+    for _ in 0..100 {
+        status = client.find(Locator::Id("status")).await.map_err(e)?.text().await.map_err(e)?;
+        if status.starts_with("422") {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    assert!(status.starts_with("422") && status.matches("platform.velocity_m_s").count() == 1, "{status:?}");
     for id in ["vel-east", "vel-north"] {
         client.find(Locator::Id(id)).await.map_err(e)?.clear().await.map_err(e)?;
     }
-    client.find(Locator::Css(&format!("#terrain option[value='{terrain}']"))).await.map_err(e)?.click().await.map_err(e)?;
     let (req, answer) = plan_and_compare(client, base).await?;
     assert_eq!(req["terrain"], json!({"type": "dem", "terrain_id": terrain}), "{req}");
     assert!(answer["metrics"]["max_gsd_m"].is_number(), "{answer}");
