@@ -12,6 +12,7 @@ use super::zones::{ZoneModel, seamless_stack};
 use super::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene};
 use crate::budget::Budget;
 use crate::geometry::Orientation;
+use nalgebra::Matrix3;
 
 /// Which grid the fill runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,6 +23,25 @@ pub(crate) enum Grid {
     /// `grid_fill`: rows `θ_y` apart from the ROI's southern extreme (first
     /// row centred `θ_y/2` above it), roll step `θ_x`.
     Fixed,
+}
+
+/// Whether the fill keeps the lattice cell whose camera `r` turns (body
+/// frame): when its footprint meets the ROI with positive area. A
+/// footprint reaching the horizon is never a valid cell; where the ROI
+/// needs one (`over_roi`: its outer angle is over the ROI) it is kept, so
+/// that the horizon check refuses the plan instead of leaving a silent
+/// hole.
+pub(super) fn kept(scene: &Scene, r: &Matrix3<f64>, over_roi: impl FnOnce() -> bool) -> bool {
+    let h = scene.platform.altitude;
+    let mut quad = [[0.0; 2]; 4];
+    for (q, c) in quad.iter_mut().zip(scene.camera.sensor_corners()) {
+        let d = r * c;
+        if !crate::geometry::meets_ground(&d) {
+            return over_roi();
+        }
+        *q = [h * d.x / d.z, h * d.y / d.z];
+    }
+    scene.sphere.meets(&quad)
 }
 
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budget) -> Result<Coverage, PlanError> {
@@ -47,8 +67,6 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budge
             (0..n as usize).map(|k| (lo + fy / 2.0 + fy * k as f64, fx)).collect()
         }
     };
-    let h = scene.platform.altitude;
-    let corners = cam.sensor_corners();
     let mut cells = Vec::new();
     let mut zone = 0;
     for &(pitch, step) in &rows {
@@ -62,22 +80,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budge
                 budget.check()?;
             }
             let o = Orientation { pitch, roll: step * j as f64 };
-            let r = o.rotation();
-            let mut quad = [[0.0; 2]; 4];
-            let mut bounded = true;
-            for (q, c) in quad.iter_mut().zip(&corners) {
-                let d = r * c;
-                if !crate::geometry::meets_ground(&d) {
-                    bounded = false;
-                    break;
-                }
-                *q = [h * d.x / d.z, h * d.y / d.z];
-            }
-            // A footprint reaching the horizon is never a valid cell. Where
-            // the ROI needs one (its roll is over the ROI), keep it so that the
-            // horizon check refuses the plan instead of leaving a silent hole.
-            let over_roi = o.roll >= s.lon_min - step && o.roll <= s.lon_max + step;
-            if if bounded { s.meets(&quad) } else { over_roi } {
+            if kept(scene, &o.rotation(), || o.roll >= s.lon_min - step && o.roll <= s.lon_max + step) {
                 if cells.len() >= opts.max_cells {
                     return Err(PlanError::TooManyCells { limit: opts.max_cells });
                 }

@@ -8,8 +8,9 @@
 
 use super::polar::Local;
 use crate::budget::Budget;
+use crate::coverage::scanline_fill::kept;
 use crate::coverage::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene};
-use crate::geometry::{GimbalKind, Orientation, meets_ground};
+use crate::geometry::{GimbalKind, Orientation};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The `grid_fill` cells of a `yaw_pitch` scene.
@@ -28,12 +29,9 @@ pub(in crate::coverage) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budg
     if rows > opts.max_cells as f64 || (j1 - j0) as f64 > opts.max_cells as f64 {
         return Err(PlanError::TooManyCells { limit: opts.max_cells });
     }
-    // A footprint reaching the horizon is never a valid cell: where the
-    // ROI needs one (its yaw is over the ROI), keep it so that the horizon
-    // check refuses the plan instead of leaving a silent hole.
+    // Where a footprint reaching the horizon is kept (to be refused).
     let over = local.yaw_ranges(near, far);
     let over_roi = |yaw: f64| over.iter().any(|&(s, l)| (yaw - s).rem_euclid(std::f64::consts::TAU) <= l);
-    let corners = cam.sensor_corners();
     let mut cells = Vec::new();
     let mut zone = 0;
     for k in 0..rows as usize {
@@ -47,18 +45,7 @@ pub(in crate::coverage) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budg
                 continue;
             }
             let o = Orientation { pitch, roll: yaw };
-            let r = GimbalKind::YawPitch.rotation(o);
-            let mut quad = [[0.0; 2]; 4];
-            let mut bounded = true;
-            for (q, c) in quad.iter_mut().zip(&corners) {
-                let d = r * c;
-                if !meets_ground(&d) {
-                    bounded = false;
-                    break;
-                }
-                *q = [h * d.x / d.z, h * d.y / d.z];
-            }
-            if if bounded { scene.sphere.meets(&quad) } else { over_roi(yaw) } {
+            if kept(scene, &GimbalKind::YawPitch.rotation(o), || over_roi(yaw)) {
                 if cells.len() >= opts.max_cells {
                     return Err(PlanError::TooManyCells { limit: opts.max_cells });
                 }
