@@ -63,10 +63,12 @@ impl Platform {
         Platform { position: [self.position[0] + velocity[0] * t, self.position[1] + velocity[1] * t], ..*self }
     }
 
-    /// The world point where the line of sight of `o` meets the ground, or
-    /// `None` when it does not.
-    pub fn ground_point(&self, o: Orientation) -> Option<[f64; 2]> {
-        self.sphere_to_local(o.pitch, o.roll).map(|l| self.to_world(l))
+    /// The world point where the boresight of a camera turned by `r`
+    /// (columns as [`GimbalKind::rotation`](super::GimbalKind::rotation)
+    /// gives them) meets the ground, or `None` when it does not.
+    pub fn sight_point(&self, r: &Matrix3<f64>) -> Option<[f64; 2]> {
+        let d = r.column(2).into_owned();
+        meets_ground(&d).then(|| self.to_world([self.altitude * d.x / d.z, self.altitude * d.y / d.z]))
     }
 
     /// Ground footprint of `o` in world coordinates, counter-clockwise, or

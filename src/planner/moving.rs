@@ -109,7 +109,8 @@ pub fn plan_moving(
                 .cells
                 .iter()
                 .map(|c| {
-                    sight_point(&reference, kind, c.orientation)
+                    reference
+                        .sight_point(&kind.rotation(c.orientation))
                         .ok_or_else(|| Invalid::says(Field::ROI, "a cell's line of sight misses the ground"))
                 })
                 .collect::<Result<_, _>>()?;
@@ -160,13 +161,6 @@ pub fn plan_moving(
     }
     Err(Invalid::new(Field::Platform(PlatformField::Velocity), Reason::NoMovingPlan { shrink: MIN_SHRINK, last: Box::new(last_reason) })
         .into())
-}
-
-/// Where the boresight of a `kind` gimbal at `o` meets the ground from
-/// `pf` (world coordinates).
-fn sight_point(pf: &Platform, kind: GimbalKind, o: Orientation) -> Option<[f64; 2]> {
-    let d = kind.rotation(o).column(2).into_owned();
-    crate::geometry::meets_ground(&d).then(|| pf.to_world([pf.altitude * d.x / d.z, pf.altitude * d.y / d.z]))
 }
 
 /// Re-aim every cell at its target from the platform's position at its

@@ -117,9 +117,7 @@ impl Planned {
     /// Where cell `i`'s line of sight meets the ground (world metres), seen
     /// from where the platform is at its stare; `None` when it does not.
     pub fn sight(&self, i: usize) -> Option<[f64; 2]> {
-        let d = self.scene.kind().rotation(self.coverage.cells[i].orientation).column(2).into_owned();
-        let pf = self.platform_at(i);
-        (d.z > 0.0).then(|| pf.to_world([pf.altitude * d.x / d.z, pf.altitude * d.y / d.z]))
+        self.platform_at(i).sight_point(&self.scene.kind().rotation(self.coverage.cells[i].orientation))
     }
 
     /// The platform's heading, radians clockwise from north.
