@@ -44,6 +44,42 @@ pub(super) fn kept(scene: &Scene, r: &Matrix3<f64>, over_roi: impl FnOnce() -> b
     scene.sphere.meets(&quad)
 }
 
+/// The cells a fill keeps, row by row: zones number the rows that kept
+/// any, and no more than the cap are kept.
+pub(super) struct Rows {
+    cells: Vec<Cell>,
+    zone: usize,
+    row_start: usize,
+    max_cells: usize,
+}
+
+impl Rows {
+    pub(super) fn new(max_cells: usize) -> Rows {
+        Rows { cells: Vec::new(), zone: 0, row_start: 0, max_cells }
+    }
+
+    /// Keep `o` in the current row.
+    pub(super) fn keep(&mut self, o: Orientation) -> Result<(), PlanError> {
+        if self.cells.len() >= self.max_cells {
+            return Err(PlanError::TooManyCells { limit: self.max_cells });
+        }
+        self.cells.push(Cell { orientation: o, zone: self.zone });
+        Ok(())
+    }
+
+    /// Close the current row.
+    pub(super) fn end_row(&mut self) {
+        if self.cells.len() > self.row_start {
+            self.zone += 1;
+            self.row_start = self.cells.len();
+        }
+    }
+
+    pub(super) fn done(self) -> Coverage {
+        Coverage { cells: self.cells, zones: self.zone }
+    }
+}
+
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budget) -> Result<Coverage, PlanError> {
     let cam = &scene.camera;
     let s = &scene.sphere;
@@ -67,13 +103,11 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budge
             (0..n as usize).map(|k| (lo + fy / 2.0 + fy * k as f64, fx)).collect()
         }
     };
-    let mut cells = Vec::new();
-    let mut zone = 0;
+    let mut kept_cells = Rows::new(opts.max_cells);
     for &(pitch, step) in &rows {
         budget.check()?;
         let j0 = (s.lon_min / step).floor() as i64 - 2;
         let j1 = (s.lon_max / step).ceil() as i64 + 2;
-        let before = cells.len();
         for j in j0..=j1 {
             // A narrow field of view makes rows of millions of lattice points.
             if (j - j0) % 1024 == 1023 {
@@ -81,15 +115,10 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budge
             }
             let o = Orientation { pitch, roll: step * j as f64 };
             if kept(scene, &o.rotation(), || o.roll >= s.lon_min - step && o.roll <= s.lon_max + step) {
-                if cells.len() >= opts.max_cells {
-                    return Err(PlanError::TooManyCells { limit: opts.max_cells });
-                }
-                cells.push(Cell { orientation: o, zone });
+                kept_cells.keep(o)?;
             }
         }
-        if cells.len() > before {
-            zone += 1;
-        }
+        kept_cells.end_row();
     }
-    Ok(Coverage { cells, zones: zone })
+    Ok(kept_cells.done())
 }

@@ -8,8 +8,8 @@
 
 use super::polar::Local;
 use crate::budget::Budget;
-use crate::coverage::scanline_fill::kept;
-use crate::coverage::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene};
+use crate::coverage::scanline_fill::{Rows, kept};
+use crate::coverage::{Coverage, MARGIN, PlanError, PlanOptions, Scene};
 use crate::geometry::{GimbalKind, Orientation};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -32,12 +32,10 @@ pub(in crate::coverage) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budg
     // Where a footprint reaching the horizon is kept (to be refused).
     let over = local.yaw_ranges(near, far);
     let over_roi = |yaw: f64| over.iter().any(|&(s, l)| (yaw - s).rem_euclid(std::f64::consts::TAU) <= l);
-    let mut cells = Vec::new();
-    let mut zone = 0;
+    let mut kept_cells = Rows::new(opts.max_cells);
     for k in 0..rows as usize {
         budget.check()?;
         let pitch = lo + fy / 2.0 + fy * k as f64;
-        let before = cells.len();
         for j in j0..=j1 {
             let yaw = fx * j as f64;
             // A continuous turn's lattice closes on itself: yaw π is −π.
@@ -46,15 +44,10 @@ pub(in crate::coverage) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budg
             }
             let o = Orientation { pitch, roll: yaw };
             if kept(scene, &GimbalKind::YawPitch.rotation(o), || over_roi(yaw)) {
-                if cells.len() >= opts.max_cells {
-                    return Err(PlanError::TooManyCells { limit: opts.max_cells });
-                }
-                cells.push(Cell { orientation: o, zone });
+                kept_cells.keep(o)?;
             }
         }
-        if cells.len() > before {
-            zone += 1;
-        }
+        kept_cells.end_row();
     }
-    Ok(Coverage { cells, zones: zone })
+    Ok(kept_cells.done())
 }
