@@ -90,18 +90,8 @@ async fn upload_terrain(base: &str) -> String {
     }
     let (asc, tif) = (dir.join("hills.asc"), dir.join("hills.tif"));
     std::fs::write(&asc, text).unwrap();
-    let out = Command::new("gdal_translate")
-        .args(["-q", "-a_srs", "EPSG:4326", "-ot", "Float32", asc.to_str().unwrap(), tif.to_str().unwrap()])
-        .output()
-        .expect("gdal_translate (apt-get install gdal-bin)");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let r = reqwest::Client::new()
-        .post(format!("{base}/v1/terrains"))
-        .header("content-type", "image/tiff")
-        .body(std::fs::read(&tif).unwrap())
-        .send()
-        .await
-        .unwrap();
+    crate::common::gdal("gdal_translate", &["-q", "-a_srs", "EPSG:4326", "-ot", "Float32", asc.to_str().unwrap(), tif.to_str().unwrap()]);
+    let r = crate::common::post_terrain(&reqwest::Client::new(), base, &tif).await;
     assert_eq!(r.status(), 201);
     let _ = std::fs::remove_dir_all(&dir);
     r.json::<Value>().await.unwrap()["id"].as_str().unwrap().to_string()

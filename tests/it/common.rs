@@ -144,3 +144,14 @@ pub fn plan_body(body: &Value) -> Result<(stepstare::planner::Planned, stepstare
     let ProfileSource::Inline(profile) = profile_source(&req)? else { panic!("the tests plan inline profiles") };
     stepstare::api::plan(&req, profile, None, &Default::default(), &stepstare::budget::Budget::unlimited())
 }
+
+/// Run a GDAL tool, failing the test with its message when it fails.
+pub fn gdal(tool: &str, args: &[&str]) {
+    let out = std::process::Command::new(tool).args(args).output().unwrap_or_else(|e| panic!("{tool}: {e} (apt-get install gdal-bin)"));
+    assert!(out.status.success(), "{tool} {args:?}: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+/// `POST {base}/v1/terrains` with the GeoTIFF at `tif`.
+pub async fn post_terrain(client: &Client, base: &str, tif: &std::path::Path) -> Response {
+    client.post(format!("{base}/v1/terrains")).header("content-type", "image/tiff").body(std::fs::read(tif).unwrap()).send().await.unwrap()
+}

@@ -45,10 +45,7 @@ fn ascii_grid(dir: &Path) -> PathBuf {
     p
 }
 
-fn gdal(tool: &str, args: &[&str]) {
-    let out = Command::new(tool).args(args).output().unwrap_or_else(|e| panic!("{tool}: {e} (apt-get install gdal-bin)"));
-    assert!(out.status.success(), "{tool} {args:?}: {}", String::from_utf8_lossy(&out.stderr));
-}
+use crate::common::gdal;
 
 fn translate(dir: &Path, name: &str, options: &[&str]) -> Vec<u8> {
     let src = ascii_grid(dir);

@@ -118,23 +118,27 @@ async fn plans_on_the_jacksboro_dem_cover_every_visible_point() {
     let (asc, tif) = (dir.join("jacksboro.asc"), dir.join("jacksboro.tif"));
     let py = Command::new("python3").args([TO_ASCII, NPZ, asc.to_str().unwrap()]).output().unwrap();
     assert!(py.status.success(), "{}", String::from_utf8_lossy(&py.stderr));
-    let gdal = Command::new("gdal_translate")
-        .args(["-q", "-a_srs", "EPSG:4326", "-ot", "Int16", "-co", "COMPRESS=DEFLATE", "-co", "TILED=YES"])
-        .args([asc.to_str().unwrap(), tif.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert!(gdal.status.success(), "{}", String::from_utf8_lossy(&gdal.stderr));
+    crate::common::gdal(
+        "gdal_translate",
+        &[
+            "-q",
+            "-a_srs",
+            "EPSG:4326",
+            "-ot",
+            "Int16",
+            "-co",
+            "COMPRESS=DEFLATE",
+            "-co",
+            "TILED=YES",
+            asc.to_str().unwrap(),
+            tif.to_str().unwrap(),
+        ],
+    );
     let dem = Ascii::read(&std::fs::read_to_string(&asc).unwrap());
     let db = format!("sqlite://{}", dir.join("store.db").display());
     let (mut server, base) = crate::common::start_binary_env(&db, &[], &[]);
     let client = reqwest::Client::new();
-    let r = client
-        .post(format!("{base}/v1/terrains"))
-        .header("content-type", "image/tiff")
-        .body(std::fs::read(&tif).unwrap())
-        .send()
-        .await
-        .unwrap();
+    let r = crate::common::post_terrain(&client, &base, &tif).await;
     assert_eq!(r.status(), StatusCode::CREATED);
     let t: Value = r.json().await.unwrap();
     assert_eq!(t["height_range_m"], json!([236.0, 1076.0]));
