@@ -8,7 +8,10 @@
 //! of the flat plan at the ROI's mean height (the paper's ground), the
 //! hidden share, the share of the visible ROI that the flat plan's stares
 //! see when flown over the terrain (sampled every 12.5 m), and criterion's
-//! median, then the median and the largest of the medians.
+//! median, then the median and the largest of the medians; and the same
+//! for the plans of a platform flying at 60 m/s along its heading (their
+//! own criterion group, `terrain/moving`), each stare tested from where it
+//! is taken.
 
 use criterion::{BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -16,7 +19,7 @@ use std::sync::Arc;
 use std::time::Duration;
 use stepstare::budget::Budget;
 use stepstare::coverage::Cell;
-use stepstare::experiment::terrain::{cases, seen_share};
+use stepstare::experiment::terrain::{cases, seen_share, stares};
 use stepstare::geometry::Roi;
 use stepstare::planner::{Limits, plan};
 use stepstare::terrain::HeightGrid;
@@ -53,33 +56,45 @@ fn main() {
         g.bench_with_input(BenchmarkId::new("plan", &case.name), &case.terrain, |b, req| {
             b.iter(|| black_box(plan(black_box(req), &limits, &budget).expect("plans")))
         });
+        g.bench_with_input(BenchmarkId::new("moving", &case.name), &case.moving, |b, req| {
+            b.iter(|| black_box(plan(black_box(req), &limits, &budget).expect("plans")))
+        });
     }
     g.finish();
     c.final_summary();
     let dir = std::env::var_os("CARGO_TARGET_DIR").map_or_else(|| std::path::PathBuf::from("target"), Into::into).join("criterion");
-    let median = |name: &str| -> Option<f64> {
-        let path = dir.join("terrain/plan").join(name).join("new/estimates.json");
+    let median = |group: &str, name: &str| -> Option<f64> {
+        let path = dir.join("terrain").join(group).join(name).join("new/estimates.json");
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
         v["median"]["point_estimate"].as_f64()
     };
     println!(
-        "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | flat plan sees of the visible ROI | terrain plan sees | boundary vertices | median ms |\n|---|---|---|---|---|---|---|---|---|"
+        "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | flat plan sees of the visible ROI | terrain plan sees | boundary vertices | median ms | cells moving | moving plan sees | moving median ms |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let (mut worst_flat, mut flat_sum) = (1.0f64, 0.0);
     let (mut medians, mut ratios) = (Vec::new(), Vec::new());
+    let (mut moving_medians, mut moving_ratios, mut moving_worst) = (Vec::new(), Vec::new(), 1.0f64);
     for case in &cases {
         let t = plan(&case.terrain, &limits, &budget).expect("plans");
         let f = plan(&case.flat, &limits, &budget).expect("plans");
         let facts = t.terrain.as_ref().expect("terrain facts");
         let ratio = t.coverage.cells.len() as f64 / f.coverage.cells.len() as f64;
         ratios.push(ratio);
-        let m = median(&case.name);
+        let m = median("plan", &case.name);
         if let Some(m) = m {
             medians.push(m / 1e6);
         }
         let camera = facts.camera;
-        let seen_by = |cells: &[Cell]| seen_share(case, camera, cells, 12.5);
-        let (flat_sees, terrain_sees) = (seen_by(&f.coverage.cells), seen_by(&t.coverage.cells));
+        let flown: Vec<(Cell, [f64; 3])> = f.coverage.cells.iter().map(|&c| (c, camera)).collect();
+        let (flat_sees, terrain_sees) = (seen_share(case, camera, &flown, 12.5), seen_share(case, camera, &stares(&t), 12.5));
+        let mv = plan(&case.moving, &limits, &budget).expect("plans moving");
+        let moving_sees = seen_share(case, camera, &stares(&mv), 12.5);
+        moving_worst = moving_worst.min(moving_sees);
+        moving_ratios.push(mv.coverage.cells.len() as f64 / t.coverage.cells.len() as f64);
+        let mm = median("moving", &case.name);
+        if let Some(mm) = mm {
+            moving_medians.push(mm / 1e6);
+        }
         worst_flat = worst_flat.min(flat_sees);
         flat_sum += flat_sees;
         let vertices: usize = match t.scene.roi() {
@@ -88,14 +103,16 @@ fn main() {
             Roi::Circle { .. } => 0,
         };
         println!(
-            "| {} | {} | {} | {ratio:.3} | {:.4} | {:.4} | {:.4} | {vertices} | {} |",
+            "| {} | {} | {} | {ratio:.3} | {:.4} | {:.4} | {:.4} | {vertices} | {} | {} | {moving_sees:.4} | {} |",
             case.name,
             t.coverage.cells.len(),
             f.coverage.cells.len(),
             facts.occluded_fraction,
             flat_sees,
             terrain_sees,
-            m.map_or("–".into(), |m| format!("{:.2}", m / 1e6))
+            m.map_or("–".into(), |m| format!("{:.2}", m / 1e6)),
+            mv.coverage.cells.len(),
+            mm.map_or("–".into(), |m| format!("{:.2}", m / 1e6))
         );
     }
     medians.sort_by(f64::total_cmp);
@@ -107,4 +124,11 @@ fn main() {
         "flat plans flown over the terrain see {:.4} of the visible ROI on average, {worst_flat:.4} at worst",
         flat_sum / cases.len() as f64
     );
+    moving_medians.sort_by(f64::total_cmp);
+    if let (Some(mid), Some(max)) = (moving_medians.get(moving_medians.len() / 2), moving_medians.last()) {
+        let r = moving_ratios.iter().sum::<f64>() / moving_ratios.len() as f64;
+        println!(
+            "moving at 60 m/s: median of medians {mid:.2} ms, largest {max:.2} ms; cells / at rest {r:.3}; sees {moving_worst:.4} at worst"
+        );
+    }
 }

@@ -128,7 +128,16 @@ impl Prepared {
         }
         if let (Some(velocity), Some(timing)) = (self.velocity, self.timing) {
             let motion = moving::Motion { velocity, timing, path: self.path, path_cost: self.path_cost, wraps: self.wraps };
-            let m = moving::plan_moving(&self.scene, &motion, &opts, &self.limits.tour, budget)?;
+            let surface = self.terrain.as_ref().map(|on| terrain::MovingTerrain::new(on, budget)).transpose()?;
+            let m = moving::plan_moving(&self.scene, &motion, surface.as_ref(), &opts, &self.limits.tour, budget)?;
+            let terrain = match (&self.terrain, &surface) {
+                (Some(on), Some(t)) => {
+                    let cameras: Vec<[f64; 3]> = m.positions.iter().map(|&p| t.camera_at(p)).collect();
+                    let (kind, scene) = (self.scene.kind(), &self.scene);
+                    Some(terrain::facts(on, kind, scene.camera(), scene.platform().heading, &m.coverage, Some(&cameras)))
+                }
+                _ => None,
+            };
             let total = self.prepared_in + started.elapsed();
             let path_length = m.path.as_ref().map(|p| lengths(p, &m.coverage, self.path_cost, Some(&timing), self.wraps));
             return Ok(Planned {
@@ -145,7 +154,7 @@ impl Prepared {
                 timing: Some(timing),
                 schedule: Some(m.schedule),
                 velocity: Some(velocity),
-                terrain: None,
+                terrain,
                 // Planning, ordering, aiming and checking are one loop: its
                 // path solving is the path's time, its coverage rates the
                 // rate's, the rest the coverage's.
@@ -178,8 +187,10 @@ impl Prepared {
             return Err(PlanError::Bug("a planned cell has no bounded footprint; please report this input"));
         }
         let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?;
-        let terrain =
-            self.terrain.as_ref().map(|on| terrain::facts(on, self.scene.kind(), self.scene.camera(), self.scene.platform().heading, &cov));
+        let terrain = self
+            .terrain
+            .as_ref()
+            .map(|on| terrain::facts(on, self.scene.kind(), self.scene.camera(), self.scene.platform().heading, &cov, None));
         let rate_time = lap(&mut clock);
         Ok(Planned {
             kind: self.kind,

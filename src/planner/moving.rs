@@ -5,7 +5,14 @@
 //! the times depend on the angles); the plan is accepted when the real
 //! sensor's footprints, seen from those positions, cover the ROI by exact
 //! clipping. `s` goes down from 1 in steps of 0.01 until a plan verifies.
+//!
+//! On a terrain the same loop plans on the ROI's image from the
+//! reference position ([`MovingTerrain`]), aims each cell at the terrain
+//! point its line of sight meets from there, and accepts the plan when the
+//! real frusta from the stares' own positions cover the ROI's surface,
+//! clipped triangle by triangle.
 
+use super::terrain::MovingTerrain;
 use crate::budget::Budget;
 use crate::coverage::{self, Cell, Coverage, Method, PlanError, PlanOptions, Scene};
 use crate::field::{Field, Invalid, PlatformField, Reason};
@@ -30,8 +37,11 @@ pub struct MovingPlan {
     pub path: Option<Path>,
     /// When each cell is stared at.
     pub schedule: Schedule,
-    /// The real sensor's footprint of each cell from its position.
+    /// The real sensor's footprint of each cell from its position (on a
+    /// terrain: on the image plane of the scene at time 0).
     pub footprints: Vec<[[f64; 2]; 4]>,
+    /// The platform's position at each cell's stare, world metres.
+    pub positions: Vec<[f64; 2]>,
     /// Their coverage rate by exact clipping (≥ 1 − 1e-9: the acceptance test).
     pub coverage_rate: f64,
     /// The shrink factor that verified.
@@ -63,13 +73,15 @@ pub struct Motion {
 pub fn plan_moving(
     scene: &Scene,
     motion: &Motion,
+    terrain: Option<&MovingTerrain>,
     opts: &PlanOptions,
     tour: &TourOptions,
     budget: &Budget,
 ) -> Result<MovingPlan, PlanError> {
     let start = *scene.platform();
     let camera = *scene.camera();
-    let clipper = crate::geometry::RoiClipper::new(scene.roi());
+    // Flat ground checks footprints on it; a terrain its own surface.
+    let clipper = terrain.is_none().then(|| crate::geometry::RoiClipper::new(scene.roi()));
     let metric = motion.path_cost.metric(Some(&motion.timing), motion.wraps);
     let kind = scene.kind();
     let mut last_reason = Reason::Says("no shrink factor verified".into());
@@ -89,7 +101,10 @@ pub fn plan_moving(
         // The reference position: mid-scan, from the previous round's scan time.
         for _ in 0..3 {
             let reference = start.moved(motion.velocity, scan / 2.0);
-            let virt_scene = scene.seen_from(virt, reference)?;
+            let (virt_scene, on) = match terrain {
+                None => (scene.seen_from(virt, reference)?, None),
+                Some(t) => t.scene(scene, virt, &reference).map(|(s, on)| (s, Some(on)))?,
+            };
             let cov = match coverage::plan_within(Method::Ahg, &virt_scene, opts, budget) {
                 Ok(c) => c,
                 Err(PlanError::Invalid(e)) => {
@@ -104,14 +119,16 @@ pub fn plan_moving(
             let order = path::visiting_order(path.as_ref(), cov.cells.len());
             let closed = path.as_ref().is_some_and(|p| p.closed);
             // Ground targets: where each cell's line of sight meets the ground
-            // from the reference position.
-            let targets: Vec<[f64; 2]> = cov
+            // from the reference position, with their height above it.
+            let targets: Vec<[f64; 3]> = cov
                 .cells
                 .iter()
-                .map(|c| {
-                    reference
+                .map(|c| match (terrain, &on) {
+                    (Some(t), Some(on)) => Ok(t.target(on, kind, c.orientation, start.heading)),
+                    _ => reference
                         .sight_point(&kind.rotation(c.orientation))
-                        .ok_or_else(|| Invalid::says(Field::ROI, "a cell's line of sight misses the ground"))
+                        .map(|[x, y]| [x, y, 0.0])
+                        .ok_or_else(|| Invalid::says(Field::ROI, "a cell's line of sight misses the ground")),
                 })
                 .collect::<Result<_, _>>()?;
             let Some((cells, schedule, positions)) = aim(&start, motion, kind, &cov.cells, &targets, &order, closed) else {
@@ -141,8 +158,19 @@ pub fn plan_moving(
             continue;
         }
         let rating = Instant::now();
-        let cr = clipper.coverage_rate_within(&footprints, budget)?;
+        let cr = match (terrain, &clipper) {
+            (Some(t), _) => {
+                let stares = cells.iter().map(|c| c.orientation).zip(positions.iter().copied());
+                t.coverage_rate(kind, &camera, start.heading, stares, budget)?
+            }
+            (None, Some(clipper)) => Some(clipper.coverage_rate_within(&footprints, budget)?),
+            (None, None) => None,
+        };
         rate_time += rating.elapsed();
+        let Some(cr) = cr else {
+            last_reason = Reason::Says("a stare's footprint on the terrain is unbounded".into());
+            continue;
+        };
         if cr < 1.0 - 1e-9 {
             continue;
         }
@@ -153,6 +181,7 @@ pub fn plan_moving(
             path,
             schedule,
             footprints,
+            positions,
             coverage_rate: cr,
             shrink,
             path_time,
@@ -163,15 +192,16 @@ pub fn plan_moving(
         .into())
 }
 
-/// Re-aim every cell at its target from the platform's position at its
-/// stare, rescheduling until the times settle (to 1e-12 s). A yaw keeps to
+/// Re-aim every cell at its target (world metres, height above the
+/// ground) from the platform's position at its stare, rescheduling until
+/// the times settle (to 1e-12 s). A yaw keeps to
 /// the turn of the cell's own (the limits may not hold the other).
 fn aim(
     start: &Platform,
     motion: &Motion,
     kind: GimbalKind,
     cells: &[Cell],
-    targets: &[[f64; 2]],
+    targets: &[[f64; 3]],
     order: &[usize],
     closed: bool,
 ) -> Option<(Vec<Cell>, Schedule, Vec<[f64; 2]>)> {
@@ -180,8 +210,8 @@ fn aim(
     for _ in 0..AIM_ITERATIONS {
         for (i, o) in orientations.iter_mut().enumerate() {
             let pf = start.moved(motion.velocity, schedule.time[i]);
-            let l = pf.to_local(targets[i]);
-            let mut to = kind.pointing_along(&Vector3::new(l[0], l[1], pf.altitude));
+            let l = pf.to_local([targets[i][0], targets[i][1]]);
+            let mut to = kind.pointing_along(&Vector3::new(l[0], l[1], pf.altitude - targets[i][2]));
             if kind == GimbalKind::YawPitch {
                 to.roll = o.roll + (to.roll - o.roll + PI).rem_euclid(TAU) - PI;
             }

@@ -7,10 +7,11 @@
 //! ROI is hidden behind it, and the finest detail it resolves.
 
 use super::Request;
+use crate::budget::Budget;
 use crate::coverage::{Coverage, PlanError, Scene};
 use crate::field::{Field, Invalid, PlatformField, RoiField};
-use crate::geometry::{Camera, GimbalKind, LocalPlane, Orientation, Platform, Roi, RoiShape, circumscribed, roi_polygon};
-use crate::terrain::{EnuFrame, MapFrame, Seen, SeenError, Surface, seen};
+use crate::geometry::{Camera, GimbalKind, GimbalLimits, LocalPlane, Orientation, Platform, Roi, RoiShape, circumscribed, roi_polygon};
+use crate::terrain::{EnuFrame, Frustum, MapFrame, RoiMesh, Seen, SeenError, Surface, seen};
 use geo::{Coord, MapCoords, MultiPolygon};
 use nalgebra::Vector3;
 use std::sync::Arc;
@@ -162,6 +163,7 @@ pub(super) fn scene_on(req: &Request, s: &Arc<Surface>, roi: &Roi, camera_z: f64
             Invalid::says(Field::Platform(field), format!("the platform must be above the ROI's terrain: {e}"))
         }
         SeenError::OffSurface { .. } => Invalid::says(Field::ROI, format!("{e}; the ROI must lie on samples with data")),
+        SeenError::TooDetailed { .. } => Invalid::says(Field::ROI, format!("{e}: simplify the ROI or use a coarser terrain")),
     })?;
     let e = &req.equipment;
     if let Some(t) = e.resolution_threshold {
@@ -177,9 +179,24 @@ pub(super) fn scene_on(req: &Request, s: &Arc<Surface>, roi: &Roi, camera_z: f64
             .into());
         }
     }
+    let scene = image_scene(e.kind, e.camera, e.gimbal, p, camera_z, &seen)?;
+    Ok((scene, OnTerrain { surface: Arc::clone(s), camera, seen, roi_map }))
+}
+
+/// The scene of the ROI's image `seen` for a `kind` gimbal with `camera`
+/// and `gimbal` limits, from a camera `camera_z` high above the platform
+/// `p`'s position.
+fn image_scene(
+    kind: GimbalKind,
+    camera: Camera,
+    gimbal: GimbalLimits,
+    p: &Platform,
+    camera_z: f64,
+    seen: &Seen,
+) -> Result<Scene, PlanError> {
     let shape = RoiShape::MultiPolygon { polygons: seen.parts.clone() };
     let virtual_platform = Platform { altitude: camera_z - seen.plane_z, ..*p };
-    let checked = |shape: &RoiShape| super::validate::scene_for(e.kind, e.camera, virtual_platform, e.gimbal, None, shape);
+    let checked = |shape: &RoiShape| super::validate::scene_for(kind, camera, virtual_platform, gimbal, None, shape);
     let scene = match checked(&shape) {
         // Should the image's rings not pass the region checks (rings that
         // touch along an edge, say), its convex hull stands in: it covers
@@ -193,15 +210,14 @@ pub(super) fn scene_on(req: &Request, s: &Arc<Surface>, roi: &Roi, camera_z: f64
         }
         other => other,
     };
-    let scene = scene.map_err(|err| match err {
+    scene.map_err(|err| match err {
         PlanError::Invalid(errs) => {
             // The image is ours: a refusal of it is the ROI's (beyond the
             // gimbal's reach), said of the ROI as a whole.
             PlanError::Invalid(errs.into_iter().map(|i| Invalid { field: Field::ROI, ..i }).collect())
         }
         other => other,
-    })?;
-    Ok((scene, OnTerrain { surface: Arc::clone(s), camera, seen, roi_map }))
+    })
 }
 
 /// A direction of the camera frame, turned by a `kind` gimbal at `o`, in
@@ -215,8 +231,7 @@ fn enu_direction(kind: GimbalKind, o: Orientation, heading: f64, d: Vector3<f64>
 
 /// Where the ray from `camera` along `dir` meets the terrain (ENU), or
 /// `None`; and that point, or else the ray's point on the image plane.
-fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, [f64; 3]) {
-    let c = on.camera;
+fn on_terrain(on: &OnTerrain, c: [f64; 3], dir: [f64; 3]) -> (Option<[f64; 3]>, [f64; 3]) {
     let range = 4.0 * on.seen.max_range + (c[2] - on.surface.height_range()[0]).abs();
     let hit = on.surface.ray_hit(c, dir, range);
     let enu = hit.map(|(m, h)| on.surface.lift(m, h));
@@ -224,15 +239,24 @@ fn on_terrain(on: &OnTerrain, dir: [f64; 3]) -> (Option<[f64; 3]>, [f64; 3]) {
     (enu, enu.unwrap_or([c[0] + t * dir[0], c[1] + t * dir[1], on.seen.plane_z]))
 }
 
-/// The answer's facts of `cov` planned on `on` with `camera`.
-pub(super) fn facts(on: &OnTerrain, kind: GimbalKind, camera: &Camera, heading: f64, cov: &Coverage) -> TerrainFacts {
+/// The answer's facts of `cov` planned on `on` with `camera`, each cell
+/// stared at from `cameras` (ENU; `on`'s camera for all when `None`).
+pub(super) fn facts(
+    on: &OnTerrain,
+    kind: GimbalKind,
+    camera: &Camera,
+    heading: f64,
+    cov: &Coverage,
+    cameras: Option<&[[f64; 3]]>,
+) -> TerrainFacts {
     let n = cov.cells.len();
     let (mut aims, mut sights, mut footprints) = (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
     let s = &on.surface;
     let corners = camera.sensor_corners();
-    for cell in &cov.cells {
+    for (i, cell) in cov.cells.iter().enumerate() {
         let o = cell.orientation;
-        let (aim, sight) = on_terrain(on, enu_direction(kind, o, heading, Vector3::new(0.0, 0.0, 1.0)));
+        let from = cameras.and_then(|c| c.get(i).copied()).unwrap_or(on.camera);
+        let (aim, sight) = on_terrain(on, from, enu_direction(kind, o, heading, Vector3::new(0.0, 0.0, 1.0)));
         aims.push(aim);
         sights.push(sight);
         let mut ring = Vec::with_capacity(4 * FOOTPRINT_SIDE_POINTS);
@@ -240,7 +264,7 @@ pub(super) fn facts(on: &OnTerrain, kind: GimbalKind, camera: &Camera, heading: 
             let (a, b) = (corners[k], corners[(k + 1) % 4]);
             for i in 0..FOOTPRINT_SIDE_POINTS {
                 let d = a + (b - a) * (i as f64 / FOOTPRINT_SIDE_POINTS as f64);
-                ring.push(on_terrain(on, enu_direction(kind, o, heading, d)).1);
+                ring.push(on_terrain(on, from, enu_direction(kind, o, heading, d)).1);
             }
         }
         footprints.push(ring);
@@ -261,5 +285,73 @@ pub(super) fn facts(on: &OnTerrain, kind: GimbalKind, camera: &Camera, heading: 
         folds: on.seen.folds,
         surface: Arc::clone(s),
         roi_map: on.roi_map.clone(),
+    }
+}
+
+/// A terrain as a plan for a moving platform needs it: the ROI's image
+/// from any position at the scan's height (one image plane charts the
+/// directions of one camera only), and the surface under the ROI, where
+/// the stares from their own positions are checked.
+#[derive(Debug, Clone)]
+pub struct MovingTerrain {
+    /// The scene at time 0.
+    on: OnTerrain,
+    mesh: RoiMesh,
+}
+
+impl MovingTerrain {
+    /// The terrain of the scene `on` (at time 0), within `budget`.
+    pub fn new(on: &OnTerrain, budget: &Budget) -> Result<MovingTerrain, PlanError> {
+        Ok(MovingTerrain { mesh: RoiMesh::new(&on.surface, &on.roi_map, budget)?, on: on.clone() })
+    }
+
+    /// Triangles of the surface under the ROI.
+    pub fn triangles(&self) -> usize {
+        self.mesh.triangles()
+    }
+
+    /// The scene of `base`'s gimbal with `camera` from a camera at the
+    /// scan's height above `at`, and its image of the ROI.
+    pub fn scene(&self, base: &Scene, camera: Camera, at: &Platform) -> Result<(Scene, OnTerrain), PlanError> {
+        let eye = [at.position[0], at.position[1], self.on.camera[2]];
+        let seen = seen(&self.on.surface, &self.on.roi_map, eye)
+            .map_err(|e| Invalid::says(Field::ROI, format!("seen from {:?} m on the way: {e}", at.position)))?;
+        let scene = image_scene(base.kind(), camera, *base.gimbal(), at, eye[2], &seen)?;
+        Ok((scene, OnTerrain { camera: eye, seen, ..self.on.clone() }))
+    }
+
+    /// Where the line of sight of a cell at `o` from `on`'s camera meets
+    /// the terrain (or else its image plane): world metres and the height
+    /// above the image plane of the scene at time 0.
+    pub fn target(&self, on: &OnTerrain, kind: GimbalKind, o: Orientation, heading: f64) -> [f64; 3] {
+        let (_, q) = on_terrain(on, on.camera, enu_direction(kind, o, heading, Vector3::new(0.0, 0.0, 1.0)));
+        [q[0], q[1], q[2] - self.on.seen.plane_z]
+    }
+
+    /// The camera over the platform position `p`, ENU.
+    pub fn camera_at(&self, p: [f64; 2]) -> [f64; 3] {
+        [p[0], p[1], self.on.camera[2]]
+    }
+
+    /// The share of the ROI's map area that the stares `(angles, platform
+    /// position)` of a `kind` gimbal with `camera` cover from their own
+    /// positions, by exact clipping on the surface; `None` when a stare's
+    /// footprint is unbounded.
+    pub fn coverage_rate(
+        &self,
+        kind: GimbalKind,
+        camera: &Camera,
+        heading: f64,
+        stares: impl Iterator<Item = (Orientation, [f64; 2])>,
+        budget: &Budget,
+    ) -> Result<Option<f64>, PlanError> {
+        let corners = camera.sensor_corners();
+        let mut frusta = Vec::new();
+        for (o, p) in stares {
+            let rays = corners.map(|c| enu_direction(kind, o, heading, c));
+            let Some(f) = Frustum::new(self.camera_at(p), rays, self.mesh.z_range()) else { return Ok(None) };
+            frusta.push(f);
+        }
+        Ok(Some(self.mesh.coverage_rate(&frusta, 1e-9, budget)?))
     }
 }

@@ -340,21 +340,12 @@ pub(super) fn request(req: &Request) -> Result<Checked, PlanError> {
             return Err(Invalid::says(field, format!("{} plans for a platform that holds still; use \"ahg\"", req.method.name())).into());
         }
     }
-    if matches!(req.ground, super::Ground::Terrain(_)) {
-        if req.moves() {
-            return Err(Invalid::says(
-                Field::Platform(PlatformField::Velocity),
-                "plans on a terrain are for a platform that holds still (for now): leave velocity_m_s out",
-            )
-            .into());
-        }
-        if !matches!(req.method, Method::Ahg | Method::FewestCells) {
-            return Err(Invalid::says(
-                Field::Terrain,
-                format!("{} plans on flat ground only; use \"ahg\" or \"fewest_cells\" on a terrain", req.method.name()),
-            )
-            .into());
-        }
+    if matches!(req.ground, super::Ground::Terrain(_)) && !matches!(req.method, Method::Ahg | Method::FewestCells) {
+        return Err(Invalid::says(
+            Field::Terrain,
+            format!("{} plans on flat ground only; use \"ahg\" or \"fewest_cells\" on a terrain", req.method.name()),
+        )
+        .into());
     }
     let (scene, terrain) = grounded_scene(req)?;
     if req.method == Method::Pso && req.path == PathKind::Boustrophedon {

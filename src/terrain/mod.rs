@@ -7,11 +7,14 @@
 //! four samples split along its south-west to north-east diagonal into two
 //! planar triangles; a sample with no data leaves its cells undefined.
 
+pub mod cover;
 mod enu;
 pub mod geotiff;
+pub mod scan;
 pub mod seen;
 pub mod surface;
 
+pub use cover::{Frustum, RoiMesh};
 pub use enu::EnuFrame;
 pub use geotiff::{DemLimits, GeoTiffError, decode};
 pub use seen::{Seen, SeenError, seen};

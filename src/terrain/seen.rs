@@ -48,6 +48,14 @@ pub enum SeenError {
         /// The map point where it happens.
         at: [f64; 2],
     },
+    /// The ROI's boundary crosses more grid lines than a plan lifts.
+    #[error("the ROI's boundary crosses about {crossings:.0} lines of the terrain's grid, more than the {limit} a plan follows")]
+    TooDetailed {
+        /// Grid lines and diagonals the boundary crosses, estimated.
+        crossings: f64,
+        /// [`MAX_BOUNDARY_CROSSINGS`].
+        limit: usize,
+    },
     /// The camera is not above every ROI point.
     #[error("the camera at {camera_z:.1} m is not above the ROI's highest point at {top_z:.1} m")]
     CameraBelow {
@@ -57,6 +65,11 @@ pub enum SeenError {
         top_z: f64,
     },
 }
+
+/// Most grid crossings of the ROI's boundary a plan lifts (each one a
+/// point of the ROI's image): a 2 km square on a 25 m grid crosses about
+/// 640, a 50 km one on a 1″ grid some 13 000.
+pub const MAX_BOUNDARY_CROSSINGS: usize = 1_000_000;
 
 /// A ring's densified and lifted points: every crossing with a grid line
 /// or diagonal inserted, so that each edge between two of them lies on one
@@ -108,8 +121,14 @@ fn to_multipolygon(shapes: Vec<Vec<Vec<[f64; 2]>>>) -> MultiPolygon<f64> {
 /// holes clockwise, parts in the order errors name them) on `surface`
 /// seen from the ENU point `camera`.
 pub fn seen(surface: &Surface, roi: &MultiPolygon<f64>, camera: [f64; 3]) -> Result<Seen, SeenError> {
-    // Lift every ring first: the heights bound the image plane.
+    // Lift every ring first: the heights bound the image plane. The
+    // boundary's crossings are counted before any is made.
     let rings = rings_of(roi);
+    let crossings: f64 =
+        rings.iter().map(|(_, r, _)| (0..r.len()).map(|k| surface.crossings_at_most(r[k], r[(k + 1) % r.len()])).sum::<f64>()).sum();
+    if crossings > MAX_BOUNDARY_CROSSINGS as f64 {
+        return Err(SeenError::TooDetailed { crossings, limit: MAX_BOUNDARY_CROSSINGS });
+    }
     let mut lifted = Vec::with_capacity(rings.len());
     for (part, ring, _) in &rings {
         lifted.push(lifted_ring(surface, ring, *part)?);
@@ -136,12 +155,11 @@ pub fn seen(surface: &Surface, roi: &MultiPolygon<f64>, camera: [f64; 3]) -> Res
         (lo, hi)
     };
     let (glo, ghi) = grid_box(roi);
-    {
-        use geo::Contains;
-        for (m, h) in surface.nodes(glo, ghi) {
-            if roi.contains(&Coord { x: m[0], y: m[1] }) {
-                note(surface.lift(m, h));
-            }
+    // Nodes come row by row: one scan of the ROI's edges per row.
+    let mut scan = super::scan::Scanlines::new(roi);
+    for (m, h) in surface.nodes(glo, ghi) {
+        if scan.contains(m) {
+            note(surface.lift(m, h));
         }
     }
     if hi_z >= camera[2] {

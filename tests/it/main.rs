@@ -36,6 +36,7 @@ mod terrain_answers;
 mod terrain_dem;
 mod terrain_flat;
 mod terrain_hostile;
+mod terrain_moving;
 mod terrain_plan;
 mod terrain_props;
 mod validation;

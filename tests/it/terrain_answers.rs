@@ -142,3 +142,42 @@ fn bounds(r: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
 fn signed_area(r: &[[f64; 2]]) -> f64 {
     r.windows(2).map(|w| w[0][0] * w[1][1] - w[1][0] * w[0][1]).sum::<f64>() / 2.0
 }
+
+#[tokio::test]
+async fn a_moving_plan_on_a_terrain_answers_from_where_each_stare_is_taken() {
+    let app = crate::common::spawn_app().await;
+    let grid = Grid::new([-500.0, -1500.0], [4000.0, 3000.0], 25.0, ridge);
+    let v = [40.0, 10.0];
+    let with = |format: &str| {
+        let mut b = body(&grid, format);
+        b["platform"]["velocity_m_s"] = json!(v);
+        b["profile"]["gimbal"] = json!({"max_rate_deg_s": [60.0, 90.0], "settle_s": 0.05});
+        b
+    };
+    let r = app.post("/v1/plans", &with("json")).await;
+    assert_eq!(r.status(), 200, "{}", r.text().await.unwrap());
+    let plan: Value = r.json().await.unwrap();
+    assert_eq!(plan["metrics"]["coverage_rate"], 1.0);
+    assert!(plan["metrics"]["occluded_fraction"].as_f64().unwrap() > 0.02);
+    let cells = plan["cells"].as_array().unwrap();
+    for c in cells {
+        let (t, p) = (c["time_s"].as_f64().unwrap(), numbers(&c["platform_m"]));
+        assert!((p[0] - v[0] * t).abs() < 1e-6 && (p[1] - v[1] * t).abs() < 1e-6, "{c}");
+        let aim = numbers(&c["aim_m"]);
+        assert!((aim[2] - grid.height(aim[0], aim[1])).abs() < 1e-2, "{aim:?} is off the surface");
+    }
+    // The mission flies the track at the plan's absolute height and ends
+    // where the scan does.
+    let r = app.post("/v1/plans", &with("qgc_plan")).await;
+    assert_eq!(r.status(), 200, "{}", r.text().await.unwrap());
+    let mission: Value = r.json().await.unwrap();
+    let waypoints: Vec<&Value> = mission["mission"]["items"].as_array().unwrap().iter().filter(|i| i["command"] == 16).collect();
+    assert_eq!(waypoints.len(), 2, "start and end of the track");
+    for w in &waypoints {
+        assert_eq!((w["frame"].as_u64(), w["params"][6].as_f64()), (Some(0), Some(3000.0)));
+    }
+    let r = app.post("/v1/plans", &with("geojson")).await;
+    let fc: Value = r.json().await.unwrap();
+    let track = fc["features"].as_array().unwrap().iter().find(|f| f["properties"]["kind"] == "track").expect("a track");
+    assert_eq!(track["properties"]["velocity_m_s"], json!(v));
+}

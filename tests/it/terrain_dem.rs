@@ -192,6 +192,41 @@ async fn plans_on_the_jacksboro_dem_cover_every_visible_point() {
     assert!((occluded - marched).abs() < 0.02, "occluded_fraction {occluded} vs {marched} by ray march");
     eprintln!("jacksboro: {} cells, occluded {occluded:.4} (march {marched:.4}), {seen} visible points checked", cells.len());
 
+    // A moving platform: every ROI point, hidden or not, lies in the
+    // frustum of some stare seen from the camera where that stare is taken.
+    let v = [60.0, 20.0];
+    let moving = json!({"platform": {"altitude_amsl_m": 3000.0, "heading_deg": 45.0, "position_wgs84": [-84.30, 36.52], "velocity_m_s": v},
+        "profile": {"camera": crate::common::camera(), "gimbal": {"max_rate_deg_s": [60.0, 90.0], "settle_s": 0.05}}});
+    let r = plan(request(&roi, moving, &id)).await.unwrap();
+    assert_eq!(r.status(), StatusCode::OK, "{}", r.text().await.unwrap());
+    let answer: Value = r.json().await.unwrap();
+    let stares: Vec<(f64, f64, [f64; 3])> = answer["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            let p = &c["platform_m"];
+            (
+                c["pitch_deg"].as_f64().unwrap().to_radians(),
+                c["roll_deg"].as_f64().unwrap().to_radians(),
+                [p[0].as_f64().unwrap(), p[1].as_f64().unwrap(), 3000.0],
+            )
+        })
+        .collect();
+    assert!(stares.iter().any(|s| s.2[0] > 50.0), "the platform moves during the scan");
+    let mut outside = Vec::new();
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let (lon, lat) = (roi[0][0] + i as f64 * step, roi[0][1] + j as f64 * step);
+            let p = f.enu(lon, lat, dem.height(lon, lat));
+            if !stares.iter().any(|&(pitch, roll, c)| in_frustum(&eq, heading, pitch, roll, c, p, 1e-5)) {
+                outside.push((lon, lat));
+            }
+        }
+    }
+    assert!(outside.is_empty(), "moving: {} points outside every frustum: {:?}", outside.len(), &outside[..outside.len().min(5)]);
+    eprintln!("jacksboro moving at {v:?}: {} cells, {} ms", stares.len(), answer["metrics"]["total_time_us"].as_f64().unwrap() / 1e3);
+
     // The GeoJSON answer: footprints sampled on the DEM's own surface, the
     // hidden parts last; the mission points at each aim point's height.
     let r = plan(request(&roi, json!({"format": "geojson"}), &id)).await.unwrap();

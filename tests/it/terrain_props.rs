@@ -117,3 +117,75 @@ proptest! {
         prop_assert!(missed.is_empty(), "{} of {visible} visible points outside every frustum, e.g. {:?}", missed.len(), &missed[..missed.len().min(3)]);
     }
 }
+
+/// The triangle a grid-coordinate point lies on, by the rule of
+/// docs/geometry.md (south-west–north-east diagonals), `None` off a grid
+/// of `n × n` samples.
+fn triangle_at(u: f64, v: f64, n: usize) -> Option<(i64, i64, bool)> {
+    let top = (n - 1) as f64;
+    if !(0.0..=top).contains(&u) || !(0.0..=top).contains(&v) {
+        return None;
+    }
+    let (i, j) = (u.floor().min(top - 1.0), v.floor().min(top - 1.0));
+    Some((i as i64, j as i64, u - i >= v - j))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+
+    /// Between two crossings a segment stays on one triangle or off the
+    /// grid, wherever it runs: across it, along it, far past it, or so far
+    /// off that walking its length cell by cell would never end.
+    #[test]
+    fn between_two_crossings_a_segment_stays_on_one_triangle(
+        a in (-3000.0..3000.0f64, -3000.0..3000.0f64),
+        b in prop_oneof![3 => (-3000.0..3000.0f64, -3000.0..3000.0f64), 1 => (-1e17..1e17f64, -1e17..1e17f64)],
+    ) {
+        let grid = Grid::new([-1000.0, -1000.0], [2000.0, 2000.0], 50.0, |x, y| x * 0.01 + y * 0.02);
+        let s = grid.surface();
+        let n = grid.rows.len();
+        let (a, b) = ([a.0, a.1], [b.0, b.1]);
+        let ts = s.crossings(a, b);
+        prop_assert!(ts.len() <= 3 * 2 * n + 4, "{} crossings on a grid of {n} × {n}", ts.len());
+        prop_assert_eq!(ts.first(), Some(&0.0));
+        prop_assert_eq!(ts.last(), Some(&1.0));
+        let grid_uv = |t: f64| ((a[0] + t * (b[0] - a[0]) + 1000.0) / 50.0, (a[1] + t * (b[1] - a[1]) + 1000.0) / 50.0);
+        for w in ts.windows(2) {
+            prop_assert!(w[1] > w[0], "{ts:?}");
+            let at = |f: f64| {
+                let (u, v) = grid_uv(w[0] + f * (w[1] - w[0]));
+                triangle_at(u, v, n)
+            };
+            // Away from the ends by a relative hair: the ends lie on lines.
+            let (p, q, r) = (at(1e-6), at(0.5), at(1.0 - 1e-6));
+            prop_assert!(p == q && q == r, "{a:?} → {b:?}: {:?} … {:?} on {p:?}, {q:?}, {r:?}", w[0], w[1]);
+        }
+    }
+}
+
+#[test]
+fn a_boundary_crossing_too_many_grid_lines_is_refused_before_it_is_walked() {
+    // A 1 m grid of 10⁶ samples and a star of 2000 spikes, each edge
+    // across some 450 grid cells: about 3.6 million crossings.
+    let grid = Grid::new([0.0, 0.0], [999.0, 999.0], 1.0, |x, y| 0.001 * x + 0.002 * y);
+    let vertices: Vec<[f64; 2]> = (0..2000)
+        .map(|k| {
+            let a = std::f64::consts::TAU * f64::from(k) / 2000.0;
+            let r = if k % 2 == 0 { 480.0 } else { 30.0 };
+            [500.0 + r * a.cos(), 500.0 + r * a.sin()]
+        })
+        .collect();
+    let platform = Platform { position: [500.0, 500.0], altitude: 1.0, heading: 0.0 };
+    let req = Request {
+        ground: Ground::Terrain(grid.surface()),
+        altitude_amsl: Some(3000.0),
+        ..Request::new(Equipment::camera(Camera::table1()), platform, RoiShape::Polygon { vertices, holes: vec![] })
+    };
+    let started = std::time::Instant::now();
+    let err = plan(&req, &Limits::default(), &Budget::unlimited()).expect_err("too detailed");
+    let PlanError::Invalid(errs) = err else { panic!("{err:?}") };
+    assert_eq!(errs[0].field, Field::ROI);
+    let text = format!("{:?}", errs[0].reason);
+    assert!(text.contains("crosses about") && text.contains("simplify the ROI"), "{text}");
+    eprintln!("refused in {:?}: {text}", started.elapsed());
+}

@@ -1,0 +1,108 @@
+//! Plans on a terrain for a moving platform, checked from outside the
+//! planner: each stare's frustum is built from its angles (the rotation
+//! of docs/geometry.md) at the camera where the platform is at its stare,
+//! and every ROI sample on the grid's own triangles, at a third of its
+//! spacing, must lie in one of them; hidden samples too (the plan covers
+//! the ROI's surface, whatever hides it).
+
+use crate::terrain_plan::{Grid, in_frustum, ridge, square};
+use stepstare::budget::Budget;
+use stepstare::geometry::{Camera, Platform};
+use stepstare::planner::{Equipment, Ground, Limits, Planned, Request, plan};
+
+fn request(grid: &Grid, velocity: [f64; 2]) -> Request {
+    let platform = Platform { position: [0.0, 0.0], altitude: 1.0, heading: 20f64.to_radians() };
+    let equipment = Equipment {
+        max_rate: Some([60f64.to_radians(), 90f64.to_radians()]),
+        max_accel: Some([200f64.to_radians(), 300f64.to_radians()]),
+        settle: Some(0.05),
+        exposure: Some(0.02),
+        ..Equipment::camera(Camera::table1())
+    };
+    Request {
+        ground: Ground::Terrain(grid.surface()),
+        altitude_amsl: Some(3000.0),
+        velocity,
+        ..Request::new(equipment, platform, square())
+    }
+}
+
+/// The ROI's surface points every `step`.
+fn points(grid: &Grid, step: f64) -> Vec<[f64; 3]> {
+    let (lo, hi) = ([1200.0, -600.0], [2800.0, 900.0]);
+    let (nx, ny) = (((hi[0] - lo[0]) / step) as usize, ((hi[1] - lo[1]) / step) as usize);
+    (0..=ny)
+        .flat_map(|j| (0..=nx).map(move |i| (lo[0] + i as f64 * step, lo[1] + j as f64 * step)))
+        .map(|(x, y)| [x, y, grid.height(x, y)])
+        .collect()
+}
+
+/// The points outside every stare's frustum, each stare seen from
+/// `camera(i)`.
+fn missed(planned: &Planned, req: &Request, pts: &[[f64; 3]], camera: impl Fn(usize) -> [f64; 3]) -> Vec<[f64; 3]> {
+    let cells = &planned.coverage.cells;
+    pts.iter()
+        .filter(|p| {
+            !cells.iter().enumerate().any(|(i, c)| {
+                let o = c.orientation;
+                in_frustum(&req.equipment, req.platform.heading, o.pitch, o.roll, camera(i), **p, 1e-5)
+            })
+        })
+        .copied()
+        .collect()
+}
+
+#[test]
+fn a_moving_platform_over_a_ridge_covers_the_roi_from_every_stare() {
+    let grid = Grid::new([-500.0, -1500.0], [4000.0, 3000.0], 25.0, ridge);
+    let pts = points(&grid, 25.0 / 3.0);
+    let still = plan(&request(&grid, [0.0, 0.0]), &Limits::default(), &Budget::unlimited()).unwrap();
+    for v in [[40.0, 0.0], [-30.0, 50.0], [0.0, -70.0]] {
+        let req = request(&grid, v);
+        let planned = plan(&req, &Limits::default(), &Budget::unlimited()).unwrap_or_else(|e| panic!("{v:?}: {e}"));
+        let facts = planned.terrain.as_ref().expect("terrain facts");
+        let schedule = planned.schedule.as_ref().expect("a schedule");
+        let at = |i: usize| {
+            let p = planned.platform_at(i).position;
+            [p[0], p[1], 3000.0]
+        };
+        for i in 0..planned.coverage.cells.len() {
+            let p = planned.platform_at(i).position;
+            let t = schedule.time[i];
+            assert!((p[0] - v[0] * t).abs() < 1e-9 && (p[1] - v[1] * t).abs() < 1e-9, "stare {i} at {p:?}, t {t}");
+        }
+        let gaps = missed(&planned, &req, &pts, at);
+        assert!(
+            gaps.is_empty(),
+            "{v:?}: {} of {} points outside every frustum, e.g. {:?}",
+            gaps.len(),
+            pts.len(),
+            &gaps[..gaps.len().min(5)]
+        );
+        assert!(planned.coverage_rate >= 1.0 - 1e-9, "{v:?}: CR {}", planned.coverage_rate);
+        // Aims lie on the surface, on each stare's boresight from its own camera.
+        for (i, aim) in facts.aims.iter().enumerate() {
+            let aim = aim.expect("every boresight meets this grid");
+            assert!((aim[2] - grid.height(aim[0], aim[1])).abs() < 1e-3, "{aim:?}");
+            let tiny = Equipment { camera: Camera { pixels_x: 1, pixels_y: 1, ..req.equipment.camera }, ..req.equipment };
+            let o = planned.coverage.cells[i].orientation;
+            assert!(in_frustum(&tiny, req.platform.heading, o.pitch, o.roll, at(i), aim, 1e-7), "stare {i}: {aim:?} off its boresight");
+        }
+        // The plan made at rest, flown at this speed, leaves gaps: the
+        // motion is what this plan answers.
+        let still_schedule = still.schedule.as_ref().unwrap();
+        let flown = missed(&still, &req, &pts, |i| {
+            let t = still_schedule.time[i];
+            [v[0] * t, v[1] * t, 3000.0]
+        });
+        assert!(!flown.is_empty(), "{v:?}: the plan at rest flown while moving still covers");
+        eprintln!(
+            "{v:?}: {} cells ({} at rest; flown moving it misses {} of {} points), occluded {:.4}",
+            planned.coverage.cells.len(),
+            still.coverage.cells.len(),
+            flown.len(),
+            pts.len(),
+            facts.occluded_fraction
+        );
+    }
+}
