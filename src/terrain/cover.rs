@@ -124,7 +124,7 @@ fn polygon(points: &[[f64; 2]]) -> Polygon<f64> {
 
 impl RoiMesh {
     /// The triangles of `surface` under `roi` (map coordinates, as
-    /// [`super::seen`] takes it).
+    /// [`super::seen()`] takes it).
     pub fn new(surface: &Surface, roi: &MultiPolygon<f64>, budget: &Budget) -> Result<RoiMesh, Cancelled> {
         // Triangles the ROI's boundary crosses: between two crossings of
         // a grid line or diagonal an edge stays on one triangle.

@@ -234,7 +234,7 @@ pub struct PlanRequest {
     /// The region to cover.
     pub roi: RoiDto,
     /// The ground under the ROI; default a plane at 0. Plans on a `dem` or
-    /// a `grid` use `ahg` or `fewest_cells` and a platform that holds still.
+    /// a `grid` use `ahg` or `fewest_cells` (`ahg` for a moving platform).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub terrain: Option<TerrainDto>,
     /// Coverage method; default `ahg`.
