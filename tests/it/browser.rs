@@ -232,11 +232,17 @@ async fn drive(client: &Client, base: &str, terrain: &str) -> Result<(), String>
     let href = client.execute("return document.getElementById('plan-file').href;", vec![]).await.map_err(e)?;
     assert!(href.as_str().is_some_and(|h| h.starts_with("blob:")), "{href}");
 
-    // On the stored terrain (the page lists it), the platform holding
-    // still: the request names it and the picture shows the hillshade
-    // under the footprints.
+    // On the stored terrain (the page lists it), still moving: the plan
+    // flies over the terrain, its track drawn over the hillshade.
     client.find(Locator::Css(&format!("#terrain option[value='{terrain}']"))).await.map_err(e)?.click().await.map_err(e)?;
-    // Still moving, the plan is refused: the page names the field once.
+    let (req, _) = plan_and_compare(client, base).await?;
+    assert_eq!(req["terrain"], json!({"type": "dem", "terrain_id": terrain}), "{req}");
+    assert_eq!(pair(&req["platform"]["velocity_m_s"]), Some(vec![30.0, 40.0]));
+    assert_eq!(client.find_all(Locator::Css("#picture #track")).await.map_err(e)?.len(), 1);
+    assert!(client.find_all(Locator::Css("#picture #hillshade rect")).await.map_err(e)?.len() > 100);
+    // A method that plans for a platform holding still is refused: the
+    // page names the field once.
+    client.find(Locator::Css("#method option[value='pso']")).await.map_err(e)?.click().await.map_err(e)?;
     client.execute("document.getElementById('status').textContent = '';", vec![]).await.map_err(e)?;
     client.find(Locator::Id("plan-button")).await.map_err(e)?.click().await.map_err(e)?;
     let mut status = String::new();
@@ -248,6 +254,8 @@ async fn drive(client: &Client, base: &str, terrain: &str) -> Result<(), String>
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
     assert!(status.starts_with("422") && status.matches("platform.velocity_m_s").count() == 1, "{status:?}");
+    client.find(Locator::Css("#method option[value='ahg']")).await.map_err(e)?.click().await.map_err(e)?;
+    // Holding still: the picture shows the hillshade under the footprints.
     for id in ["vel-east", "vel-north"] {
         client.find(Locator::Id(id)).await.map_err(e)?.clear().await.map_err(e)?;
     }
