@@ -23,7 +23,7 @@ use crate::budget::Budget;
 use crate::field::{Axis, Field, Invalid, Reason};
 use crate::geometry::Orientation;
 use polar::{Local, wrap};
-use sector::{Samples, best_pitch, ring_reach};
+use sector::{Optics, Samples, best_pitch};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Outer radii tried for each ring.
@@ -52,13 +52,14 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
     if lo >= hi {
         return Err(Invalid::new(Field::ROI, Reason::BeyondReach { axis: Axis::Pitch, need: [-FRAC_PI_2, 0.0], limits: g.pitch }).into());
     }
+    let optics = Optics::new(scene, lo, hi);
     let mut cells = Vec::new();
     let mut r1 = if near <= MARGIN { 0.0 } else { near * (1.0 - 1e-12) };
     let mut zone = 0;
     while r1 < far {
         budget.check()?;
         // The farthest outer radius some pitch reaches from this inner one.
-        let top = ring_reach(scene, hi, r1).min(far * (1.0 + 1e-9) + MARGIN);
+        let top = optics.reach(r1).min(far * (1.0 + 1e-9) + MARGIN);
         if top <= r1 * (1.0 + 1e-9) + 1e-6 {
             return Err(roi_refused(
                 "the ROI reaches so far from the nadir point that no pitch within the limits covers its next ring (too close to the horizon)",
@@ -68,9 +69,9 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
         // candidate scored at its best sampled pitch: coarse steps over
         // (r1, top], then finer ones about the best.
         let mut choice = (f64::INFINITY, top, 0.0, 0.0);
-        let samples = Samples::new(scene, lo, hi, r1);
+        let samples = Samples::new(&optics, r1);
         let try_r2 = |r2: f64, choice: &mut (f64, f64, f64, f64)| {
-            let (theta, w) = samples.best(scene, lo, hi, r2);
+            let (theta, w) = samples.best(&optics, r2);
             if w > 0.0 {
                 let score = local.estimate(r1, r2, w).max(1) as f64 / (r2.min(far) - r1).max(1e-9);
                 if score < choice.0 || (score == choice.0 && r2 > choice.1) {
@@ -96,7 +97,7 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
             return Err(roi_refused("no pitch within the limits covers the ROI's ring (too close to the horizon)"));
         }
         // The chosen ring's pitch refined (never narrower than sampled).
-        let refined = best_pitch(scene, lo, hi, r1, r2);
+        let refined = best_pitch(&optics, r1, r2);
         let (theta, w) = if refined.1 >= w { refined } else { (sampled, w) };
         let ranges = local.yaw_ranges(r1, r2);
         if w >= PI && !ranges.is_empty() {

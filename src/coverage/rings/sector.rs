@@ -2,7 +2,7 @@
 //! inside a pan–tilt footprint, and the pitch that makes it widest.
 
 use crate::coverage::{MARGIN, Scene};
-use crate::geometry::{GimbalKind, HORIZON_TOLERANCE, Orientation};
+use crate::geometry::HORIZON_TOLERANCE;
 use std::f64::consts::FRAC_PI_2;
 
 /// Pitches sampled per inner radius to score its outer-radius candidates.
@@ -30,30 +30,81 @@ struct Trapezoid {
     c: f64,
 }
 
-/// The footprint at pitch `theta` and yaw 0; `None` when a corner does
-/// not meet the ground.
-fn footprint(scene: &Scene, theta: f64) -> Option<Trapezoid> {
-    let r = GimbalKind::YawPitch.rotation(Orientation { pitch: theta, roll: 0.0 });
-    let h = scene.platform().altitude;
-    // The corners right of the ray (the width axis is the body's right at
-    // yaw 0), nearer first; the other two mirror them.
-    let mut q = [[0.0; 2]; 2];
-    let right = scene.camera().sensor_corners().into_iter().filter(|c| c.y > 0.0);
-    for (slot, c) in q.iter_mut().zip(right) {
-        let d = r * c;
-        if d.z <= 0.0 || d.z * d.z <= HORIZON_TOLERANCE * HORIZON_TOLERANCE * d.norm_squared() {
+/// What the sector search needs of a scene, once per plan: the altitude,
+/// the sensor's half sides and focal length, the half field of view along
+/// the pitch, and the pitch limits.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Optics {
+    h: f64,
+    half_height: f64,
+    half_width: f64,
+    f: f64,
+    /// `δ = atan(l_y / 2f)`.
+    delta: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl Optics {
+    /// `scene`'s optics with the pitch limits `[lo, hi]`.
+    pub(super) fn new(scene: &Scene, lo: f64, hi: f64) -> Optics {
+        let cam = scene.camera();
+        let (half_height, half_width) = (cam.height() / 2.0, cam.width() / 2.0);
+        let delta = (cam.height() / (2.0 * cam.focal_length)).atan();
+        Optics { h: scene.platform().altitude, half_height, half_width, f: cam.focal_length, delta, lo, hi }
+    }
+
+    /// The elevation of the ground point `r` out (−π/2 at nadir).
+    fn elevation(&self, r: f64) -> f64 {
+        if r <= 0.0 { -FRAC_PI_2 } else { -(self.h / r).atan() }
+    }
+
+    /// The footprint at pitch `theta` and yaw 0; `None` when a corner does
+    /// not meet the ground. At yaw 0 the camera's axes are `c_z = (cos θ,
+    /// 0, −sin θ)`, `c_x = (0, 1, 0)` and `c_y = c_x × c_z = (−sin θ, 0,
+    /// −cos θ)` ([`GimbalKind::rotation`](crate::geometry::GimbalKind::rotation)), so a corner `(a, b, f)` of the
+    /// sensor has the ray `(f cos θ − a sin θ, b, −(a cos θ + f sin θ))`.
+    fn footprint(&self, theta: f64) -> Option<Trapezoid> {
+        let (st, ct) = theta.sin_cos();
+        // The corners right of the ray (the width axis is the body's right
+        // at yaw 0), nearer first; the other two mirror them.
+        let mut q = [[0.0; 2]; 2];
+        for (slot, a) in q.iter_mut().zip([self.half_height, -self.half_height]) {
+            let d = [self.f * ct - a * st, self.half_width, -(a * ct + self.f * st)];
+            let norm2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            if d[2] <= 0.0 || d[2] * d[2] <= HORIZON_TOLERANCE * HORIZON_TOLERANCE * norm2 {
+                return None;
+            }
+            *slot = [self.h * d[0] / d[2], self.h * d[1] / d[2]];
+        }
+        let (a, b) = if q[0][0] <= q[1][0] { (q[0], q[1]) } else { (q[1], q[0]) };
+        let n = [a[1] - b[1], b[0] - a[0]];
+        let norm = (n[0] * n[0] + n[1] * n[1]).sqrt();
+        if norm <= 0.0 {
             return None;
         }
-        *slot = [h * d.x / d.z, h * d.y / d.z];
+        let n = [n[0] / norm, n[1] / norm];
+        Some(Trapezoid { near: a[0], far: b[0], n, c: n[0] * a[0] + n[1] * a[1] })
     }
-    let (a, b) = if q[0][0] <= q[1][0] { (q[0], q[1]) } else { (q[1], q[0]) };
-    let n = [a[1] - b[1], b[0] - a[0]];
-    let norm = (n[0] * n[0] + n[1] * n[1]).sqrt();
-    if norm <= 0.0 {
-        return None;
+
+    /// The pitches whose footprint spans the ring from the inner radius of
+    /// elevation `e1` to `r2` along its own yaw: the near edge (elevation
+    /// `θ − δ`) at most `r1` out, the far edge (`θ + δ`) at least `r2`,
+    /// within the limits.
+    fn window(&self, e1: f64, r2: f64) -> Option<(f64, f64)> {
+        let a = (self.elevation(r2) - self.delta).max(self.lo);
+        let b = (e1 + self.delta).min(self.hi);
+        (a < b).then_some((a, b))
     }
-    let n = [n[0] / norm, n[1] / norm];
-    Some(Trapezoid { near: a[0], far: b[0], n, c: n[0] * a[0] + n[1] * a[1] })
+
+    /// The farthest outer radius a ring from `r1` can reach: where the
+    /// pitch window closes (the pitch limit and the horizon bound it too).
+    pub(super) fn reach(&self, r1: f64) -> f64 {
+        let inner = if r1 <= 0.0 { FRAC_PI_2 } else { (self.h / r1).atan() };
+        // The far edge's depression: at least the window's, at most the limit's.
+        let depression = (inner - 2.0 * self.delta).max(-(self.hi + self.delta));
+        if depression <= 0.0 { f64::INFINITY } else { self.h / depression.tan() }
+    }
 }
 
 impl Trapezoid {
@@ -84,8 +135,8 @@ impl Trapezoid {
 /// inside the footprint at pitch `theta`; above 1 when there is none.
 /// Both bounding arcs inside the convex footprint put their hull, and so
 /// the sector, inside it.
-fn half_width_cos(scene: &Scene, theta: f64, r1: f64, r2: f64) -> f64 {
-    let Some(t) = footprint(scene, theta) else { return 2.0 };
+fn half_width_cos(o: &Optics, theta: f64, r1: f64, r2: f64) -> f64 {
+    let Some(t) = o.footprint(theta) else { return 2.0 };
     match (t.arc_cos(r1), t.arc_cos(r2)) {
         (Some(a), Some(b)) => a.max(b),
         _ => 2.0,
@@ -98,61 +149,39 @@ fn from_cos(k: f64) -> f64 {
     if k >= 1.0 { 0.0 } else { (k.max(-1.0).acos() - MARGIN).max(0.0) }
 }
 
-/// The pitches whose footprint spans the ring `[r1, r2]` along its own
-/// yaw: the near edge (elevation `θ − δ`, `δ = atan(l_y / 2f)`) at most
-/// `r1` out, the far edge (`θ + δ`) at least `r2`, within `[lo, hi]`.
-fn pitch_window(scene: &Scene, lo: f64, hi: f64, r1: f64, r2: f64) -> Option<(f64, f64)> {
-    let h = scene.platform().altitude;
-    let cam = scene.camera();
-    let delta = (cam.height() / (2.0 * cam.focal_length)).atan();
-    let elevation = |r: f64| if r <= 0.0 { -FRAC_PI_2 } else { -(h / r).atan() };
-    let a = (elevation(r2) - delta).max(lo);
-    let b = (elevation(r1) + delta).min(hi);
-    (a < b).then_some((a, b))
-}
-
-/// The farthest outer radius a ring from `r1` can reach: where the
-/// pitch window closes (the pitch limit and the horizon bound it too).
-pub(super) fn ring_reach(scene: &Scene, hi: f64, r1: f64) -> f64 {
-    let h = scene.platform().altitude;
-    let cam = scene.camera();
-    let delta = (cam.height() / (2.0 * cam.focal_length)).atan();
-    let inner = if r1 <= 0.0 { FRAC_PI_2 } else { (h / r1).atan() };
-    // The far edge's depression: at least the window's, at most the limit's.
-    let depression = (inner - 2.0 * delta).max(-(hi + delta));
-    if depression <= 0.0 { f64::INFINITY } else { h / depression.tan() }
-}
-
 /// Footprints sampled once per inner radius `r1` over the pitches any
 /// ring from it can use (the union of its candidates' pitch windows),
 /// each with its arc cosine at `r1`: scoring an outer radius then costs
 /// one new footprint, at its own window's start.
 pub(super) struct Samples {
     r1: f64,
+    /// The elevation of `r1`.
+    e1: f64,
     at: Vec<(f64, Trapezoid, f64)>,
 }
 
 impl Samples {
-    pub(super) fn new(scene: &Scene, lo: f64, hi: f64, r1: f64) -> Samples {
+    pub(super) fn new(o: &Optics, r1: f64) -> Samples {
         let mut at = Vec::with_capacity(RING_SAMPLES + 1);
+        let e1 = o.elevation(r1);
         // The window of the narrowest ring from r1 holds every other's.
-        if let Some((a, b)) = pitch_window(scene, lo, hi, r1, r1) {
+        if let Some((a, b)) = o.window(e1, r1) {
             for k in 0..=RING_SAMPLES {
                 let t = a + (b - a) * k as f64 / RING_SAMPLES as f64;
-                if let Some(tr) = footprint(scene, t)
+                if let Some(tr) = o.footprint(t)
                     && let Some(k1) = tr.arc_cos(r1)
                 {
                     at.push((t, tr, k1));
                 }
             }
         }
-        Samples { r1, at }
+        Samples { r1, e1, at }
     }
 
     /// The best sampled pitch for the ring `[r1, r2]` and its half-width
     /// (0 when none serves).
-    pub(super) fn best(&self, scene: &Scene, lo: f64, hi: f64, r2: f64) -> (f64, f64) {
-        let Some((a, b)) = pitch_window(scene, lo, hi, self.r1, r2) else { return (lo, 0.0) };
+    pub(super) fn best(&self, o: &Optics, r2: f64) -> (f64, f64) {
+        let Some((a, b)) = o.window(self.e1, r2) else { return (o.lo, 0.0) };
         let mut best = (a, 2.0);
         let mut inside = 0;
         for &(t, tr, k1) in &self.at {
@@ -168,7 +197,7 @@ impl Samples {
         // A narrow window (the outer radii near the reach) holds few
         // samples: its start, where the far edge meets r2, too.
         if inside < MIN_INSIDE {
-            let k = half_width_cos(scene, a, self.r1, r2);
+            let k = half_width_cos(o, a, self.r1, r2);
             if k < best.1 {
                 best = (a, k);
             }
@@ -181,9 +210,9 @@ impl Samples {
 /// that half-width: sampled over the pitch window, then refined by
 /// golden sections (on the half-width's cosine, which is smallest where
 /// it is widest).
-pub(super) fn best_pitch(scene: &Scene, lo: f64, hi: f64, r1: f64, r2: f64) -> (f64, f64) {
-    let Some((lo, hi)) = pitch_window(scene, lo, hi, r1, r2) else { return (lo, 0.0) };
-    let f = |t: f64| half_width_cos(scene, t, r1, r2);
+pub(super) fn best_pitch(o: &Optics, r1: f64, r2: f64) -> (f64, f64) {
+    let Some((lo, hi)) = o.window(o.elevation(r1), r2) else { return (o.lo, 0.0) };
+    let f = |t: f64| half_width_cos(o, t, r1, r2);
     let step = (hi - lo) / PITCH_SAMPLES as f64;
     let (mut best, mut bk) = (lo, f(lo));
     for k in 1..=PITCH_SAMPLES {
@@ -218,7 +247,7 @@ pub(super) fn best_pitch(scene: &Scene, lo: f64, hi: f64, r1: f64, r2: f64) -> (
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{Camera, GimbalLimits, Platform, RoiShape};
+    use crate::geometry::{Camera, GimbalKind, GimbalLimits, Orientation, Platform, RoiShape};
     use std::f64::consts::PI;
 
     fn scene() -> Scene {
@@ -234,7 +263,7 @@ mod tests {
         let s = scene();
         let mut tried = 0;
         for (r1, r2) in [(0.0, 300.0), (200.0, 600.0), (1700.0, 2300.0), (3000.0, 3600.0), (5000.0, 6000.0)] {
-            let (theta, w) = best_pitch(&s, -FRAC_PI_2, 0.0, r1, r2);
+            let (theta, w) = best_pitch(&Optics::new(&s, -FRAC_PI_2, 0.0), r1, r2);
             assert!(w > 0.0, "ring {r1}..{r2}");
             let r = GimbalKind::YawPitch.rotation(Orientation { pitch: theta, roll: 0.0 });
             let q: Vec<[f64; 2]> =
