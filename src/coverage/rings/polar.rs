@@ -19,6 +19,9 @@ const RING_CIRCLE_SEGMENTS: usize = 64;
 pub(super) struct Local {
     /// Every ring of the ROI (outer rings and holes) as edges `(a, b)`.
     edges: Vec<([f64; 2], [f64; 2])>,
+    /// Each edge's ends' angles about the nadir point (`atan2`): the
+    /// raster and the yaw ranges of pieces ending at a vertex share them.
+    angles: Vec<[f64; 2]>,
     /// Each edge's nearest and farthest distance from the nadir point:
     /// a ring meets only the edges whose span overlaps it.
     spans: Vec<[f64; 2]>,
@@ -49,10 +52,11 @@ impl Local {
                 }
             }
         }
-        let (near, far): (Vec<f64>, Vec<f64>) = raster(&edges).into_iter().map(|[a, b]| (a, b)).unzip();
+        let angles: Vec<[f64; 2]> = edges.iter().map(|(a, b)| [a[1].atan2(a[0]), b[1].atan2(b[0])]).collect();
+        let (near, far): (Vec<f64>, Vec<f64>) = raster(&edges, &angles).into_iter().map(|[a, b]| (a, b)).unzip();
         let words = (0..WORDS).filter(|&i| (i * 64..RAYS.min(i * 64 + 64)).any(|k| near[k] <= far[k])).collect();
         let spans = edges.iter().map(|&(a, b)| [segment_distance(a, b), norm(a).max(norm(b))]).collect();
-        Local { edges, spans, near, far, words }
+        Local { edges, angles, spans, near, far, words }
     }
 
     /// Whether `p` lies inside the ROI (even–odd over every ring).
@@ -102,7 +106,7 @@ impl Local {
         // Widened a little either way: the ranges may only grow.
         let (lo, hi) = (r1 * (1.0 - 1e-12), r2 * (1.0 + 1e-12));
         let mut sweeps = Vec::new();
-        for (&(a, b), span) in self.edges.iter().zip(&self.spans) {
+        for ((&(a, b), span), ends) in self.edges.iter().zip(&self.spans).zip(&self.angles) {
             if span[1] < lo || span[0] > hi {
                 continue;
             }
@@ -112,8 +116,14 @@ impl Local {
                     // Through the nadir point: every yaw is near.
                     return vec![FULL];
                 }
-                let a0 = p[1].atan2(p[0]);
-                let d = wrap(q[1].atan2(q[0]) - a0);
+                // A piece ending at a vertex has that vertex's angle.
+                let angle = |t: f64, p: [f64; 2]| match t {
+                    0.0 => ends[0],
+                    1.0 => ends[1],
+                    _ => p[1].atan2(p[0]),
+                };
+                let a0 = angle(t0, p);
+                let d = wrap(angle(t1, q) - a0);
                 sweeps.push(if d >= 0.0 { (a0, d) } else { (a0 + d, -d) });
             }
         }
@@ -200,7 +210,7 @@ fn within_ring(a: [f64; 2], b: [f64; 2], lo: f64, hi: f64) -> impl Iterator<Item
 /// the ROI (even–odd: an odd count of crossings puts the nadir point
 /// inside, nearest at 0), `[∞, −∞]` for none: every edge meets only the
 /// rays in its own sweep.
-fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<[f64; 2]> {
+fn raster(edges: &[([f64; 2], [f64; 2])], angles: &[[f64; 2]]) -> Vec<[f64; 2]> {
     static RAY_DIRECTIONS: OnceLock<Vec<[f64; 2]>> = OnceLock::new();
     let step = TAU / RAYS as f64;
     let rays = RAY_DIRECTIONS.get_or_init(|| {
@@ -213,9 +223,8 @@ fn raster(edges: &[([f64; 2], [f64; 2])]) -> Vec<[f64; 2]> {
     });
     // Per ray: nearest and farthest crossing, and the count's parity.
     let mut hits = vec![([f64::INFINITY, f64::NEG_INFINITY], false); RAYS];
-    for &(a, b) in edges {
-        let a0 = a[1].atan2(a[0]);
-        let d = wrap(b[1].atan2(b[0]) - a0);
+    for (&(a, b), &[a0, b0]) in edges.iter().zip(angles) {
+        let d = wrap(b0 - a0);
         let (from, len) = if d >= 0.0 { (a0, d) } else { (a0 + d, -d) };
         // The rays whose angle lies in the sweep, one more either way.
         let first = ((from + PI) / step - 0.5).floor() as i64 - 1;

@@ -187,7 +187,10 @@ impl Samples {
         for &(t, tr, k1) in &self.at {
             if (a..=b).contains(&t) {
                 inside += 1;
-                if let Some(k2) = tr.arc_cos(r2)
+                // The wider of the two arcs bounds the sector: a sample
+                // whose inner arc is already no better needs no outer one.
+                if k1 < best.1
+                    && let Some(k2) = tr.arc_cos(r2)
                     && k1.max(k2) < best.1
                 {
                     best = (t, k1.max(k2));
