@@ -11,7 +11,9 @@
 //! median, then the median and the largest of the medians; and the same
 //! for the plans of a platform flying at 60 m/s along its heading (their
 //! own criterion group, `terrain/moving`), each stare tested from where it
-//! is taken.
+//! is taken; and the cells of `fewest_cells` on the terrain (planned once,
+//! not timed by criterion: its search runs for up to a second), tested the
+//! same way.
 
 use criterion::{BenchmarkId, Criterion};
 use std::hint::black_box;
@@ -19,6 +21,7 @@ use std::sync::Arc;
 use std::time::Duration;
 use stepstare::budget::Budget;
 use stepstare::coverage::Cell;
+use stepstare::coverage::Method;
 use stepstare::experiment::terrain::{cases, seen_share, stares};
 use stepstare::geometry::Roi;
 use stepstare::planner::{Limits, plan};
@@ -69,11 +72,12 @@ fn main() {
         v["median"]["point_estimate"].as_f64()
     };
     println!(
-        "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | flat plan sees of the visible ROI | terrain plan sees | boundary vertices | median ms | cells moving | moving plan sees | moving median ms |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "\n| case | cells on terrain | cells flat at mean height | ratio | hidden | flat plan sees of the visible ROI | terrain plan sees | boundary vertices | median ms | cells moving | moving plan sees | moving median ms | fewest_cells cells | fewest_cells sees |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let (mut worst_flat, mut flat_sum) = (1.0f64, 0.0);
     let (mut medians, mut ratios) = (Vec::new(), Vec::new());
     let (mut moving_medians, mut moving_ratios, mut moving_worst) = (Vec::new(), Vec::new(), 1.0f64);
+    let (mut fewest_ratios, mut fewest_worst) = (Vec::new(), 1.0f64);
     for case in &cases {
         let t = plan(&case.terrain, &limits, &budget).expect("plans");
         let f = plan(&case.flat, &limits, &budget).expect("plans");
@@ -91,6 +95,11 @@ fn main() {
         let moving_sees = seen_share(case, camera, &stares(&mv), 12.5);
         moving_worst = moving_worst.min(moving_sees);
         moving_ratios.push(mv.coverage.cells.len() as f64 / t.coverage.cells.len() as f64);
+        let fewest = stepstare::planner::Request { method: Method::FewestCells, ..case.terrain.clone() };
+        let fw = plan(&fewest, &limits, &budget).expect("plans fewest_cells");
+        let fewest_sees = seen_share(case, camera, &stares(&fw), 12.5);
+        fewest_worst = fewest_worst.min(fewest_sees);
+        fewest_ratios.push(fw.coverage.cells.len() as f64 / t.coverage.cells.len() as f64);
         let mm = median("moving", &case.name);
         if let Some(mm) = mm {
             moving_medians.push(mm / 1e6);
@@ -103,7 +112,7 @@ fn main() {
             Roi::Circle { .. } => 0,
         };
         println!(
-            "| {} | {} | {} | {ratio:.3} | {:.4} | {:.4} | {:.4} | {vertices} | {} | {} | {moving_sees:.4} | {} |",
+            "| {} | {} | {} | {ratio:.3} | {:.4} | {:.4} | {:.4} | {vertices} | {} | {} | {moving_sees:.4} | {} | {} | {fewest_sees:.4} |",
             case.name,
             t.coverage.cells.len(),
             f.coverage.cells.len(),
@@ -112,7 +121,8 @@ fn main() {
             terrain_sees,
             m.map_or("–".into(), |m| format!("{:.2}", m / 1e6)),
             mv.coverage.cells.len(),
-            mm.map_or("–".into(), |m| format!("{:.2}", m / 1e6))
+            mm.map_or("–".into(), |m| format!("{:.2}", m / 1e6)),
+            fw.coverage.cells.len()
         );
     }
     medians.sort_by(f64::total_cmp);
@@ -131,4 +141,6 @@ fn main() {
             "moving at 60 m/s: median of medians {mid:.2} ms, largest {max:.2} ms; cells / at rest {r:.3}; sees {moving_worst:.4} at worst"
         );
     }
+    let r = fewest_ratios.iter().sum::<f64>() / fewest_ratios.len() as f64;
+    println!("fewest_cells on the terrain: {r:.3} × ahg's cells on average; sees {fewest_worst:.4} at worst");
 }
