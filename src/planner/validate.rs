@@ -348,6 +348,21 @@ pub(super) fn request(req: &Request) -> Result<Checked, PlanError> {
         .into());
     }
     let (scene, terrain) = grounded_scene(req)?;
+    if let Some(on) = terrain.as_ref().filter(|_| req.moves()) {
+        // A moving plan checks its stares on every surface triangle under
+        // the ROI, kept in memory: refused before any is made.
+        let n = crate::terrain::RoiMesh::triangles_at_most(&on.surface, &on.roi_map);
+        if n > crate::terrain::cover::MAX_MESH_TRIANGLES {
+            return Err(Invalid::says(
+                Field::Platform(PlatformField::Velocity),
+                format!(
+                    "a moving plan checks its stares on each terrain triangle under the ROI: this one has about {n}, more than {}; plan the ROI in parts, or hold still",
+                    crate::terrain::cover::MAX_MESH_TRIANGLES
+                ),
+            )
+            .into());
+        }
+    }
     if req.method == Method::Pso && req.path == PathKind::Boustrophedon {
         return Err(Invalid::says(
             Field::Path,

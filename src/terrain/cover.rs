@@ -122,7 +122,22 @@ fn polygon(points: &[[f64; 2]]) -> Polygon<f64> {
     Polygon::new(LineString(points.iter().map(|p| Coord { x: p[0], y: p[1] }).collect()), vec![])
 }
 
+/// Most triangles a mesh holds (about 150 bytes each): a 2 km ROI on a 25
+/// m grid has some 13 000, a 15 km one 720 000.
+pub const MAX_MESH_TRIANGLES: usize = 1_000_000;
+
 impl RoiMesh {
+    /// How many triangles [`RoiMesh::new`] walks for `roi` on `surface`
+    /// at most (the grid cells under its bounding box, two each), counted
+    /// without walking them.
+    pub fn triangles_at_most(surface: &Surface, roi: &MultiPolygon<f64>) -> usize {
+        let Some(r) = roi.bounding_rect() else { return 0 };
+        let (lo, hi) = (surface.grid_coords([r.min().x, r.min().y]), surface.grid_coords([r.max().x, r.max().y]));
+        let cells = |a: f64, b: f64| (b.floor() - a.floor() + 1.0).max(0.0);
+        let n = 2.0 * cells(lo[0], hi[0]) * cells(lo[1], hi[1]);
+        if n.is_finite() { n.min(usize::MAX as f64) as usize } else { usize::MAX }
+    }
+
     /// The triangles of `surface` under `roi` (map coordinates, as
     /// [`super::seen()`] takes it).
     pub fn new(surface: &Surface, roi: &MultiPolygon<f64>, budget: &Budget) -> Result<RoiMesh, Cancelled> {

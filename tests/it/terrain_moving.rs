@@ -106,3 +106,29 @@ fn a_moving_platform_over_a_ridge_covers_the_roi_from_every_stare() {
         );
     }
 }
+
+#[test]
+fn a_moving_plan_over_more_triangles_than_it_keeps_is_refused_up_front() {
+    // A 1 m grid of 10⁶ samples under an 800 m square: 1.28 million triangles.
+    let grid = Grid::new([0.0, 0.0], [999.0, 999.0], 1.0, |x, y| 0.01 * x + 0.02 * y);
+    let roi = stepstare::geometry::RoiShape::Polygon {
+        vertices: vec![[100.0, 100.0], [900.0, 100.0], [900.0, 900.0], [100.0, 900.0]],
+        holes: vec![],
+    };
+    let req = Request {
+        roi,
+        platform: Platform { position: [500.0, -2000.0], ..request(&grid, [0.0, 0.0]).platform },
+        ..request(&grid, [30.0, 0.0])
+    };
+    let started = std::time::Instant::now();
+    let Err(stepstare::coverage::PlanError::Invalid(errs)) = stepstare::planner::prepare(&req, &Limits::default()) else {
+        panic!("not refused")
+    };
+    assert_eq!(errs[0].field, stepstare::field::Field::Platform(stepstare::field::PlatformField::Velocity));
+    let text = format!("{:?}", errs[0].reason);
+    assert!(text.contains("about 1283202") && text.contains("hold still"), "{text}");
+    // The same ROI holding still plans.
+    let still = Request { velocity: [0.0, 0.0], ..req };
+    assert!(stepstare::planner::prepare(&still, &Limits::default()).is_ok());
+    eprintln!("refused in {:?}", started.elapsed());
+}
