@@ -159,7 +159,8 @@ pub struct Row {
     pub seen: [f64; 3],
 }
 
-/// Each cell of `planned` with the camera it is stared from (ENU).
+/// Each cell of `planned` with the camera it is stared from: ENU on a
+/// terrain; on flat ground the platform's altitude above the plane.
 pub fn stares(planned: &crate::planner::Planned) -> Vec<(Cell, [f64; 3])> {
     let z = planned.terrain.as_ref().map_or(planned.scene.platform().altitude, |t| t.camera[2]);
     planned

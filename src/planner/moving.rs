@@ -68,6 +68,14 @@ pub struct Motion {
     pub wraps: bool,
 }
 
+/// How a round's stares are checked.
+enum Check<'a> {
+    /// Their footprints on the plane, clipped against the ROI.
+    Flat(crate::geometry::RoiClipper<'a>),
+    /// Their frusta against the terrain under the ROI.
+    Terrain(&'a MovingTerrain),
+}
+
 /// Plan `scene` (AHG) for a platform moving as `motion` says, within `opts`
 /// and `budget`; see the module docs.
 pub fn plan_moving(
@@ -81,7 +89,10 @@ pub fn plan_moving(
     let start = *scene.platform();
     let camera = *scene.camera();
     // Flat ground checks footprints on it; a terrain its own surface.
-    let clipper = terrain.is_none().then(|| crate::geometry::RoiClipper::new(scene.roi()));
+    let check = match terrain {
+        Some(t) => Check::Terrain(t),
+        None => Check::Flat(crate::geometry::RoiClipper::new(scene.roi())),
+    };
     let metric = motion.path_cost.metric(Some(&motion.timing), motion.wraps);
     let kind = scene.kind();
     let mut last_reason = Reason::Says("no shrink factor verified".into());
@@ -158,13 +169,12 @@ pub fn plan_moving(
             continue;
         }
         let rating = Instant::now();
-        let cr = match (terrain, &clipper) {
-            (Some(t), _) => {
+        let cr = match &check {
+            Check::Terrain(t) => {
                 let stares = cells.iter().map(|c| c.orientation).zip(positions.iter().copied());
                 t.coverage_rate(kind, &camera, start.heading, stares, budget)?
             }
-            (None, Some(clipper)) => Some(clipper.coverage_rate_within(&footprints, budget)?),
-            (None, None) => None,
+            Check::Flat(clipper) => Some(clipper.coverage_rate_within(&footprints, budget)?),
         };
         rate_time += rating.elapsed();
         let Some(cr) = cr else {

@@ -305,11 +305,6 @@ impl MovingTerrain {
         Ok(MovingTerrain { mesh: RoiMesh::new(&on.surface, &on.roi_map, budget)?, on: on.clone() })
     }
 
-    /// Triangles of the surface under the ROI.
-    pub fn triangles(&self) -> usize {
-        self.mesh.triangles()
-    }
-
     /// The scene of `base`'s gimbal with `camera` from a camera at the
     /// scan's height above `at`, and its image of the ROI.
     pub fn scene(&self, base: &Scene, camera: Camera, at: &Platform) -> Result<(Scene, OnTerrain), PlanError> {
@@ -317,7 +312,7 @@ impl MovingTerrain {
         let seen = seen(&self.on.surface, &self.on.roi_map, eye)
             .map_err(|e| Invalid::says(Field::ROI, format!("seen from {:?} m on the way: {e}", at.position)))?;
         let scene = image_scene(base.kind(), camera, *base.gimbal(), at, eye[2], &seen)?;
-        Ok((scene, OnTerrain { camera: eye, seen, ..self.on.clone() }))
+        Ok((scene, OnTerrain { surface: Arc::clone(&self.on.surface), camera: eye, seen, roi_map: self.on.roi_map.clone() }))
     }
 
     /// Where the line of sight of a cell at `o` from `on`'s camera meets

@@ -160,7 +160,6 @@ impl RoiMesh {
             Some(r) => (surface.grid_coords([r.min().x, r.min().y]), surface.grid_coords([r.max().x, r.max().y])),
             None => return Ok(RoiMesh { pieces: Vec::new(), area: 0.0, z_range: [0.0, 0.0] }),
         };
-        let unit = polygon(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.0, 0.0]]);
         let mut pieces = Vec::new();
         let mut z_range = [f64::INFINITY, f64::NEG_INFINITY];
         // South-east and north-west centroids lie on lines of their own:
@@ -205,7 +204,8 @@ impl RoiMesh {
                 enu.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max),
             ];
             let area = polygon(&[m[0], m[1], m[2], m[0]]).unsigned_area();
-            let share = part.as_ref().map_or(1.0, |p| p.unsigned_area() / unit.unsigned_area());
+            // The unit triangle's area is 1/2.
+            let share = part.as_ref().map_or(1.0, |p| 2.0 * p.unsigned_area());
             pieces.push(Piece { enu, bbox, area, part, share });
         }
         let area = pieces.iter().map(|p| p.area * p.share).sum();
@@ -215,11 +215,6 @@ impl RoiMesh {
     /// Lowest and highest ENU height of the ROI's surface.
     pub fn z_range(&self) -> [f64; 2] {
         self.z_range
-    }
-
-    /// Triangles under the ROI.
-    pub fn triangles(&self) -> usize {
-        self.pieces.len()
     }
 
     /// The share of the ROI's map area inside some frustum, exactly (to
