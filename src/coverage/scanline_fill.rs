@@ -41,7 +41,7 @@ pub(super) fn kept(scene: &Scene, r: &Matrix3<f64>, over_roi: impl FnOnce() -> b
         }
         *q = [h * d.x / d.z, h * d.y / d.z];
     }
-    scene.sphere.meets(&quad)
+    scene.sphere().meets(&quad)
 }
 
 /// The cells a fill keeps, row by row: zones number the rows that kept
@@ -82,7 +82,7 @@ impl Rows {
 
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, grid: Grid, budget: &Budget) -> Result<Coverage, PlanError> {
     let cam = &scene.camera;
-    let s = &scene.sphere;
+    let s = &scene.sphere();
     let (lo, hi) = (s.lat_min - MARGIN, s.lat_max + MARGIN);
     let rows: Vec<(f64, f64)> = match grid {
         Grid::Seamless => {

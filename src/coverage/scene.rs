@@ -4,6 +4,7 @@
 use super::slice::SphereRoi;
 use crate::field::{Axis, Field, Invalid, Reason};
 use crate::geometry::{Camera, GimbalKind, GimbalLimits, Orientation, Platform, Roi};
+use std::sync::OnceLock;
 
 /// A planning problem whose ROI the gimbal can reach: camera, platform,
 /// gimbal limits and ROI.
@@ -17,7 +18,10 @@ pub struct Scene {
     pub(super) platform: Platform,
     pub(super) gimbal: GimbalLimits,
     pub(super) roi: Roi,
-    pub(super) sphere: SphereRoi,
+    /// The ROI on the scanning sphere: built with the scene for the
+    /// kinds whose reach it checks, on first use for `yaw_pitch` (whose
+    /// rings never need it).
+    sphere: OnceLock<SphereRoi>,
     pub(super) kind: GimbalKind,
 }
 
@@ -37,19 +41,21 @@ impl Scene {
         if !out.is_empty() {
             return Err(out);
         }
-        Ok(Scene { camera, platform, gimbal, roi, sphere, kind: GimbalKind::RollPitch })
+        Ok(Scene { camera, platform, gimbal, roi, sphere: OnceLock::from(sphere), kind: GimbalKind::RollPitch })
     }
 
     /// [`Scene::new`] for a gimbal of `kind`: a `yaw_pitch` gimbal's reach
     /// is its planner's to check (it sees the ROI in yaw and pitch).
     pub fn for_kind(kind: GimbalKind, camera: Camera, platform: Platform, gimbal: GimbalLimits, roi: Roi) -> Result<Scene, Vec<Invalid>> {
         match kind {
-            GimbalKind::YawPitch => {
-                let sphere = SphereRoi::new(&platform, &roi);
-                Ok(Scene { camera, platform, gimbal, roi, sphere, kind })
-            }
+            GimbalKind::YawPitch => Ok(Scene { camera, platform, gimbal, roi, sphere: OnceLock::new(), kind }),
             _ => Ok(Scene { kind, ..Scene::new(camera, platform, gimbal, roi)? }),
         }
+    }
+
+    /// The ROI on the scanning sphere.
+    pub(super) fn sphere(&self) -> &SphereRoi {
+        self.sphere.get_or_init(|| SphereRoi::new(&self.platform, &self.roi))
     }
 
     /// The gimbal's kinematics: how a cell's angles turn the camera.

@@ -12,6 +12,10 @@ use std::sync::{Arc, OnceLock};
 /// is circumscribed (it contains the circle), so a coverage rate measured
 /// against it never flatters the plan.
 pub const CIRCLE_SEGMENTS: usize = 1024;
+/// Sides of the polygon a circular ROI is planned as by the `yaw_pitch`
+/// rings: coarser than the metric's, since every ring's yaw range walks
+/// its edges, and circumscribed, so the cover stays complete.
+pub const RING_CIRCLE_SEGMENTS: usize = 64;
 
 /// Footprints per union in [`RoiClipper::coverage_rate_boolean`].
 pub const RATE_CHUNK: usize = 64;
@@ -45,11 +49,13 @@ pub fn circumscribed(center: [f64; 2], radius: f64, n: usize) -> Vec<[f64; 2]> {
         let a = std::f64::consts::TAU * k as f64 / n as f64;
         (a.cos(), a.sin())
     };
-    // Every plan's coverage rate needs the metric's circle: its directions
-    // are computed once.
-    static METRIC_CIRCLE: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
-    if n == CIRCLE_SEGMENTS {
-        let dirs = METRIC_CIRCLE.get_or_init(|| (0..n).map(unit).collect());
+    // Every plan's coverage rate needs the metric's circle, and every
+    // yaw_pitch plan the rings' coarser one: their directions are
+    // computed once.
+    const CACHED: [usize; 2] = [CIRCLE_SEGMENTS, RING_CIRCLE_SEGMENTS];
+    static DIRECTIONS: [OnceLock<Vec<(f64, f64)>>; 2] = [const { OnceLock::new() }; 2];
+    if let Some(i) = CACHED.iter().position(|&m| m == n) {
+        let dirs = DIRECTIONS[i].get_or_init(|| (0..n).map(unit).collect());
         return dirs.iter().map(|&(c, s)| [center[0] + rv * c, center[1] + rv * s]).collect();
     }
     (0..n)

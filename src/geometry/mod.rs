@@ -23,7 +23,7 @@ mod region;
 mod roi;
 
 pub use camera::{Camera, resolution_radius};
-pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RoiClipper, circumscribed, ring, roi_polygon};
+pub use clip::{CIRCLE_SEGMENTS, RATE_CHUNK, RING_CIRCLE_SEGMENTS, RoiClipper, circumscribed, ring, roi_polygon};
 pub use cover::ConvexCover;
 pub(crate) use cover::split as split_by_line;
 pub use geodetic::{LocalPlane, check_lon_lat};

@@ -25,9 +25,18 @@ impl Platform {
     /// World point → body-aligned ground offsets `(a, b)`: `a` forward along
     /// `X_b`, `b` to the right along `Y_b`, from the nadir point.
     pub fn to_local(&self, p: [f64; 2]) -> [f64; 2] {
+        self.local_frame()(p)
+    }
+
+    /// [`Platform::to_local`] with the heading's sine and cosine taken
+    /// once, for transforming many points.
+    pub fn local_frame(&self) -> impl Fn([f64; 2]) -> [f64; 2] + Copy + use<> {
         let (s, c) = self.heading.sin_cos();
-        let (dx, dy) = (p[0] - self.position[0], p[1] - self.position[1]);
-        [dx * s + dy * c, dx * c - dy * s]
+        let o = self.position;
+        move |p: [f64; 2]| {
+            let (dx, dy) = (p[0] - o[0], p[1] - o[1]);
+            [dx * s + dy * c, dx * c - dy * s]
+        }
     }
 
     /// Body-aligned ground offsets `(a, b)` → world point.

@@ -33,7 +33,7 @@ pub(crate) fn stack_error(e: StackError, opts: &PlanOptions) -> PlanError {
 
 /// AHG or `grid_dco` on a circle or convex polygon scene.
 pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, strides: Strides, budget: &Budget) -> Result<Coverage, PlanError> {
-    plan_sphere(&scene.camera, &scene.sphere, opts, strides, budget)
+    plan_sphere(&scene.camera, scene.sphere(), opts, strides, budget)
 }
 
 /// The zone pitches of AHG (`Adaptive`: the seamless stack refined by λ)

@@ -49,7 +49,7 @@ pub(crate) fn plan(scene: &Scene, region: &Region, opts: &PlanOptions, strides: 
         (SphereRoi::new(scene.platform(), &Roi::Region(r.clone())), hull_sphere(scene, &r))
     };
     let whole_hull = hull_sphere(scene, region);
-    let whole = |opts: &PlanOptions| plan_one(scene, &scene.sphere, &whole_hull, opts, strides, budget);
+    let whole = |opts: &PlanOptions| plan_one(scene, scene.sphere(), &whole_hull, opts, strides, budget);
     let mut candidates: Vec<Result<Rows, PlanError>> = Vec::new();
     if k == 1 {
         candidates.push(whole(opts));

@@ -16,6 +16,7 @@
 
 pub(super) mod grid;
 mod polar;
+mod raster;
 mod sector;
 
 use super::{Cell, Coverage, MARGIN, PlanError, PlanOptions, Scene, roi_refused};
@@ -70,10 +71,11 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
         // (r1, top], then finer ones about the best.
         let mut choice = (f64::INFINITY, top, 0.0, 0.0);
         let samples = Samples::new(&optics, r1);
+        let from = local.raster.reaching(r1);
         let try_r2 = |r2: f64, choice: &mut (f64, f64, f64, f64)| {
             let (theta, w) = samples.best(&optics, r2);
             if w > 0.0 {
-                let score = local.estimate(r1, r2, w).max(1) as f64 / (r2.min(far) - r1).max(1e-9);
+                let score = local.raster.estimate(&from, r2, w).max(1) as f64 / (r2.min(far) - r1).max(1e-9);
                 if score < choice.0 || (score == choice.0 && r2 > choice.1) {
                     *choice = (score, r2, theta, w);
                 }
@@ -93,11 +95,8 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
             }
         }
         let (_, r2, sampled, w) = choice;
-        if w <= 0.0 {
-            return Err(roi_refused("no pitch within the limits covers the ROI's ring (too close to the horizon)"));
-        }
         // The chosen ring's pitch refined (never narrower than sampled).
-        let refined = best_pitch(&optics, r1, r2);
+        let refined = best_pitch(&optics, r1, r2, sampled, samples.spacing());
         let (theta, w) = if refined.1 >= w { refined } else { (sampled, w) };
         let ranges = local.yaw_ranges(r1, r2);
         if w >= PI && !ranges.is_empty() {

@@ -2,18 +2,10 @@
 //! the nadir point, its exact yaw ranges within a ring, and the polar
 //! raster that steers the ring widths.
 
-use super::stares_for;
+use super::raster::Raster;
 use crate::coverage::Scene;
-use crate::geometry::{Roi, circumscribed, ring, roi_polygon};
+use crate::geometry::{RING_CIRCLE_SEGMENTS, Roi, circumscribed, roi_polygon};
 use std::f64::consts::{PI, TAU};
-use std::sync::OnceLock;
-
-/// Rays of the polar raster that steers the ring widths.
-const RAYS: usize = 720;
-/// Words of the raster's bit set.
-const WORDS: usize = RAYS.div_ceil(64);
-/// Sides of the polygon a circular ROI is planned as.
-const RING_CIRCLE_SEGMENTS: usize = 64;
 
 /// The ROI in the body-aligned ground frame around the nadir point.
 pub(super) struct Local {
@@ -25,38 +17,44 @@ pub(super) struct Local {
     /// Each edge's nearest and farthest distance from the nadir point:
     /// a ring meets only the edges whose span overlaps it.
     spans: Vec<[f64; 2]>,
-    /// Along each ray of the raster, the nearest and farthest ROI point
-    /// (`∞` and `−∞` on rays that miss it): holes are ignored, the count
-    /// only steers.
-    near: Vec<f64>,
-    far: Vec<f64>,
-    /// The words of the raster's bit set that hold a ray meeting the ROI.
-    words: Vec<usize>,
+    /// The polar raster that steers the ring widths.
+    pub(super) raster: Raster,
 }
 
 impl Local {
     pub(super) fn new(scene: &Scene) -> Local {
-        let pf = scene.platform();
-        // A circle as a circumscribed polygon (it holds the circle, so the
-        // cover stays complete) of fewer sides than the coverage rate's:
-        // every ring's yaw range walks its edges.
-        let world = match scene.roi() {
-            Roi::Circle { center, radius } => geo::MultiPolygon(vec![ring(circumscribed(*center, *radius, RING_CIRCLE_SEGMENTS))]),
-            roi => roi_polygon(roi),
-        };
+        let local = scene.platform().local_frame();
         let mut edges = Vec::new();
-        for p in &world.0 {
-            for l in std::iter::once(p.exterior()).chain(p.interiors()) {
-                for s in l.lines() {
-                    edges.push((pf.to_local([s.start.x, s.start.y]), pf.to_local([s.end.x, s.end.y])));
+        let mut angles = Vec::new();
+        // Each vertex moved to the local frame and its angle taken once;
+        // consecutive ones make the edges.
+        let mut add_ring = |points: &mut dyn Iterator<Item = [f64; 2]>| {
+            let Some(first) = points.next().map(local) else { return };
+            let (mut prev, mut prev_angle) = (first, first[1].atan2(first[0]));
+            for p in points {
+                let q = local(p);
+                let angle = q[1].atan2(q[0]);
+                edges.push((prev, q));
+                angles.push([prev_angle, angle]);
+                (prev, prev_angle) = (q, angle);
+            }
+        };
+        match scene.roi() {
+            Roi::Circle { center, radius } => {
+                let v = circumscribed(*center, *radius, RING_CIRCLE_SEGMENTS);
+                add_ring(&mut v.iter().copied().chain(std::iter::once(v[0])));
+            }
+            roi => {
+                for p in &roi_polygon(roi).0 {
+                    for l in std::iter::once(p.exterior()).chain(p.interiors()) {
+                        add_ring(&mut l.coords().map(|c| [c.x, c.y]));
+                    }
                 }
             }
         }
-        let angles: Vec<[f64; 2]> = edges.iter().map(|(a, b)| [a[1].atan2(a[0]), b[1].atan2(b[0])]).collect();
-        let (near, far): (Vec<f64>, Vec<f64>) = raster(&edges, &angles).into_iter().map(|[a, b]| (a, b)).unzip();
-        let words = (0..WORDS).filter(|&i| (i * 64..RAYS.min(i * 64 + 64)).any(|k| near[k] <= far[k])).collect();
+        let raster = Raster::new(&edges, &angles);
         let spans = edges.iter().map(|&(a, b)| [segment_distance(a, b), norm(a).max(norm(b))]).collect();
-        Local { edges, angles, spans, near, far, words }
+        Local { edges, angles, spans, raster }
     }
 
     /// Whether `p` lies inside the ROI (even–odd over every ring).
@@ -75,22 +73,6 @@ impl Local {
         let near = self.spans.iter().map(|s| s[0]).fold(f64::INFINITY, f64::min);
         let far = self.spans.iter().map(|s| s[1]).fold(0.0, f64::max);
         (if self.contains([0.0, 0.0]) { 0.0 } else { near }, far)
-    }
-
-    /// Stares a ring of half-width `w` would need, by the raster.
-    pub(super) fn estimate(&self, r1: f64, r2: f64, w: f64) -> usize {
-        // Runs the radius candidates many times a ring: rays as bits.
-        let mut bits = [0u64; WORDS];
-        for &i in &self.words {
-            let rays = i * 64..RAYS.min(i * 64 + 64);
-            let mut word = 0;
-            for (k, (&a, &b)) in self.near[rays.clone()].iter().zip(&self.far[rays]).enumerate() {
-                word |= u64::from((a <= r2) & (b >= r1)) << k;
-            }
-            bits[i] = word;
-        }
-        let step = TAU / RAYS as f64;
-        runs(&bits).map_or(0, |rs| rs.iter().map(|&(_, len)| stares_for(len as f64 * step, w)).sum())
     }
 
     /// The ROI's yaw ranges within the ring `[r1, r2]`, exactly: the angles
@@ -206,51 +188,6 @@ fn within_ring(a: [f64; 2], b: [f64; 2], lo: f64, hi: f64) -> impl Iterator<Item
     parts.into_iter().filter(|(x, y)| y >= x)
 }
 
-/// Along each ray of the raster, the nearest and farthest point inside
-/// the ROI (even–odd: an odd count of crossings puts the nadir point
-/// inside, nearest at 0), `[∞, −∞]` for none: every edge meets only the
-/// rays in its own sweep.
-fn raster(edges: &[([f64; 2], [f64; 2])], angles: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    static RAY_DIRECTIONS: OnceLock<Vec<[f64; 2]>> = OnceLock::new();
-    let step = TAU / RAYS as f64;
-    let rays = RAY_DIRECTIONS.get_or_init(|| {
-        (0..RAYS)
-            .map(|k| {
-                let (s, c) = ((k as f64 + 0.5) * step - PI).sin_cos();
-                [s, c]
-            })
-            .collect()
-    });
-    // Per ray: nearest and farthest crossing, and the count's parity.
-    let mut hits = vec![([f64::INFINITY, f64::NEG_INFINITY], false); RAYS];
-    for (&(a, b), &[a0, b0]) in edges.iter().zip(angles) {
-        let d = wrap(b0 - a0);
-        let (from, len) = if d >= 0.0 { (a0, d) } else { (a0 + d, -d) };
-        // The rays whose angle lies in the sweep, one more either way.
-        let first = ((from + PI) / step - 0.5).floor() as i64 - 1;
-        let count = (len / step).ceil() as i64 + 3;
-        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
-        for k in first..first + count {
-            let k = k.rem_euclid(RAYS as i64) as usize;
-            let [s, c] = rays[k];
-            // Solve t u = a + j (b − a), t ≥ 0, 0 ≤ j < 1.
-            let den = c * ey - s * ex;
-            if den.abs() < 1e-300 {
-                continue;
-            }
-            let t = (a[0] * ey - a[1] * ex) / den;
-            let j = (a[0] * s - a[1] * c) / den;
-            if t >= 0.0 && (0.0..1.0).contains(&j) {
-                let (range, odd) = &mut hits[k];
-                range[0] = range[0].min(t);
-                range[1] = range[1].max(t);
-                *odd = !*odd;
-            }
-        }
-    }
-    hits.into_iter().map(|(range, odd)| if odd { [0.0, range[1]] } else { range }).collect()
-}
-
 /// `a` wrapped to `(-π, π]`.
 pub(super) fn wrap(a: f64) -> f64 {
     let w = (a + PI).rem_euclid(TAU) - PI;
@@ -268,45 +205,6 @@ fn segment_distance(a: [f64; 2], b: [f64; 2]) -> f64 {
 /// `|p|` (no overflow to guard against at ground distances, unlike `hypot`'s).
 fn norm(p: [f64; 2]) -> f64 {
     (p[0] * p[0] + p[1] * p[1]).sqrt()
-}
-
-/// The first ray from `from` whose bit is `set`, or [`RAYS`].
-fn next_ray(bits: &[u64; WORDS], from: usize, set: bool) -> usize {
-    let mut i = from / 64;
-    let mut mask = !0u64 << (from % 64);
-    while i < WORDS {
-        let word = if set { bits[i] } else { !bits[i] } & mask;
-        if word != 0 {
-            return (i * 64 + word.trailing_zeros() as usize).min(RAYS);
-        }
-        i += 1;
-        mask = !0;
-    }
-    RAYS
-}
-
-/// Runs of occupied raster rays as `(first ray, rays)`, joined across
-/// the turn; one run of [`RAYS`] for a full turn; `None` for none.
-fn runs(bits: &[u64; WORDS]) -> Option<Vec<(usize, usize)>> {
-    let mut out: Vec<(usize, usize)> = Vec::new();
-    let mut k = 0;
-    loop {
-        let s = next_ray(bits, k, true);
-        if s >= RAYS {
-            break;
-        }
-        let e = next_ray(bits, s, false);
-        out.push((s, e - s));
-        k = e;
-    }
-    if out.len() > 1 && out[0].0 == 0 {
-        let last = out[out.len() - 1];
-        if last.0 + last.1 == RAYS {
-            out.pop();
-            out[0] = (last.0, last.1 + out[0].1);
-        }
-    }
-    (!out.is_empty()).then_some(out)
 }
 
 /// Arcs `(start, length ≥ 0)` joined into disjoint ones; a full turn when

@@ -6,15 +6,13 @@ use crate::geometry::HORIZON_TOLERANCE;
 use std::f64::consts::FRAC_PI_2;
 
 /// Pitches sampled per inner radius to score its outer-radius candidates.
-const RING_SAMPLES: usize = 16;
+const RING_SAMPLES: usize = 12;
 /// Fewer samples than this in a candidate's window and its start is
 /// evaluated too.
 const MIN_INSIDE: usize = 3;
-/// Pitches sampled before the golden-section refinement.
-const PITCH_SAMPLES: usize = 4;
-/// Golden-section steps after the samples (the bracket shrinks 0.618×
-/// each).
-const GOLDEN_STEPS: usize = 8;
+/// Golden-section steps about the best sample (the bracket, two sample
+/// spacings at first, shrinks 0.618× each).
+const GOLDEN_STEPS: usize = 5;
 
 /// The footprint at yaw 0, which is symmetric about the ray of yaw 0 (the
 /// width axis is horizontal, so the near and far image edges meet the
@@ -155,6 +153,8 @@ fn from_cos(k: f64) -> f64 {
 /// one new footprint, at its own window's start.
 pub(super) struct Samples {
     r1: f64,
+    /// The pitch between consecutive samples.
+    spacing: f64,
     /// The elevation of `r1`.
     e1: f64,
     at: Vec<(f64, Trapezoid, f64)>,
@@ -164,8 +164,10 @@ impl Samples {
     pub(super) fn new(o: &Optics, r1: f64) -> Samples {
         let mut at = Vec::with_capacity(RING_SAMPLES + 1);
         let e1 = o.elevation(r1);
+        let mut spacing = 0.0;
         // The window of the narrowest ring from r1 holds every other's.
         if let Some((a, b)) = o.window(e1, r1) {
+            spacing = (b - a) / RING_SAMPLES as f64;
             for k in 0..=RING_SAMPLES {
                 let t = a + (b - a) * k as f64 / RING_SAMPLES as f64;
                 if let Some(tr) = o.footprint(t)
@@ -175,7 +177,12 @@ impl Samples {
                 }
             }
         }
-        Samples { r1, e1, at }
+        Samples { r1, spacing, e1, at }
+    }
+
+    /// The pitch between consecutive samples.
+    pub(super) fn spacing(&self) -> f64 {
+        self.spacing
     }
 
     /// The best sampled pitch for the ring `[r1, r2]` and its half-width
@@ -209,27 +216,19 @@ impl Samples {
     }
 }
 
-/// The pitch giving the ring its widest sector within `[lo, hi]`, and
-/// that half-width: sampled over the pitch window, then refined by
-/// golden sections (on the half-width's cosine, which is smallest where
-/// it is widest).
-pub(super) fn best_pitch(o: &Optics, r1: f64, r2: f64) -> (f64, f64) {
+/// The pitch giving the ring `[r1, r2]` its widest sector, and that
+/// half-width: golden sections (on the half-width's cosine, which is
+/// smallest where it is widest) about the sampled pitch `around`, within
+/// a sample spacing `spacing` either way, never narrower than `around`.
+pub(super) fn best_pitch(o: &Optics, r1: f64, r2: f64, around: f64, spacing: f64) -> (f64, f64) {
     let Some((lo, hi)) = o.window(o.elevation(r1), r2) else { return (o.lo, 0.0) };
     let f = |t: f64| half_width_cos(o, t, r1, r2);
-    let step = (hi - lo) / PITCH_SAMPLES as f64;
-    let (mut best, mut bk) = (lo, f(lo));
-    for k in 1..=PITCH_SAMPLES {
-        let t = lo + step * k as f64;
-        let v = f(t);
-        if v < bk {
-            (best, bk) = (t, v);
-        }
-    }
+    let (best, bk) = (around, f(around));
     if bk >= 1.0 {
         return (best, 0.0);
     }
     let g = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = ((best - step).max(lo), (best + step).min(hi));
+    let (mut a, mut b) = ((best - spacing).max(lo), (best + spacing).min(hi));
     let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
     let (mut f1, mut f2) = (f(x1), f(x2));
     for _ in 0..GOLDEN_STEPS {
@@ -266,7 +265,10 @@ mod tests {
         let s = scene();
         let mut tried = 0;
         for (r1, r2) in [(0.0, 300.0), (200.0, 600.0), (1700.0, 2300.0), (3000.0, 3600.0), (5000.0, 6000.0)] {
-            let (theta, w) = best_pitch(&Optics::new(&s, -FRAC_PI_2, 0.0), r1, r2);
+            let o = Optics::new(&s, -FRAC_PI_2, 0.0);
+            let samples = Samples::new(&o, r1);
+            let (sampled, _) = samples.best(&o, r2);
+            let (theta, w) = best_pitch(&o, r1, r2, sampled, samples.spacing());
             assert!(w > 0.0, "ring {r1}..{r2}");
             let r = GimbalKind::YawPitch.rotation(Orientation { pitch: theta, roll: 0.0 });
             let q: Vec<[f64; 2]> =
