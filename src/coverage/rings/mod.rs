@@ -57,6 +57,7 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
     let mut cells = Vec::new();
     let mut r1 = if near <= MARGIN { 0.0 } else { near * (1.0 - 1e-12) };
     let mut zone = 0;
+    let mut boundary = None;
     while r1 < far {
         budget.check()?;
         // The farthest outer radius some pitch reaches from this inner one.
@@ -73,6 +74,11 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
         let samples = Samples::new(&optics, r1);
         let from = local.raster.reaching(r1);
         let try_r2 = |r2: f64, choice: &mut (f64, f64, f64, f64)| {
+            // A ring needs a stare at least: one too narrow to win even so
+            // is not scored.
+            if 1.0 / (r2.min(far) - r1).max(1e-9) > choice.0 {
+                return;
+            }
             let (theta, w) = samples.best(&optics, r2);
             if w > 0.0 {
                 let score = local.raster.estimate(&from, r2, w).max(1) as f64 / (r2.min(far) - r1).max(1e-9);
@@ -81,8 +87,10 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
                 }
             }
         };
+        // Widest first, so that the narrow ones can be skipped: the choice
+        // (the lowest score, the widest of equals) is the same either way.
         let coarse = (top - r1) / CANDIDATES as f64;
-        for k in 1..=CANDIDATES {
+        for k in (1..=CANDIDATES).rev() {
             try_r2(r1 + coarse * k as f64, &mut choice);
         }
         let centre = choice.1;
@@ -98,7 +106,7 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
         // The chosen ring's pitch refined (never narrower than sampled).
         let refined = best_pitch(&optics, r1, r2, sampled, samples.spacing());
         let (theta, w) = if refined.1 >= w { refined } else { (sampled, w) };
-        let ranges = local.yaw_ranges(r1, r2);
+        let ranges = local.ring_ranges(r1, r2, &mut boundary);
         if w >= PI && !ranges.is_empty() {
             // The whole ring in one stare, at any yaw.
             cells.push(Cell { orientation: Orientation { pitch: theta, roll: 0f64.clamp(g.yaw[0], g.yaw[1]) }, zone });

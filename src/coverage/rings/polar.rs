@@ -81,12 +81,23 @@ impl Local {
     /// away from the nadir point are the angles the part spans. `(start,
     /// length)` in radians, or one range of a full turn.
     pub(super) fn yaw_ranges(&self, r1: f64, r2: f64) -> Vec<(f64, f64)> {
+        self.ring_ranges(r1, r2, &mut None)
+    }
+
+    /// [`Local::yaw_ranges`] of consecutive rings, which share a circle:
+    /// `boundary` brings the one at `r1` from the ring below, when there
+    /// is one, and takes the one at `r2` to the ring above.
+    pub(super) fn ring_ranges(&self, r1: f64, r2: f64, boundary: &mut Option<Boundary>) -> Vec<(f64, f64)> {
         const FULL: (f64, f64) = (-PI, TAU);
         if r1 <= 0.0 && self.contains([0.0, 0.0]) {
             return vec![FULL];
         }
-        // Widened a little either way: the ranges may only grow.
-        let (lo, hi) = (r1 * (1.0 - 1e-12), r2 * (1.0 + 1e-12));
+        // Widened a little either way: the ranges may only grow. The
+        // circle between two rings is the one just outside their common
+        // radius, in both.
+        let below = boundary.take().filter(|b| b.r == r1);
+        let lo = below.as_ref().map_or(r1 * (1.0 - 1e-12), |b| b.radius);
+        let hi = r2 * (1.0 + 1e-12);
         let mut sweeps = Vec::new();
         for ((&(a, b), span), ends) in self.edges.iter().zip(&self.spans).zip(&self.angles) {
             if span[1] < lo || span[0] > hi {
@@ -109,37 +120,84 @@ impl Local {
                 sweeps.push(if d >= 0.0 { (a0, d) } else { (a0 + d, -d) });
             }
         }
-        for r in [lo, hi] {
-            if r <= 0.0 {
-                continue;
-            }
-            let mut cuts: Vec<f64> = Vec::new();
-            for (&(a, b), span) in self.edges.iter().zip(&self.spans) {
-                if span[1] < r || span[0] > r {
-                    continue;
-                }
-                for t in circle_crossings(a, b, r) {
-                    let p = lerp(a, b, t);
-                    cuts.push(p[1].atan2(p[0]));
-                }
-            }
-            if cuts.is_empty() {
-                if self.contains([r, 0.0]) {
-                    return vec![FULL];
-                }
-                continue;
-            }
-            cuts.sort_by(f64::total_cmp);
-            for (k, &c) in cuts.iter().enumerate() {
-                let next = if k + 1 < cuts.len() { cuts[k + 1] } else { cuts[0] + TAU };
-                let mid = 0.5 * (c + next);
-                if next > c && self.contains([r * mid.cos(), r * mid.sin()]) {
-                    sweeps.push((c, next - c));
-                }
+        let inner = match below {
+            Some(b) => b.circle,
+            None => self.circle(lo),
+        };
+        let outer = self.circle(hi);
+        for circle in [&inner, &outer] {
+            match circle {
+                Circle::All => return vec![FULL],
+                Circle::Arcs(arcs) => sweeps.extend_from_slice(arcs),
             }
         }
+        *boundary = Some(Boundary { r: r2, radius: hi, circle: outer });
         join_arcs(sweeps)
     }
+
+    /// What of the circle of radius `r` about the nadir point lies inside
+    /// the ROI: the arcs between its crossings with the ROI's edges that
+    /// do, each found by a point-in-ROI test, or by alternation from the
+    /// first when every crossing is a clean one.
+    fn circle(&self, r: f64) -> Circle {
+        if r <= 0.0 {
+            return Circle::Arcs(Vec::new());
+        }
+        let mut cuts: Vec<f64> = Vec::new();
+        // A crossing at or near a vertex, or a tangent, may be counted
+        // twice or not at all: then every arc is tested.
+        let mut clean = true;
+        for (&(a, b), span) in self.edges.iter().zip(&self.spans) {
+            if span[1] < r || span[0] > r {
+                continue;
+            }
+            let roots = circle_roots(a, b, r);
+            let tangent = (roots[1] - roots[0]).abs() <= 1e-9;
+            clean &= !tangent && roots.iter().all(|t| t.is_nan() || (t.abs() > 1e-9 && (t - 1.0).abs() > 1e-9));
+            for t in roots.into_iter().filter(|t| (0.0..=1.0).contains(t)) {
+                let p = lerp(a, b, t);
+                cuts.push(p[1].atan2(p[0]));
+            }
+        }
+        if cuts.is_empty() {
+            return if self.contains([r, 0.0]) { Circle::All } else { Circle::Arcs(Vec::new()) };
+        }
+        cuts.sort_by(f64::total_cmp);
+        clean &= cuts.len().is_multiple_of(2) && cuts.windows(2).all(|w| w[1] - w[0] > 1e-9);
+        let inside = |c: f64, next: f64| {
+            let mid = 0.5 * (c + next);
+            self.contains([r * mid.cos(), r * mid.sin()])
+        };
+        let first = clean.then(|| inside(cuts[0], cuts[1]));
+        let mut arcs = Vec::new();
+        for (k, &c) in cuts.iter().enumerate() {
+            let next = if k + 1 < cuts.len() { cuts[k + 1] } else { cuts[0] + TAU };
+            let within = match first {
+                Some(first) => (k % 2 == 0) == first,
+                None => next > c && inside(c, next),
+            };
+            if within && next > c {
+                arcs.push((c, next - c));
+            }
+        }
+        Circle::Arcs(arcs)
+    }
+}
+
+/// What of a circle about the nadir point lies inside the ROI.
+pub(super) enum Circle {
+    /// All of it.
+    All,
+    /// These arcs `(start, length)`.
+    Arcs(Vec<(f64, f64)>),
+}
+
+/// The circle between two consecutive rings: the rings' common radius
+/// `r`, the radius it was taken at, and what of it lies inside the ROI.
+pub(super) struct Boundary {
+    r: f64,
+    radius: f64,
+    circle: Circle,
 }
 
 /// `a + t (b − a)`.
@@ -147,18 +205,17 @@ fn lerp(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
     [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
 }
 
-/// The roots in `[0, 1]` of `|a + t (b − a)|² = r²`.
-fn circle_crossings(a: [f64; 2], b: [f64; 2], r: f64) -> impl Iterator<Item = f64> {
+/// The roots of `|a + t (b − a)|² = r²`, smaller first (NaN for none).
+fn circle_roots(a: [f64; 2], b: [f64; 2], r: f64) -> [f64; 2] {
     let e = [b[0] - a[0], b[1] - a[1]];
     let (qa, qb, qc) = (e[0] * e[0] + e[1] * e[1], 2.0 * (a[0] * e[0] + a[1] * e[1]), a[0] * a[0] + a[1] * a[1] - r * r);
     let disc = qb * qb - 4.0 * qa * qc;
-    let roots = if qa <= 0.0 || disc < 0.0 {
+    if qa <= 0.0 || disc < 0.0 {
         [f64::NAN; 2]
     } else {
         let s = disc.sqrt();
         [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)]
-    };
-    roots.into_iter().filter(|t| (0.0..=1.0).contains(t))
+    }
 }
 
 /// The parameter intervals of the segment `ab` within `lo ≤ |p| ≤ hi`.
@@ -190,6 +247,16 @@ fn within_ring(a: [f64; 2], b: [f64; 2], lo: f64, hi: f64) -> impl Iterator<Item
 
 /// `a` wrapped to `(-π, π]`.
 pub(super) fn wrap(a: f64) -> f64 {
+    // Differences of two angles (most calls) need one turn at most.
+    if a > -PI && a <= PI {
+        return a;
+    }
+    if a > PI && a <= 3.0 * PI {
+        return a - TAU;
+    }
+    if a > -3.0 * PI && a <= -PI {
+        return a + TAU;
+    }
     let w = (a + PI).rem_euclid(TAU) - PI;
     if w <= -PI { w + TAU } else { w }
 }
@@ -214,7 +281,11 @@ fn join_arcs(mut arcs: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
         return arcs;
     }
     for a in &mut arcs {
-        a.0 = a.0.rem_euclid(TAU);
+        // Sweeps start within a turn below zero at most.
+        a.0 = if a.0 < 0.0 && a.0 >= -TAU { a.0 + TAU } else { a.0.rem_euclid(TAU) };
+        if a.0 >= TAU {
+            a.0 -= TAU;
+        }
     }
     arcs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut merged: Vec<(f64, f64)> = Vec::new();
@@ -255,5 +326,40 @@ mod tests {
         let full = join_arcs((0..8).map(|k| (f64::from(k) * 0.8, 0.81)).collect());
         assert_eq!(full, vec![(-PI, TAU)]);
         assert!(join_arcs(vec![]).is_empty());
+    }
+
+    #[test]
+    fn a_circle_inside_the_roi_is_what_a_fine_walk_along_it_finds() {
+        // A concave polygon with a hole, on circles through its vertices
+        // too (crossings at a vertex), against points 0.001° apart.
+        use crate::geometry::{Camera, GimbalKind, GimbalLimits, Platform, RoiShape};
+        let square = |c: [f64; 2], h: f64| vec![[c[0] - h, c[1] - h], [c[0] + h, c[1] - h], [c[0] + h, c[1] + h], [c[0] - h, c[1] + h]];
+        let roi = RoiShape::Polygon {
+            vertices: vec![[-1500.0, 1000.0], [1500.0, 1000.0], [1500.0, 4000.0], [0.0, 2500.0], [-1500.0, 4000.0]],
+            holes: vec![square([-600.0, 2000.0], 300.0)],
+        };
+        let pf = Platform { heading: 0.0, ..Platform::table1() };
+        let scene =
+            crate::planner::validate::scene_for(GimbalKind::YawPitch, Camera::table1(), pf, GimbalLimits::default(), None, &roi).unwrap();
+        let local = Local::new(&scene);
+        let mut radii: Vec<f64> = (0..40).map(|k| 900.0 + 100.0 * f64::from(k)).collect();
+        radii.extend(local.edges.iter().map(|e| norm(e.0)));
+        let mut arcs_seen = 0;
+        for r in radii {
+            let Circle::Arcs(arcs) = local.circle(r) else { panic!("the nadir point is outside, so no circle is") };
+            arcs_seen += arcs.len();
+            for k in 0..360_000 {
+                let a = -PI + TAU * f64::from(k) / 360_000.0;
+                let on = arcs.iter().any(|&(s, l)| (a - s).rem_euclid(TAU) <= l);
+                // Points on the ROI's boundary (a cut, a tangent) may go
+                // either way.
+                let p = [r * a.cos(), r * a.sin()];
+                let off = |q: [f64; 2]| [q[0] - p[0], q[1] - p[1]];
+                if local.edges.iter().all(|&(e0, e1)| segment_distance(off(e0), off(e1)) > 1e-3) {
+                    assert_eq!(on, local.contains(p), "r {r}, angle {a}: {arcs:?}");
+                }
+            }
+        }
+        assert!(arcs_seen > 40, "{arcs_seen} arcs");
     }
 }

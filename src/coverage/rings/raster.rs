@@ -56,9 +56,12 @@ impl Raster {
         for (&(a, b), &[a0, b0]) in edges.iter().zip(angles) {
             let d = wrap(b0 - a0);
             let (from, len) = if d >= 0.0 { (a0, d) } else { (a0 + d, -d) };
-            // The rays whose angle lies in the sweep, one more either way.
-            let first = ((from + PI) / step - 0.5).floor() as i64 - 1;
-            let count = (len / step).ceil() as i64 + 3;
+            // The rays whose angle lies in the sweep (ray k points at
+            // (k + ½) step − π), one more either way against rounding: a
+            // ray through a vertex must meet the edge starting there.
+            let x = (from + PI) / step - 0.5;
+            let first = x.ceil() as i64 - 1;
+            let count = (x + len / step).floor() as i64 + 2 - first;
             let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
             let ae = a[0] * ey - a[1] * ex;
             for k in first..first + count {
