@@ -15,7 +15,7 @@ pub const CIRCLE_SEGMENTS: usize = 1024;
 /// Sides of the polygon a circular ROI is planned as by the `yaw_pitch`
 /// rings: coarser than the metric's, since every ring's yaw range walks
 /// its edges, and circumscribed, so the cover stays complete.
-pub const RING_CIRCLE_SEGMENTS: usize = 64;
+pub const RING_CIRCLE_SEGMENTS: usize = 32;
 
 /// Footprints per union in [`RoiClipper::coverage_rate_boolean`].
 pub const RATE_CHUNK: usize = 64;

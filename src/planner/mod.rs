@@ -186,7 +186,17 @@ impl Prepared {
         if footprints.len() != cov.cells.len() {
             return Err(PlanError::Bug("a planned cell has no bounded footprint; please report this input"));
         }
-        let coverage_rate = crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?;
+        // The area left is the same in any order, the work is not: a
+        // yaw_pitch plan's rings run outwards and their footprints grow with
+        // the distance, and subtracting the large outer ones first leaves
+        // fewer pieces to cut (5 % of such a plan's time; roll_pitch zones
+        // gain nothing from another order).
+        let coverage_rate = if self.scene.kind() == GimbalKind::YawPitch {
+            let outer_first: Vec<_> = footprints.iter().rev().copied().collect();
+            crate::metrics::coverage_rate_within(self.scene.roi(), &outer_first, budget)?
+        } else {
+            crate::metrics::coverage_rate_within(self.scene.roi(), &footprints, budget)?
+        };
         let terrain = self
             .terrain
             .as_ref()

@@ -28,9 +28,9 @@ use sector::{Optics, Samples, best_pitch};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Outer radii tried for each ring.
-const CANDIDATES: usize = 8;
+const CANDIDATES: usize = 7;
 /// Finer outer radii tried either side of the best coarse one.
-const FINE_CANDIDATES: usize = 3;
+const FINE_CANDIDATES: usize = 2;
 
 /// Stares of half-width `w` covering an arc of `len`.
 fn stares_for(len: f64, w: f64) -> usize {

@@ -4,11 +4,12 @@
 
 use super::polar::wrap;
 use super::stares_for;
+use smallvec::SmallVec;
 use std::f64::consts::{PI, TAU};
 use std::sync::OnceLock;
 
 /// Rays of the polar raster that steers the ring widths.
-const RAYS: usize = 720;
+const RAYS: usize = 360;
 /// Words of the raster's bit set.
 const WORDS: usize = RAYS.div_ceil(64);
 
@@ -121,7 +122,7 @@ impl Raster {
     /// The raster's rays reaching out to the inner radius `r1`, for the
     /// estimates of every ring from it.
     pub(super) fn reaching(&self, r1: f64) -> Reaching {
-        let mut words = Vec::with_capacity(self.words.len());
+        let mut words = SmallVec::new();
         for w in &self.words {
             let i = w.index;
             let (mask, near_max) = if w.far_min >= r1 {
@@ -170,7 +171,7 @@ impl Raster {
 /// The raster's words holding rays that reach out to a ring's inner
 /// radius: `(word, those rays, their nearest points' largest distance)`.
 pub(super) struct Reaching {
-    words: Vec<(usize, u64, f64)>,
+    words: SmallVec<[(usize, u64, f64); WORDS]>,
 }
 
 /// The first ray from `from` whose bit is `set`, or [`RAYS`].

@@ -3,13 +3,14 @@
 
 use crate::coverage::{MARGIN, Scene};
 use crate::geometry::HORIZON_TOLERANCE;
+use smallvec::SmallVec;
 use std::f64::consts::FRAC_PI_2;
 
 /// Pitches sampled per inner radius to score its outer-radius candidates.
 const RING_SAMPLES: usize = 12;
 /// Fewer samples than this in a candidate's window and its start is
 /// evaluated too.
-const MIN_INSIDE: usize = 3;
+const MIN_INSIDE: usize = 2;
 /// Golden-section steps about the best sample (the bracket, two sample
 /// spacings at first, shrinks 0.618× each).
 const GOLDEN_STEPS: usize = 5;
@@ -157,12 +158,12 @@ pub(super) struct Samples {
     spacing: f64,
     /// The elevation of `r1`.
     e1: f64,
-    at: Vec<(f64, Trapezoid, f64)>,
+    at: SmallVec<[(f64, Trapezoid, f64); RING_SAMPLES + 1]>,
 }
 
 impl Samples {
     pub(super) fn new(o: &Optics, r1: f64) -> Samples {
-        let mut at = Vec::with_capacity(RING_SAMPLES + 1);
+        let mut at = SmallVec::new();
         let e1 = o.elevation(r1);
         let mut spacing = 0.0;
         // The window of the narrowest ring from r1 holds every other's.
