@@ -27,7 +27,7 @@ fn rx(a: f64) -> Matrix3<f64> {
 }
 
 /// The camera `(c_x, c_y, c_z)` of a cell of the answer, by its kind.
-fn camera_of(kind: &str, cell: &Value) -> [Vector3<f64>; 3] {
+pub(crate) fn camera_of(kind: &str, cell: &Value) -> [Vector3<f64>; 3] {
     let a = |k: &str| cell[k].as_f64().unwrap_or_else(|| panic!("{k} in {cell}")).to_radians();
     match kind {
         "roll_pitch" | "pitch_roll" => {
@@ -254,7 +254,7 @@ fn yaw_pitch_plans_cover_the_reproduction_rois_with_their_own_footprints() {
 
 /// The Table 1 camera's frustum holds the body-frame direction `d`, within
 /// 1e-5 rad.
-fn in_frustum(axes: &[Vector3<f64>; 3], d: &Vector3<f64>) -> bool {
+pub(crate) fn in_frustum(axes: &[Vector3<f64>; 3], d: &Vector3<f64>) -> bool {
     let (f, hx, hy): (f64, f64, f64) = (0.050, 640.0 * 12e-6 / 2.0, 480.0 * 12e-6 / 2.0);
     let [c_x, c_y, c_z] = axes;
     let z = d.dot(c_z);

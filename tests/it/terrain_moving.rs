@@ -6,8 +6,10 @@
 //! the ROI's surface, whatever hides it).
 
 use crate::terrain_plan::{Grid, in_frustum, ridge, square};
+use nalgebra::Vector3;
+use serde_json::json;
 use stepstare::budget::Budget;
-use stepstare::geometry::{Camera, Platform};
+use stepstare::geometry::{Camera, GimbalKind, Platform};
 use stepstare::planner::{Equipment, Ground, Limits, Planned, Request, plan};
 
 fn request(grid: &Grid, velocity: [f64; 2]) -> Request {
@@ -104,6 +106,76 @@ fn a_moving_platform_over_a_ridge_covers_the_roi_from_every_stare() {
             pts.len(),
             facts.occluded_fraction
         );
+    }
+}
+
+#[test]
+fn a_moving_pan_tilt_platform_over_a_ridge_covers_the_roi_from_every_stare() {
+    // The frusta from the yaw_pitch rotation of docs/geometry.md (the
+    // kinds tests' own), each at the camera where the platform is at its
+    // stare, in the body frame of the heading.
+    use crate::kinds::{camera_of, in_frustum};
+    let grid = Grid::new([-500.0, -1500.0], [4000.0, 3000.0], 25.0, ridge);
+    let pts = points(&grid, 25.0 / 3.0);
+    let (sh, ch) = 20f64.to_radians().sin_cos();
+    let mut at_rest = request(&grid, [0.0, 0.0]);
+    at_rest.equipment.kind = GimbalKind::YawPitch;
+    let still = plan(&at_rest, &Limits::default(), &Budget::unlimited()).unwrap();
+    for v in [[40.0, 10.0], [0.0, -60.0]] {
+        let mut req = request(&grid, v);
+        req.equipment.kind = GimbalKind::YawPitch;
+        let planned = plan(&req, &Limits::default(), &Budget::unlimited()).unwrap_or_else(|e| panic!("{v:?}: {e}"));
+        assert!(planned.coverage_rate >= 1.0 - 1e-9, "{v:?}: CR {}", planned.coverage_rate);
+        let schedule = planned.schedule.as_ref().expect("a schedule");
+        let cells = &planned.coverage.cells;
+        let stares: Vec<_> = cells
+            .iter()
+            .map(|c| {
+                camera_of("yaw_pitch", &json!({"pitch_deg": c.orientation.pitch.to_degrees(), "yaw_deg": c.orientation.roll.to_degrees()}))
+            })
+            .collect();
+        let cameras: Vec<[f64; 3]> = (0..cells.len())
+            .map(|i| {
+                let p = planned.platform_at(i).position;
+                let t = schedule.time[i];
+                assert!((p[0] - v[0] * t).abs() < 1e-9 && (p[1] - v[1] * t).abs() < 1e-9, "stare {i} at {p:?}, t {t}");
+                [p[0], p[1], 3000.0]
+            })
+            .collect();
+        let seen = |p: &[f64; 3], i: usize| {
+            let (dx, dy, dz) = (p[0] - cameras[i][0], p[1] - cameras[i][1], p[2] - cameras[i][2]);
+            in_frustum(&stares[i], &Vector3::new(dx * sh + dy * ch, dx * ch - dy * sh, -dz))
+        };
+        let gaps: Vec<_> = pts.iter().filter(|p| !(0..cells.len()).any(|i| seen(p, i))).collect();
+        assert!(
+            gaps.is_empty(),
+            "{v:?}: {} of {} points outside every frustum, e.g. {:?}",
+            gaps.len(),
+            pts.len(),
+            &gaps[..gaps.len().min(5)]
+        );
+        // The plan made at rest, flown at this speed, leaves gaps.
+        let still_schedule = still.schedule.as_ref().unwrap();
+        let still_stares: Vec<_> = still
+            .coverage
+            .cells
+            .iter()
+            .map(|c| {
+                camera_of("yaw_pitch", &json!({"pitch_deg": c.orientation.pitch.to_degrees(), "yaw_deg": c.orientation.roll.to_degrees()}))
+            })
+            .collect();
+        let flown = pts
+            .iter()
+            .filter(|p| {
+                !still_stares.iter().enumerate().any(|(i, s)| {
+                    let t = still_schedule.time[i];
+                    let (dx, dy, dz) = (p[0] - v[0] * t, p[1] - v[1] * t, p[2] - 3000.0);
+                    in_frustum(s, &Vector3::new(dx * sh + dy * ch, dx * ch - dy * sh, -dz))
+                })
+            })
+            .count();
+        assert!(flown > 0, "{v:?}: the plan at rest flown while moving still covers");
+        eprintln!("{v:?}: {} yaw_pitch cells cover {} surface points; the plan at rest flown so misses {flown}", cells.len(), pts.len());
     }
 }
 
