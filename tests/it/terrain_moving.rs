@@ -74,13 +74,7 @@ fn a_moving_platform_over_a_ridge_covers_the_roi_from_every_stare() {
             assert!((p[0] - v[0] * t).abs() < 1e-9 && (p[1] - v[1] * t).abs() < 1e-9, "stare {i} at {p:?}, t {t}");
         }
         let gaps = missed(&planned, &req, &pts, at);
-        assert!(
-            gaps.is_empty(),
-            "{v:?}: {} of {} points outside every frustum, e.g. {:?}",
-            gaps.len(),
-            pts.len(),
-            &gaps[..gaps.len().min(5)]
-        );
+        assert_none_missed(v, &gaps, &pts);
         assert!(planned.coverage_rate >= 1.0 - 1e-9, "{v:?}: CR {}", planned.coverage_rate);
         // Aims lie on the surface, on each stare's boresight from its own camera.
         for (i, aim) in facts.aims.iter().enumerate() {
@@ -109,73 +103,61 @@ fn a_moving_platform_over_a_ridge_covers_the_roi_from_every_stare() {
     }
 }
 
+/// The frusta of a `yaw_pitch` plan's stares, from the rotation of
+/// docs/geometry.md (the kinds tests' own).
+fn pan_tilt_stares(planned: &Planned) -> Vec<[Vector3<f64>; 3]> {
+    let angles =
+        |c: &stepstare::coverage::Cell| json!({"pitch_deg": c.orientation.pitch.to_degrees(), "yaw_deg": c.orientation.roll.to_degrees()});
+    planned.coverage.cells.iter().map(|c| crate::kinds::camera_of("yaw_pitch", &angles(c))).collect()
+}
+
+/// The points outside every one of `stares`, each seen from `camera(i)`
+/// (heading 20°, the body frame of [`request`]).
+fn pan_tilt_missed(stares: &[[Vector3<f64>; 3]], pts: &[[f64; 3]], camera: impl Fn(usize) -> [f64; 3]) -> Vec<[f64; 3]> {
+    let (sh, ch) = 20f64.to_radians().sin_cos();
+    let cameras: Vec<[f64; 3]> = (0..stares.len()).map(camera).collect();
+    let sees = |i: usize, p: &[f64; 3]| {
+        let (dx, dy, dz) = (p[0] - cameras[i][0], p[1] - cameras[i][1], p[2] - cameras[i][2]);
+        crate::kinds::in_frustum(&stares[i], &Vector3::new(dx * sh + dy * ch, dx * ch - dy * sh, -dz))
+    };
+    pts.iter().filter(|p| !(0..stares.len()).any(|i| sees(i, p))).copied().collect()
+}
+
+/// That no point of `pts` is in `gaps`, or which are.
+fn assert_none_missed(v: [f64; 2], gaps: &[[f64; 3]], pts: &[[f64; 3]]) {
+    assert!(gaps.is_empty(), "{v:?}: {} of {} points outside every frustum, e.g. {:?}", gaps.len(), pts.len(), &gaps[..gaps.len().min(5)]);
+}
+
 #[test]
 fn a_moving_pan_tilt_platform_over_a_ridge_covers_the_roi_from_every_stare() {
-    // The frusta from the yaw_pitch rotation of docs/geometry.md (the
-    // kinds tests' own), each at the camera where the platform is at its
-    // stare, in the body frame of the heading.
-    use crate::kinds::{camera_of, in_frustum};
     let grid = Grid::new([-500.0, -1500.0], [4000.0, 3000.0], 25.0, ridge);
     let pts = points(&grid, 25.0 / 3.0);
-    let (sh, ch) = 20f64.to_radians().sin_cos();
-    let mut at_rest = request(&grid, [0.0, 0.0]);
-    at_rest.equipment.kind = GimbalKind::YawPitch;
-    let still = plan(&at_rest, &Limits::default(), &Budget::unlimited()).unwrap();
-    for v in [[40.0, 10.0], [0.0, -60.0]] {
+    let pan_tilt = |v: [f64; 2]| {
         let mut req = request(&grid, v);
         req.equipment.kind = GimbalKind::YawPitch;
-        let planned = plan(&req, &Limits::default(), &Budget::unlimited()).unwrap_or_else(|e| panic!("{v:?}: {e}"));
+        plan(&req, &Limits::default(), &Budget::unlimited()).unwrap_or_else(|e| panic!("{v:?}: {e}"))
+    };
+    let still = pan_tilt([0.0, 0.0]);
+    for v in [[40.0, 10.0], [0.0, -60.0]] {
+        let planned = pan_tilt(v);
         assert!(planned.coverage_rate >= 1.0 - 1e-9, "{v:?}: CR {}", planned.coverage_rate);
         let schedule = planned.schedule.as_ref().expect("a schedule");
-        let cells = &planned.coverage.cells;
-        let stares: Vec<_> = cells
-            .iter()
-            .map(|c| {
-                camera_of("yaw_pitch", &json!({"pitch_deg": c.orientation.pitch.to_degrees(), "yaw_deg": c.orientation.roll.to_degrees()}))
-            })
-            .collect();
-        let cameras: Vec<[f64; 3]> = (0..cells.len())
-            .map(|i| {
-                let p = planned.platform_at(i).position;
-                let t = schedule.time[i];
-                assert!((p[0] - v[0] * t).abs() < 1e-9 && (p[1] - v[1] * t).abs() < 1e-9, "stare {i} at {p:?}, t {t}");
-                [p[0], p[1], 3000.0]
-            })
-            .collect();
-        let seen = |p: &[f64; 3], i: usize| {
-            let (dx, dy, dz) = (p[0] - cameras[i][0], p[1] - cameras[i][1], p[2] - cameras[i][2]);
-            in_frustum(&stares[i], &Vector3::new(dx * sh + dy * ch, dx * ch - dy * sh, -dz))
-        };
-        let gaps: Vec<_> = pts.iter().filter(|p| !(0..cells.len()).any(|i| seen(p, i))).collect();
-        assert!(
-            gaps.is_empty(),
-            "{v:?}: {} of {} points outside every frustum, e.g. {:?}",
-            gaps.len(),
-            pts.len(),
-            &gaps[..gaps.len().min(5)]
-        );
+        let gaps = pan_tilt_missed(&pan_tilt_stares(&planned), &pts, |i| {
+            let p = planned.platform_at(i).position;
+            let t = schedule.time[i];
+            assert!((p[0] - v[0] * t).abs() < 1e-9 && (p[1] - v[1] * t).abs() < 1e-9, "stare {i} at {p:?}, t {t}");
+            [p[0], p[1], 3000.0]
+        });
+        assert_none_missed(v, &gaps, &pts);
         // The plan made at rest, flown at this speed, leaves gaps.
         let still_schedule = still.schedule.as_ref().unwrap();
-        let still_stares: Vec<_> = still
-            .coverage
-            .cells
-            .iter()
-            .map(|c| {
-                camera_of("yaw_pitch", &json!({"pitch_deg": c.orientation.pitch.to_degrees(), "yaw_deg": c.orientation.roll.to_degrees()}))
-            })
-            .collect();
-        let flown = pts
-            .iter()
-            .filter(|p| {
-                !still_stares.iter().enumerate().any(|(i, s)| {
-                    let t = still_schedule.time[i];
-                    let (dx, dy, dz) = (p[0] - v[0] * t, p[1] - v[1] * t, p[2] - 3000.0);
-                    in_frustum(s, &Vector3::new(dx * sh + dy * ch, dx * ch - dy * sh, -dz))
-                })
-            })
-            .count();
-        assert!(flown > 0, "{v:?}: the plan at rest flown while moving still covers");
-        eprintln!("{v:?}: {} yaw_pitch cells cover {} surface points; the plan at rest flown so misses {flown}", cells.len(), pts.len());
+        let flown = pan_tilt_missed(&pan_tilt_stares(&still), &pts, |i| {
+            let t = still_schedule.time[i];
+            [v[0] * t, v[1] * t, 3000.0]
+        });
+        assert!(!flown.is_empty(), "{v:?}: the plan at rest flown while moving still covers");
+        let n = planned.coverage.cells.len();
+        eprintln!("{v:?}: {n} yaw_pitch cells cover {} surface points; the plan at rest flown so misses {}", pts.len(), flown.len());
     }
 }
 
