@@ -43,7 +43,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
     // Far enough that the fill can never run away: a cell beyond the
     // horizon is never kept, so rows and columns are bounded by ±90°.
     let reach = |i: i64, j: i64| (seed_pitch + step_pitch * i as f64).abs() < 1.6 && (seed_roll + step_roll * j as f64).abs() < 1.6;
-    let s = &scene.sphere();
+    let s = scene.sphere();
     let mut meets = |i: i64, j: i64| -> bool {
         *known.entry((i, j)).or_insert_with(|| {
             let o = orientation(i, j);

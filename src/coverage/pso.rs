@@ -189,7 +189,7 @@ pub(crate) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
     let start = Instant::now();
     let upper = super::calipers(scene, opts, super::ahg::Strides::Adaptive, budget)?;
     let cam = scene.camera();
-    let s = &scene.sphere();
+    let s = scene.sphere();
     let g = scene.gimbal();
     let lo = [(s.lat_min - cam.fov_pitch() / 2.0).max(g.pitch[0]), (s.lon_min - cam.fov_roll() / 2.0).max(g.roll[0])];
     let hi = [(s.lat_max + cam.fov_pitch() / 2.0).min(g.pitch[1]), (s.lon_max + cam.fov_roll() / 2.0).min(g.roll[1])];

@@ -24,7 +24,7 @@ use crate::budget::Budget;
 use crate::field::{Axis, Field, Invalid, Reason};
 use crate::geometry::Orientation;
 use polar::{Local, wrap};
-use sector::{Optics, Samples, best_pitch};
+use sector::{Optics, Samples};
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 /// Outer radii tried for each ring.
@@ -103,9 +103,11 @@ pub(super) fn plan(scene: &Scene, opts: &PlanOptions, budget: &Budget) -> Result
             }
         }
         let (_, r2, sampled, w) = choice;
+        if w <= 0.0 {
+            return Err(roi_refused("no pitch within the limits covers the ROI's ring (too close to the horizon)"));
+        }
         // The chosen ring's pitch refined (never narrower than sampled).
-        let refined = best_pitch(&optics, r1, r2, sampled, samples.spacing());
-        let (theta, w) = if refined.1 >= w { refined } else { (sampled, w) };
+        let (theta, w) = samples.refine(&optics, r2, sampled);
         let ranges = local.ring_ranges(r1, r2, &mut boundary);
         if w >= PI && !ranges.is_empty() {
             // The whole ring in one stare, at any yaw.

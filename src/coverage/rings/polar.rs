@@ -1,6 +1,5 @@
 //! The ROI as the rings see it: in the body-aligned ground frame around
-//! the nadir point, its exact yaw ranges within a ring, and the polar
-//! raster that steers the ring widths.
+//! the nadir point, and its exact yaw ranges within a ring.
 
 use super::raster::Raster;
 use crate::coverage::Scene;
@@ -95,9 +94,9 @@ impl Local {
         // Widened a little either way: the ranges may only grow. The
         // circle between two rings is the one just outside their common
         // radius, in both.
+        let outside = |r: f64| r * (1.0 + 1e-12);
         let below = boundary.take().filter(|b| b.r == r1);
-        let lo = below.as_ref().map_or(r1 * (1.0 - 1e-12), |b| b.radius);
-        let hi = r2 * (1.0 + 1e-12);
+        let (lo, hi) = (if below.is_some() { outside(r1) } else { r1 * (1.0 - 1e-12) }, outside(r2));
         let mut sweeps = Vec::new();
         for ((&(a, b), span), ends) in self.edges.iter().zip(&self.spans).zip(&self.angles) {
             if span[1] < lo || span[0] > hi {
@@ -131,7 +130,7 @@ impl Local {
                 Circle::Arcs(arcs) => sweeps.extend_from_slice(arcs),
             }
         }
-        *boundary = Some(Boundary { r: r2, radius: hi, circle: outer });
+        *boundary = Some(Boundary { r: r2, circle: outer });
         join_arcs(sweeps)
     }
 
@@ -193,10 +192,9 @@ pub(super) enum Circle {
 }
 
 /// The circle between two consecutive rings: the rings' common radius
-/// `r`, the radius it was taken at, and what of it lies inside the ROI.
+/// `r`, and what of the circle just outside it lies inside the ROI.
 pub(super) struct Boundary {
     r: f64,
-    radius: f64,
     circle: Circle,
 }
 
@@ -281,11 +279,7 @@ fn join_arcs(mut arcs: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
         return arcs;
     }
     for a in &mut arcs {
-        // Sweeps start within a turn below zero at most.
-        a.0 = if a.0 < 0.0 && a.0 >= -TAU { a.0 + TAU } else { a.0.rem_euclid(TAU) };
-        if a.0 >= TAU {
-            a.0 -= TAU;
-        }
+        a.0 = a.0.rem_euclid(TAU);
     }
     arcs.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut merged: Vec<(f64, f64)> = Vec::new();

@@ -181,11 +181,6 @@ impl Samples {
         Samples { r1, spacing, e1, at }
     }
 
-    /// The pitch between consecutive samples.
-    pub(super) fn spacing(&self) -> f64 {
-        self.spacing
-    }
-
     /// The best sampled pitch for the ring `[r1, r2]` and its half-width
     /// (0 when none serves).
     pub(super) fn best(&self, o: &Optics, r2: f64) -> (f64, f64) {
@@ -215,36 +210,37 @@ impl Samples {
         }
         (best.0, from_cos(best.1))
     }
-}
 
-/// The pitch giving the ring `[r1, r2]` its widest sector, and that
-/// half-width: golden sections (on the half-width's cosine, which is
-/// smallest where it is widest) about the sampled pitch `around`, within
-/// a sample spacing `spacing` either way, never narrower than `around`.
-pub(super) fn best_pitch(o: &Optics, r1: f64, r2: f64, around: f64, spacing: f64) -> (f64, f64) {
-    let Some((lo, hi)) = o.window(o.elevation(r1), r2) else { return (o.lo, 0.0) };
-    let f = |t: f64| half_width_cos(o, t, r1, r2);
-    let (best, bk) = (around, f(around));
-    if bk >= 1.0 {
-        return (best, 0.0);
-    }
-    let g = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = ((best - spacing).max(lo), (best + spacing).min(hi));
-    let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..GOLDEN_STEPS {
-        if f1 <= f2 {
-            (b, x2, f2) = (x2, x1, f1);
-            x1 = b - g * (b - a);
-            f1 = f(x1);
-        } else {
-            (a, x1, f1) = (x1, x2, f2);
-            x2 = a + g * (b - a);
-            f2 = f(x2);
+    /// The pitch giving the ring `[r1, r2]` its widest sector, and that
+    /// half-width: golden sections (on the half-width's cosine, which is
+    /// smallest where it is widest) about the sampled pitch `around`,
+    /// within a sample spacing either way, never narrower than at
+    /// `around`.
+    pub(super) fn refine(&self, o: &Optics, r2: f64, around: f64) -> (f64, f64) {
+        let Some((lo, hi)) = o.window(self.e1, r2) else { return (o.lo, 0.0) };
+        let f = |t: f64| half_width_cos(o, t, self.r1, r2);
+        let (best, bk) = (around, f(around));
+        if bk >= 1.0 {
+            return (best, 0.0);
         }
+        let g = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut a, mut b) = ((best - self.spacing).max(lo), (best + self.spacing).min(hi));
+        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        for _ in 0..GOLDEN_STEPS {
+            if f1 <= f2 {
+                (b, x2, f2) = (x2, x1, f1);
+                x1 = b - g * (b - a);
+                f1 = f(x1);
+            } else {
+                (a, x1, f1) = (x1, x2, f2);
+                x2 = a + g * (b - a);
+                f2 = f(x2);
+            }
+        }
+        let (t, k) = if f1 <= f2 { (x1, f1) } else { (x2, f2) };
+        if k < bk { (t, from_cos(k)) } else { (best, from_cos(bk)) }
     }
-    let (t, k) = if f1 <= f2 { (x1, f1) } else { (x2, f2) };
-    if k < bk { (t, from_cos(k)) } else { (best, from_cos(bk)) }
 }
 
 #[cfg(test)]
@@ -269,7 +265,7 @@ mod tests {
             let o = Optics::new(&s, -FRAC_PI_2, 0.0);
             let samples = Samples::new(&o, r1);
             let (sampled, _) = samples.best(&o, r2);
-            let (theta, w) = best_pitch(&o, r1, r2, sampled, samples.spacing());
+            let (theta, w) = samples.refine(&o, r2, sampled);
             assert!(w > 0.0, "ring {r1}..{r2}");
             let r = GimbalKind::YawPitch.rotation(Orientation { pitch: theta, roll: 0.0 });
             let q: Vec<[f64; 2]> =
